@@ -1,0 +1,246 @@
+//! Every constant of the system in one place, with the paper's defaults.
+//!
+//! [`Config`] is the single source of truth: the shelf geometry of the original simulation
+//! (`shared/scenes/README.md`), the default objects, the pusher stick, the physics tuning,
+//! the feasibility thresholds and the planner's parameters. It deserialises from TOML
+//! where every key is optional (missing keys keep the defaults) and unknown keys are
+//! rejected, so a typo in a config file is an error rather than a silently ignored value.
+
+use serde::{Deserialize, Serialize};
+
+/// All tunable constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    pub shelf: ShelfConfig,
+    pub objects: ObjectDefaults,
+    pub pusher: PusherConfig,
+    pub physics: PhysicsConfig,
+    pub feasibility: FeasibilityConfig,
+    pub planner: PlannerConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            shelf: ShelfConfig::default(),
+            objects: ObjectDefaults::default(),
+            pusher: PusherConfig::default(),
+            physics: PhysicsConfig::default(),
+            feasibility: FeasibilityConfig::default(),
+            planner: PlannerConfig::default(),
+        }
+    }
+}
+
+/// The shelf of the original simulation, in Baxter's base frame (metres).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShelfConfig {
+    /// Height of the table top. The original simulator had it at 0.96 in its world frame;
+    /// in the base frame the real table top sat about 1 cm below the origin, so 0 here.
+    pub table_top_z: f64,
+    /// Table friction (the original's 0.05: objects slide almost freely).
+    pub table_friction: f64,
+    /// The open front edge of the shelf, where the table ends.
+    pub front_x: f64,
+    /// Inner face of the back wall.
+    pub back_x: f64,
+    /// Inner face of the right wall (−y side).
+    pub right_y: f64,
+    /// Inner face of the left wall (+y side).
+    pub left_y: f64,
+    /// Wall thickness (the original's 0.09 m boxes).
+    pub wall_thickness: f64,
+    /// Wall height above the table top. The original's walls spanned 0.03 to 0.125 m above
+    /// the table, held by the shelf frame; here they stand on the table up to the same top.
+    pub wall_height: f64,
+    /// Each wall's mass (the original's 500 kg: heavy, but movable, so that a push that
+    /// shoves a wall is detected as infeasible rather than silently resisted).
+    pub wall_mass: f64,
+    /// Wall friction.
+    pub wall_friction: f64,
+}
+
+impl Default for ShelfConfig {
+    fn default() -> Self {
+        ShelfConfig {
+            table_top_z: 0.0,
+            table_friction: 0.05,
+            front_x: 0.68,
+            back_x: 1.21,
+            right_y: -0.555,
+            left_y: 0.025,
+            wall_thickness: 0.09,
+            wall_height: 0.125,
+            wall_mass: 500.0,
+            wall_friction: 0.5,
+        }
+    }
+}
+
+/// Shape, mass and friction of objects a scene does not describe in full.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectDefaults {
+    /// Radius of the S scenes' cylinders.
+    pub radius: f64,
+    /// Height of the S scenes' cylinders.
+    pub height: f64,
+    /// Mass of an object. The original used 330 kg, far from real cans (0.2 to 0.5 kg), to
+    /// make them hard to tip. With a kinematic pusher the pusher's motion does not depend
+    /// on masses at all, and tipping depends on friction and contact height, not mass; what
+    /// mass changes is how objects share momentum and how they compare with the 500 kg
+    /// walls. A real full can's 0.35 kg keeps object-on-object pushes realistic.
+    pub mass: f64,
+    /// Obstacle friction (the original's 1.4).
+    pub obstacle_friction: f64,
+    /// Target friction (the original's 0.2).
+    pub target_friction: f64,
+}
+
+impl Default for ObjectDefaults {
+    fn default() -> Self {
+        ObjectDefaults {
+            radius: 0.039,
+            height: 0.235,
+            mass: 0.35,
+            obstacle_friction: 1.4,
+            target_friction: 0.2,
+        }
+    }
+}
+
+/// The pusher: the original's kinematic stick, its axis horizontal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PusherConfig {
+    /// Where the tip starts when a scene does not say (the original's (0.72, −0.30)).
+    pub start: [f64; 2],
+    /// Height of the stick's axis above the table top: the S objects' mid-height (0.117 m).
+    pub height: f64,
+    /// Distance from the stick's origin to its tip, along its axis.
+    pub tip_offset: f64,
+    /// Wide back cylinder: radius, and its extent [from, to] along the axis from the origin.
+    pub back_radius: f64,
+    pub back_extent: [f64; 2],
+    /// Narrow middle cylinder.
+    pub middle_radius: f64,
+    pub middle_extent: [f64; 2],
+    /// The finger box at the tip: width (y) and height (z); it spans [middle_extent[1], tip_offset].
+    pub finger_width: f64,
+    pub finger_height: f64,
+    /// Pusher friction (the original engine's default of 0.5).
+    pub friction: f64,
+    /// Pushing speed of the tip.
+    pub speed: f64,
+}
+
+impl Default for PusherConfig {
+    fn default() -> Self {
+        PusherConfig {
+            start: [0.72, -0.30],
+            height: 0.117,
+            tip_offset: 0.3575,
+            back_radius: 0.06,
+            back_extent: [-0.05, 0.18],
+            middle_radius: 0.04,
+            middle_extent: [0.18, 0.262],
+            finger_width: 0.025,
+            finger_height: 0.04,
+            friction: 0.5,
+            speed: PhysicsConfig::DEFAULT_PUSH_SPEED,
+        }
+    }
+}
+
+/// Physics tuning. The values are chosen for speed at a stable outcome; see
+/// docs/BENCHMARKS.md for the measurements behind them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Time step (s).
+    pub dt: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// rapier's length unit: the size of a typical object, which scales its allowed
+    /// penetration and prediction distance (the default 1 m is too coarse for 4 cm cans).
+    pub length_unit: f64,
+    /// A scene has settled when every object moves slower than this (m/s)...
+    pub settle_linear_speed: f64,
+    /// ... and turns slower than this (rad/s).
+    pub settle_angular_speed: f64,
+    /// Longest settling after the pusher stops (s).
+    pub max_settle_time: f64,
+    /// Gravity (m/s², pointing −z).
+    pub gravity: f64,
+}
+
+impl PhysicsConfig {
+    pub const DEFAULT_PUSH_SPEED: f64 = 0.1;
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        PhysicsConfig {
+            dt: 1.0 / 60.0,
+            solver_iterations: 4,
+            length_unit: 0.1,
+            settle_linear_speed: 2e-3,
+            settle_angular_speed: 2e-2,
+            max_settle_time: 2.0,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// When a push is infeasible.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FeasibilityConfig {
+    /// A wall moved by more than this (m) during a push.
+    pub wall_displacement: f64,
+    /// An object whose axis tilts more than this (degrees) has toppled.
+    pub topple_angle_deg: f64,
+    /// An object whose centre sinks this far (m) below its resting height has fallen.
+    pub fall_depth: f64,
+    /// The pusher overlaps an object by more than this (m): the object is jammed and the
+    /// stick cannot go on, so the push is blocked.
+    pub blocked_penetration: f64,
+}
+
+impl Default for FeasibilityConfig {
+    fn default() -> Self {
+        FeasibilityConfig {
+            wall_displacement: 0.01,
+            topple_angle_deg: 30.0,
+            fall_depth: 0.05,
+            blocked_penetration: 0.01,
+        }
+    }
+}
+
+/// The planner's parameters (the paper's defaults).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// ν: a death radius persists when the next death comes more than ν later (m).
+    pub persistence_nu: f64,
+    /// h: the gripper fits between clusters merging at more than h (m).
+    pub gripper_width_h: f64,
+    /// w: the width of the path region around the target's y (m).
+    pub path_width: f64,
+    /// UCT exploration constant c (√2).
+    pub uct_c: f64,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            persistence_nu: 0.015,
+            gripper_width_h: 0.05,
+            path_width: 0.16,
+            uct_c: std::f64::consts::SQRT_2,
+        }
+    }
+}

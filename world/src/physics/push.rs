@@ -1,0 +1,160 @@
+//! A push: the pusher's tip along straight segments at a speed, then settling.
+
+use super::feasibility::Infeasibility;
+use super::shelf_world::ShelfWorld;
+use crate::footprint::Vec2;
+use serde::Serialize;
+
+/// An object's pose after a push.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ObjectPose {
+    pub id: u32,
+    pub position: Vec2,
+    pub z: f64,
+    pub yaw: f64,
+    /// Angle between the object's axis and the vertical (degrees).
+    pub tilt_deg: f64,
+}
+
+/// How far a wall moved during a push.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WallPose {
+    pub name: String,
+    /// Largest corner displacement since the push began (m).
+    pub displacement: f64,
+}
+
+/// What a push did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PushOutcome {
+    pub feasible: bool,
+    /// The first reason the push failed, when it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub infeasibility: Option<Infeasibility>,
+    /// The target first, then the obstacles.
+    pub objects: Vec<ObjectPose>,
+    pub walls: Vec<WallPose>,
+    /// The pusher's tip at the end.
+    pub tip: Vec2,
+    pub steps: usize,
+    pub simulated_seconds: f64,
+}
+
+/// A push that cannot be simulated.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PushError {
+    #[error("waypoint {index} ({point:?}) is not finite")]
+    NonFiniteWaypoint { index: usize, point: Vec2 },
+    #[error("speed {0} m/s must be finite and positive")]
+    BadSpeed(f64),
+    #[error("the push is {length:.2} m long, more than the {max} m a shelf allows")]
+    TooLong { length: f64, max: f64 },
+}
+
+/// Longest path a push may have: several times across any shelf.
+const MAX_PUSH_LENGTH: f64 = 10.0;
+
+impl ShelfWorld {
+    /// Moves the pusher's tip from where it is through `waypoints` in straight segments at
+    /// `speed` (m/s), then lets the scene settle. Stops at the first infeasibility.
+    pub fn push(&mut self, waypoints: &[Vec2], speed: f64) -> Result<PushOutcome, PushError> {
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(PushError::BadSpeed(speed));
+        }
+        let mut length = 0.0;
+        let mut from = self.tip;
+        for (index, &point) in waypoints.iter().enumerate() {
+            if !(point[0].is_finite() && point[1].is_finite()) {
+                return Err(PushError::NonFiniteWaypoint { index, point });
+            }
+            length += dist(from, point);
+            from = point;
+        }
+        if length > MAX_PUSH_LENGTH {
+            return Err(PushError::TooLong { length, max: MAX_PUSH_LENGTH });
+        }
+
+        let start = self.wall_corners();
+        let step_len = speed * self.dt();
+        let mut steps = 0;
+        let mut failure = None;
+        let mut from = self.tip;
+        'segments: for &to in waypoints {
+            let n = (dist(from, to) / step_len).ceil() as usize;
+            for k in 1..=n {
+                let t = k as f64 / n as f64;
+                let tip = [from[0] + (to[0] - from[0]) * t, from[1] + (to[1] - from[1]) * t];
+                let pose = self.stick_pose(tip);
+                self.physics.bodies[self.pusher].set_next_kinematic_position(pose);
+                self.tip = tip;
+                self.step();
+                steps += 1;
+                failure = self.check_feasibility(&start);
+                if failure.is_some() {
+                    break 'segments;
+                }
+            }
+            self.tip = to;
+            from = to;
+        }
+        if failure.is_none() {
+            let max_settle = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
+            let mut settled = false;
+            for _ in 0..max_settle {
+                self.step();
+                steps += 1;
+                failure = self.check_feasibility(&start);
+                if failure.is_some() {
+                    break;
+                }
+                if self.settled() {
+                    settled = true;
+                    break;
+                }
+            }
+            if failure.is_none() && !settled {
+                failure = Some(Infeasibility::NotSettled { after: self.config.physics.max_settle_time });
+            }
+        }
+        let walls = self
+            .walls
+            .iter()
+            .zip(self.wall_displacements(&start))
+            .map(|(w, displacement)| WallPose { name: w.name.clone(), displacement })
+            .collect();
+        Ok(PushOutcome {
+            feasible: failure.is_none(),
+            infeasibility: failure,
+            objects: self.object_poses(),
+            walls,
+            tip: self.tip,
+            steps,
+            simulated_seconds: steps as f64 * self.dt(),
+        })
+    }
+
+    /// Every object's pose now, the target first.
+    pub fn object_poses(&self) -> Vec<ObjectPose> {
+        self.objects
+            .iter()
+            .map(|o| {
+                let b = &self.physics.bodies[o.handle];
+                let t = b.translation();
+                let r = b.rotation();
+                let x_axis = *r * rapier3d::prelude::Vector::X;
+                let up = (*r * rapier3d::prelude::Vector::Z).z as f64;
+                ObjectPose {
+                    id: o.id,
+                    position: [t.x as f64, t.y as f64],
+                    z: t.z as f64,
+                    yaw: libm::atan2(x_axis.y as f64, x_axis.x as f64),
+                    tilt_deg: libm::acos(up.clamp(-1.0, 1.0)).to_degrees(),
+                }
+            })
+            .collect()
+    }
+}
+
+fn dist(a: Vec2, b: Vec2) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}

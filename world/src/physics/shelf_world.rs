@@ -1,0 +1,237 @@
+//! Building the rapier world from a scene, stepping it, and snapshots of its state.
+
+use crate::config::Config;
+use crate::footprint::Vec2;
+use crate::scene::{Scene, Shape};
+use rapier3d::prelude::*;
+use std::f32::consts::FRAC_PI_2;
+
+/// A body of the scene in the rapier world.
+#[derive(Clone, Debug)]
+pub(crate) struct Body {
+    pub id: u32,
+    pub handle: RigidBodyHandle,
+    /// The z of the centre when resting upright on the table.
+    pub rest_z: f64,
+}
+
+/// A wall in the rapier world.
+#[derive(Clone, Debug)]
+pub(crate) struct WallBody {
+    pub name: String,
+    pub handle: RigidBodyHandle,
+    pub half: [f64; 3],
+}
+
+/// The physics of one scene: rapier's state plus the handles that name its bodies.
+pub struct ShelfWorld {
+    pub(crate) physics: PhysicsWorld,
+    /// The target first, then the obstacles in scene order.
+    pub(crate) objects: Vec<Body>,
+    pub(crate) walls: Vec<WallBody>,
+    pub(crate) pusher: RigidBodyHandle,
+    pub(crate) pusher_collider: ColliderHandle,
+    /// The pusher's tip and heading; the stick's pose follows from them.
+    pub(crate) tip: Vec2,
+    pub(crate) yaw: f64,
+    pub(crate) pusher_z: f64,
+    pub(crate) tip_offset: f64,
+    pub(crate) config: Config,
+    pub(crate) table_x: [f64; 2],
+    pub(crate) table_y: [f64; 2],
+}
+
+/// A copy of the whole simulation state, to restore later (one per search-tree node).
+///
+/// It holds rapier's sets, islands, broad and narrow phase (the narrow phase carries the
+/// contact caches that warm-start the solver, so a restored world continues exactly as
+/// the original), and the pusher's pose. The pipeline and CCD solver are workspaces only.
+#[derive(Clone)]
+pub struct Snapshot {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    tip: Vec2,
+    yaw: f64,
+}
+
+impl ShelfWorld {
+    /// Builds the world of a (validated) scene, the pusher at the scene's start.
+    pub fn new(scene: &Scene, config: &Config) -> ShelfWorld {
+        let pc = &config.physics;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -pc.gravity as f32);
+        let ip = &mut physics.integration_parameters;
+        ip.dt = pc.dt as f32;
+        ip.num_solver_iterations = pc.solver_iterations.max(1);
+        ip.length_unit = pc.length_unit as f32;
+
+        let shelf = &scene.shelf;
+        let top = shelf.table_top_z;
+        // The table: a slab whose top face is the table top.
+        let table_half = [(shelf.table_x[1] - shelf.table_x[0]) / 2.0, (shelf.table_y[1] - shelf.table_y[0]) / 2.0, 0.025];
+        physics.insert(
+            RigidBodyBuilder::fixed().translation(v3(
+                (shelf.table_x[0] + shelf.table_x[1]) / 2.0,
+                (shelf.table_y[0] + shelf.table_y[1]) / 2.0,
+                top - table_half[2],
+            )),
+            ColliderBuilder::cuboid(table_half[0] as f32, table_half[1] as f32, table_half[2] as f32)
+                .friction(shelf.table_friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Min),
+        );
+
+        let walls = shelf
+            .walls
+            .iter()
+            .map(|w| {
+                let half = [w.size[0] / 2.0, w.size[1] / 2.0, w.size[2] / 2.0];
+                let (handle, _) = physics.insert(
+                    RigidBodyBuilder::dynamic().translation(v3(w.center[0], w.center[1], w.center[2])),
+                    ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
+                        .mass(w.mass as f32)
+                        .friction(w.friction as f32)
+                        .friction_combine_rule(CoefficientCombineRule::Min),
+                );
+                WallBody { name: w.name.clone(), handle, half }
+            })
+            .collect();
+
+        let objects = scene
+            .objects()
+            .map(|o| {
+                let rest_z = top + o.shape.height() / 2.0;
+                let collider = match o.shape {
+                    Shape::Cylinder { radius, height } => ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32)
+                        .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2))),
+                    Shape::Box { size } => {
+                        ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32)
+                    }
+                };
+                let (handle, _) = physics.insert(
+                    RigidBodyBuilder::dynamic()
+                        .translation(v3(o.position[0], o.position[1], rest_z))
+                        .rotation(Vector::new(0.0, 0.0, o.yaw as f32))
+                        .ccd_enabled(false),
+                    collider
+                        .mass(o.mass as f32)
+                        .friction(o.friction as f32)
+                        .friction_combine_rule(CoefficientCombineRule::Min),
+                );
+                Body { id: o.id, handle, rest_z }
+            })
+            .collect();
+
+        let p = &config.pusher;
+        let along_x = Rotation::from_rotation_z(-FRAC_PI_2);
+        let cylinder = |radius: f64, [from, to]: [f64; 2]| {
+            (
+                Pose::from_parts(v3((from + to) / 2.0, 0.0, 0.0), along_x),
+                SharedShape::cylinder(((to - from) / 2.0) as f32, radius as f32),
+            )
+        };
+        let finger_from = p.middle_extent[1];
+        let finger = (
+            Pose::from_translation(v3((finger_from + p.tip_offset) / 2.0, 0.0, 0.0)),
+            SharedShape::cuboid(
+                ((p.tip_offset - finger_from) / 2.0) as f32,
+                (p.finger_width / 2.0) as f32,
+                (p.finger_height / 2.0) as f32,
+            ),
+        );
+        let pusher_z = top + scene.pusher.height;
+        let (pusher, pusher_collider) = physics.insert(
+            RigidBodyBuilder::kinematic_position_based(),
+            ColliderBuilder::compound(vec![cylinder(p.back_radius, p.back_extent), cylinder(p.middle_radius, p.middle_extent), finger])
+                .friction(p.friction as f32)
+                .friction_combine_rule(CoefficientCombineRule::Min),
+        );
+
+        let mut world = ShelfWorld {
+            physics,
+            objects,
+            walls,
+            pusher,
+            pusher_collider,
+            tip: scene.pusher.tip,
+            yaw: scene.pusher.yaw,
+            pusher_z,
+            tip_offset: p.tip_offset,
+            config: config.clone(),
+            table_x: shelf.table_x,
+            table_y: shelf.table_y,
+        };
+        world.place_pusher(scene.pusher.tip, scene.pusher.yaw);
+        world
+    }
+
+    /// Moves the pusher to a tip position and heading at once, without simulating the way
+    /// there (the arm travels outside the shelf between pushes).
+    pub fn place_pusher(&mut self, tip: Vec2, yaw: f64) {
+        self.tip = tip;
+        self.yaw = yaw;
+        let pose = self.stick_pose(tip);
+        if let Some(body) = self.physics.bodies.get_mut(self.pusher) {
+            body.set_position(pose, true);
+        }
+    }
+
+    /// The pusher's tip now.
+    pub fn pusher_tip(&self) -> Vec2 {
+        self.tip
+    }
+
+    /// The stick's body pose for a tip position at the current heading.
+    pub(crate) fn stick_pose(&self, tip: Vec2) -> Pose {
+        let (s, c) = (libm::sin(self.yaw), libm::cos(self.yaw));
+        let origin = v3(tip[0] - self.tip_offset * c, tip[1] - self.tip_offset * s, self.pusher_z);
+        Pose::from_parts(origin, Rotation::from_rotation_z(self.yaw as f32))
+    }
+
+    /// One physics step.
+    pub fn step(&mut self) {
+        self.physics.step();
+    }
+
+    /// The time step (s).
+    pub fn dt(&self) -> f64 {
+        self.config.physics.dt
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        let p = &self.physics;
+        Snapshot {
+            bodies: p.bodies.clone(),
+            colliders: p.colliders.clone(),
+            islands: p.islands.clone(),
+            broad_phase: p.broad_phase.clone(),
+            narrow_phase: p.narrow_phase.clone(),
+            impulse_joints: p.impulse_joints.clone(),
+            multibody_joints: p.multibody_joints.clone(),
+            tip: self.tip,
+            yaw: self.yaw,
+        }
+    }
+
+    /// Puts the world back to a snapshot taken from this world.
+    pub fn restore(&mut self, s: &Snapshot) {
+        let p = &mut self.physics;
+        p.bodies.clone_from(&s.bodies);
+        p.colliders.clone_from(&s.colliders);
+        p.islands.clone_from(&s.islands);
+        p.broad_phase.clone_from(&s.broad_phase);
+        p.narrow_phase.clone_from(&s.narrow_phase);
+        p.impulse_joints.clone_from(&s.impulse_joints);
+        p.multibody_joints.clone_from(&s.multibody_joints);
+        self.tip = s.tip;
+        self.yaw = s.yaw;
+    }
+}
+
+pub(crate) fn v3(x: f64, y: f64, z: f64) -> Vector {
+    Vector::new(x as f32, y as f32, z as f32)
+}
