@@ -1,1 +1,67 @@
-fn main(){}
+//! `phim`: the front door. Each subcommand parses its arguments here and calls the
+//! library crates; the work itself lives in them.
+
+mod push_cmd;
+mod scene_cmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use world::Config;
+
+#[derive(Parser)]
+#[command(
+    name = "phim",
+    version,
+    about = "Retrieve a target from a cluttered shelf by pushing obstacles aside (PHIM).",
+    long_about = "Retrieve a target from a cluttered shelf by pushing obstacles aside (PHIM).\n\n\
+        Scenes are TOML files (see scenes/example.toml) or the original code's config.txt \
+        format (scenes/paper/S1.txt ... M10.txt). Units are metres in Baxter's base frame: \
+        x into the shelf, y to the robot's left, z up."
+)]
+struct Cli {
+    /// A TOML file overriding any constant of the config (shelf, objects, pusher, physics,
+    /// feasibility, planner); keys left out keep the paper's defaults.
+    #[arg(long, global = true, value_name = "FILE")]
+    config: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Load and check a scene and summarise it, or generate a random one.
+    Scene(scene_cmd::SceneArgs),
+    /// Simulate one push of the pusher's tip through waypoints, from the scene's start.
+    Push(push_cmd::PushArgs),
+}
+
+/// A failure to report: the message, and the exit code.
+pub struct Failure(pub String);
+
+impl<E: std::fmt::Display> From<E> for Failure {
+    fn from(e: E) -> Failure {
+        Failure(e.to_string())
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let run = || -> Result<(), Failure> {
+        let config = match &cli.config {
+            Some(path) => Config::load(path)?,
+            None => Config::default(),
+        };
+        match &cli.command {
+            Command::Scene(args) => scene_cmd::run(args, &config),
+            Command::Push(args) => push_cmd::run(args, &config),
+        }
+    };
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -244,3 +244,48 @@ impl Default for PlannerConfig {
         }
     }
 }
+
+/// A config file that cannot be used.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+pub struct ConfigError {
+    pub file: String,
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+impl Config {
+    /// Parses a TOML config: every key optional, unknown keys rejected, numbers finite.
+    pub fn from_toml(text: &str, file: &str) -> Result<Config, ConfigError> {
+        let config: Config = toml::from_str(text).map_err(|e| ConfigError {
+            file: file.to_string(),
+            line: e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1),
+            message: e.message().trim().to_string(),
+        })?;
+        // Every number in the config is a float, an integer or an array of them: walk the
+        // TOML value to find one that is not finite, and name its key.
+        let value = toml::Value::try_from(&config).map_err(|e| ConfigError { file: file.into(), line: None, message: e.to_string() })?;
+        if let Some(key) = first_non_finite(&value, String::new()) {
+            return Err(ConfigError { file: file.to_string(), line: None, message: format!("{key} is not a finite number") });
+        }
+        Ok(config)
+    }
+
+    /// Reads a TOML config file.
+    pub fn load(path: &std::path::Path) -> Result<Config, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError { file: file.clone(), line: None, message: e.to_string() })?;
+        Config::from_toml(&text, &file)
+    }
+}
+
+fn first_non_finite(value: &toml::Value, key: String) -> Option<String> {
+    match value {
+        toml::Value::Float(f) if !f.is_finite() => Some(key),
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
+            first_non_finite(v, if key.is_empty() { k.clone() } else { format!("{key}.{k}") })
+        }),
+        toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| first_non_finite(v, format!("{key}[{i}]"))),
+        _ => None,
+    }
+}

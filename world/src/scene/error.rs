@@ -41,6 +41,8 @@ pub enum SceneErrorKind {
     Overlap { other: String, depth_mm: f64 },
     #[error("lies outside the shelf interior (x {x_range:?}, y {y_range:?}) by {by_mm:.1} mm")]
     OutsideShelf { by_mm: f64, x_range: [f64; 2], y_range: [f64; 2] },
+    #[error("its recorded position would have to move {shift_mm:.1} mm to clear the others and the walls, more than the importer corrects")]
+    CannotReconcile { shift_mm: f64 },
     #[error("{count} obstacles, more than the {max} a scene may hold")]
     TooManyObstacles { count: usize, max: usize },
 }

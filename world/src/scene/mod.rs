@@ -9,6 +9,7 @@ mod error;
 mod generate;
 mod native;
 mod original;
+pub mod reconcile;
 mod validate;
 
 pub use error::{Location, SceneError, SceneErrorKind};
@@ -206,15 +207,23 @@ pub struct LoadOptions {
     pub original_shapes: OriginalShapes,
 }
 
+/// A scene as loaded, with notes on anything the loader corrected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    pub scene: Scene,
+    /// One line per correction, naming the file, line and object.
+    pub notes: Vec<String>,
+}
+
 /// Loads and validates a scene: TOML (`.toml`) or the original `config.txt` format (any
 /// other extension).
-pub fn load(path: &Path, config: &Config, options: LoadOptions) -> Result<Scene, SceneError> {
+pub fn load(path: &Path, config: &Config, options: LoadOptions) -> Result<Loaded, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::new(&file, None, SceneErrorKind::Io(e.to_string())))?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if path.extension().is_some_and(|e| e == "toml") {
-        parse_toml(&text, &file, &stem, config)
+        parse_toml(&text, &file, &stem, config).map(|scene| Loaded { scene, notes: Vec::new() })
     } else {
         parse_original(&text, &file, &stem, config, options.original_shapes)
     }

@@ -57,7 +57,7 @@ struct ObjectFile {
 
 /// Reads and validates a TOML scene file.
 pub fn load_toml(path: &Path, config: &Config) -> Result<Scene, SceneError> {
-    super::load(path, config, Default::default())
+    super::load(path, config, Default::default()).map(|loaded| loaded.scene)
 }
 
 /// Parses and validates TOML scene text; `file` names it in errors, `default_name`

@@ -8,8 +8,9 @@
 //! Positions are in Baxter's base frame. Where the file gives a gripper pose, the pusher's
 //! tip starts at its (x, y); elsewhere at the config's start, the original's (0.72, −0.30).
 
+use super::reconcile::separate;
 use super::validate::{validate_at, SceneLocations};
-use super::{Location, Object, PusherStart, Scene, SceneError, SceneErrorKind, Shape, Shelf};
+use super::{Loaded, Location, Object, PusherStart, Scene, SceneError, SceneErrorKind, Shape, Shelf};
 use crate::config::Config;
 
 /// Which shapes the original format's obstacles get (the file itself has only positions).
@@ -48,14 +49,16 @@ enum Section {
     Gripper,
 }
 
-/// Parses and validates a scene in the original format.
+/// Parses a scene in the original format, separates objects whose recorded positions
+/// overlap or leave the shelf (see [`super::reconcile`]; each move becomes a note), and
+/// validates the result.
 pub fn parse_original(
     text: &str,
     file: &str,
     name: &str,
     config: &Config,
     shapes: OriginalShapes,
-) -> Result<Scene, SceneError> {
+) -> Result<Loaded, SceneError> {
     if text.trim().is_empty() {
         return Err(SceneError::new(file, None, SceneErrorKind::Empty));
     }
@@ -138,7 +141,7 @@ pub fn parse_original(
             friction: YCB_FRICTION,
         },
     };
-    let scene = Scene {
+    let mut scene = Scene {
         name: name.to_string(),
         shelf: Shelf::from_config(&config.shelf),
         pusher,
@@ -160,6 +163,26 @@ pub fn parse_original(
             .map(|(i, &(_, line))| Location { line: Some(line), key: format!("obstacle {}", i + 1) })
             .collect(),
     };
+    let describe = |index: usize| if index == 0 { locations.target.clone() } else { locations.obstacles.get(index - 1).cloned() };
+    let adjustments = separate(&mut scene).map_err(|(index, shift)| {
+        SceneError::new(file, describe(index), SceneErrorKind::CannotReconcile { shift_mm: shift * 1e3 })
+    })?;
     validate_at(&scene, file, &locations)?;
-    Ok(scene)
+    let notes = adjustments
+        .iter()
+        .map(|a| {
+            let loc = describe(a.index).unwrap_or_default();
+            format!(
+                "{file}:{}: {}: moved {:.1} mm, from ({:.4}, {:.4}) to ({:.4}, {:.4}), to clear an overlap or a wall",
+                loc.line.unwrap_or(0),
+                loc.key,
+                a.distance() * 1e3,
+                a.from[0],
+                a.from[1],
+                a.to[0],
+                a.to[1]
+            )
+        })
+        .collect();
+    Ok(Loaded { scene, notes })
 }
