@@ -1,0 +1,180 @@
+//! The shelf in rapier: pushes move what they touch, infeasible pushes are caught, and the
+//! same state and push give the same bytes.
+
+use std::path::PathBuf;
+use world::physics::{Infeasibility, PushError};
+use world::scene::{self, LoadOptions, Shape};
+use world::{Config, Scene, ShelfWorld};
+
+fn scene_with(config: &Config, target: [f64; 2], obstacles: &[[f64; 2]]) -> Scene {
+    Scene::with_cylinders(config, "test", target, obstacles)
+}
+
+fn s2(config: &Config) -> Scene {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    scene::load(&path, config, LoadOptions::default()).unwrap().scene
+}
+
+/// The first sweep of the original PHIM plan for S2 (shared/scenes/paper/plans/S2_PHIM.txt).
+const S2_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
+
+#[test]
+fn a_pushed_cylinder_moves_in_the_push_direction() {
+    let c = Config::default();
+    for (dir, start, end) in [("+x", [0.80, -0.30], [0.95, -0.30]), ("+y", [0.92, -0.40], [0.92, -0.20]), ("-y", [0.92, -0.20], [0.92, -0.40])] {
+        let obstacle = [0.90, -0.30];
+        let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.05], &[obstacle]), &c);
+        world.place_pusher(start, 0.0);
+        let out = world.push(&[end], 0.1).unwrap();
+        assert!(out.feasible, "{dir}: {:?}", out.infeasibility);
+        let p = out.objects[1].position;
+        let moved = [p[0] - obstacle[0], p[1] - obstacle[1]];
+        let push = [end[0] - start[0], end[1] - start[1]];
+        let along = (moved[0] * push[0] + moved[1] * push[1]) / (push[0].hypot(push[1]));
+        assert!(along > 0.03, "{dir}: moved {moved:?}");
+        assert!(out.objects[1].tilt_deg < 5.0, "{dir}: tilted {}", out.objects[1].tilt_deg);
+        // The target, far away, stays where it was.
+        let t = out.objects[0].position;
+        assert!((t[0] - 1.15).abs() < 1e-4 && (t[1] + 0.05).abs() < 1e-4, "{dir}: target at {t:?}");
+    }
+}
+
+#[test]
+fn a_sweep_that_drives_an_object_into_a_wall_is_infeasible() {
+    let c = Config::default();
+    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c);
+    world.place_pusher([0.92, -0.16], 0.0);
+    let out = world.push(&[[0.92, 0.0]], 0.1).unwrap();
+    assert!(!out.feasible);
+    match out.infeasibility {
+        Some(Infeasibility::WallMoved { ref wall, displacement }) => {
+            assert_eq!(wall, "left");
+            assert!(displacement > c.feasibility.wall_displacement);
+        }
+        Some(Infeasibility::PusherBlocked { id, .. }) => assert_eq!(id, 1),
+        ref other => panic!("expected a wall moved or a blocked pusher, got {other:?}"),
+    }
+    // The same sweep stopping short of the wall is fine.
+    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c);
+    world.place_pusher([0.92, -0.16], 0.0);
+    assert!(world.push(&[[0.92, -0.11]], 0.1).unwrap().feasible);
+}
+
+#[test]
+fn an_object_knocked_over_is_detected() {
+    // A slender can on a grippy table, pushed at mid-height: friction holds its foot and it
+    // tips (tipping comes first when r / push height < μ: 0.02 / 0.117 < 1).
+    let c = Config::default();
+    let mut s = scene_with(&c, [1.15, -0.05], &[[0.90, -0.30]]);
+    s.obstacles[0].shape = Shape::Cylinder { radius: 0.02, height: 0.235 };
+    let push = |s: &Scene| {
+        let mut world = ShelfWorld::new(s, &c);
+        world.place_pusher([0.85, -0.30], 0.0);
+        world.push(&[[0.98, -0.30]], 0.1).unwrap()
+    };
+    s.shelf.table_friction = 1.0;
+    match push(&s).infeasibility {
+        Some(Infeasibility::ObjectToppled { id: 1, tilt_deg }) => assert!(tilt_deg > 30.0),
+        other => panic!("expected obstacle 1 toppled, got {other:?}"),
+    }
+    // On the original's slippery table (friction 0.05) the same can slides instead.
+    s.shelf.table_friction = 0.05;
+    let out = push(&s);
+    assert!(out.feasible, "{:?}", out.infeasibility);
+    assert!(out.objects[1].tilt_deg < 10.0);
+    assert!(out.objects[1].position[0] > 0.95, "slid to {:?}", out.objects[1].position);
+}
+
+#[test]
+fn an_object_pushed_off_the_table_falls() {
+    // No back wall, and a table that ends 5 cm behind the object.
+    let c = Config::default();
+    let mut s = scene_with(&c, [1.0, -0.05], &[[1.15, -0.30]]);
+    s.shelf.walls.retain(|w| w.name != "back");
+    s.shelf.table_x[1] = 1.20;
+    let mut world = ShelfWorld::new(&s, &c);
+    world.place_pusher([1.10, -0.30], 0.0);
+    let out = world.push(&[[1.30, -0.30]], 0.2).unwrap();
+    assert_eq!(out.infeasibility, Some(Infeasibility::ObjectFell { id: 1 }));
+}
+
+#[test]
+fn the_same_scene_and_push_give_identical_bytes() {
+    let c = Config::default();
+    let s = s2(&c);
+    let run = || {
+        let mut world = ShelfWorld::new(&s, &c);
+        let out = world.push(&S2_SWEEP, 0.1).unwrap();
+        serde_json::to_vec(&out).unwrap()
+    };
+    let first = run();
+    assert_eq!(first, run());
+    // And the push did something: it is not equal to doing nothing.
+    let still = serde_json::to_vec(&ShelfWorld::new(&s, &c).object_poses()).unwrap();
+    assert_ne!(first, still);
+}
+
+#[test]
+fn a_restored_snapshot_continues_exactly_as_the_original() {
+    let c = Config::default();
+    let s = s2(&c);
+    let mut world = ShelfWorld::new(&s, &c);
+    let first = world.push(&S2_SWEEP[..1], 0.1).unwrap();
+    assert!(first.feasible);
+    let mid = world.snapshot();
+    let rest = world.push(&S2_SWEEP[1..], 0.1).unwrap();
+
+    // Something else in between, then back to the snapshot: the same continuation.
+    world.place_pusher([0.9, -0.5], 0.0);
+    world.push(&[[1.0, -0.5]], 0.1).unwrap();
+    world.restore(&mid);
+    let again = world.push(&S2_SWEEP[1..], 0.1).unwrap();
+    assert_eq!(serde_json::to_vec(&rest).unwrap(), serde_json::to_vec(&again).unwrap());
+
+    // An uninterrupted world agrees with the restored one at every step.
+    let mut a = ShelfWorld::new(&s, &c);
+    a.push(&S2_SWEEP[..1], 0.1).unwrap();
+    let snap = a.snapshot();
+    let mut b = ShelfWorld::new(&s, &c);
+    b.restore(&snap);
+    for step in 0..200 {
+        a.step();
+        b.step();
+        let (pa, pb) = (a.object_poses(), b.object_poses());
+        if let Some(i) = (0..pa.len()).find(|&i| pa[i] != pb[i]) {
+            panic!("step {step}: object {} differs: {:?} vs {:?}", pa[i].id, pa[i], pb[i]);
+        }
+    }
+}
+
+#[test]
+fn halving_the_time_step_moves_s2_by_less_than_5_mm() {
+    let c = Config::default();
+    let s = s2(&c);
+    let mut fine = c.clone();
+    fine.physics.dt /= 2.0;
+    let coarse = ShelfWorld::new(&s, &c).push(&S2_SWEEP, 0.1).unwrap();
+    let detailed = ShelfWorld::new(&s, &fine).push(&S2_SWEEP, 0.1).unwrap();
+    assert!(coarse.feasible && detailed.feasible);
+    let worst = coarse
+        .objects
+        .iter()
+        .zip(&detailed.objects)
+        .map(|(a, b)| (a.position[0] - b.position[0]).hypot(a.position[1] - b.position[1]))
+        .fold(0.0, f64::max);
+    assert!(worst < 0.005, "dt {} vs {}: objects differ by up to {:.1} mm", c.physics.dt, fine.physics.dt, worst * 1e3);
+    // The sweep did move objects by more than that difference.
+    let moved = coarse.objects.iter().zip(s.objects()).map(|(a, o)| (a.position[0] - o.position[0]).hypot(a.position[1] - o.position[1]));
+    assert!(moved.fold(0.0, f64::max) > 0.05);
+}
+
+#[test]
+fn bad_pushes_are_errors_not_panics() {
+    let c = Config::default();
+    let mut world = ShelfWorld::new(&s2(&c), &c);
+    assert!(matches!(world.push(&[[f64::NAN, 0.0]], 0.1), Err(PushError::NonFiniteWaypoint { index: 0, .. })));
+    assert!(matches!(world.push(&[[0.8, -0.3], [0.9, f64::INFINITY]], 0.1), Err(PushError::NonFiniteWaypoint { index: 1, .. })));
+    assert!(matches!(world.push(&[[0.8, -0.3]], 0.0), Err(PushError::BadSpeed(_))));
+    assert!(matches!(world.push(&[[0.8, -0.3]], f64::NAN), Err(PushError::BadSpeed(_))));
+    assert!(matches!(world.push(&[[100.0, -0.3]], 0.1), Err(PushError::TooLong { .. })));
+}
