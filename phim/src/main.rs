@@ -1,8 +1,10 @@
 //! `phim`: the front door. Each subcommand parses its arguments here and calls the
 //! library crates; the work itself lives in them.
 
+mod demo_cmd;
 mod push_cmd;
 mod scene_cmd;
+mod svg;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -34,6 +36,8 @@ enum Command {
     Scene(scene_cmd::SceneArgs),
     /// Simulate one push of the pusher's tip through waypoints, from the scene's start.
     Push(push_cmd::PushArgs),
+    /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
+    Demo(demo_cmd::DemoArgs),
 }
 
 /// A failure to report: the message, and the exit code.
@@ -43,6 +47,16 @@ impl<E: std::fmt::Display> From<E> for Failure {
     fn from(e: E) -> Failure {
         Failure(e.to_string())
     }
+}
+
+/// Writes a file the user asked for, saying so on stderr.
+pub fn write_file(path: &std::path::Path, contents: &str) -> Result<(), Failure> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Failure(format!("{}: {e}", dir.display())))?;
+    }
+    std::fs::write(path, contents).map_err(|e| Failure(format!("{}: {e}", path.display())))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
 }
 
 fn main() -> ExitCode {
@@ -55,6 +69,7 @@ fn main() -> ExitCode {
         match &cli.command {
             Command::Scene(args) => scene_cmd::run(args, &config),
             Command::Push(args) => push_cmd::run(args, &config),
+            Command::Demo(args) => demo_cmd::run(args, &config),
         }
     };
     match run() {

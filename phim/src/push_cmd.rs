@@ -23,6 +23,9 @@ pub struct PushArgs {
     /// Shapes of an original-format scene's obstacles.
     #[arg(long, value_enum, default_value_t = ShapesArg::Cylinders)]
     pub shapes: ShapesArg,
+    /// Draw the scene before and after the push, with the tip's path, into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
     /// Print the outcome as JSON.
     #[arg(long)]
     pub json: bool,
@@ -34,10 +37,19 @@ pub fn run(args: &PushArgs, config: &Config) -> Result<(), Failure> {
     let speed = args.speed.unwrap_or(config.pusher.speed);
     let mut world = ShelfWorld::new(&scene, config);
     let outcome = world.push(&waypoints, speed)?;
+    if let Some(path) = &args.svg {
+        crate::write_file(path, &crate::svg::render(&scene, &config.pusher, &waypoints, Some(&outcome.objects)))?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&outcome)?);
         return Ok(());
     }
+    print_outcome(&scene, &outcome);
+    Ok(())
+}
+
+/// The outcome as a table: feasibility, then each object's end pose and displacement.
+pub fn print_outcome(scene: &world::Scene, outcome: &world::PushOutcome) {
     match &outcome.infeasibility {
         None => println!("feasible"),
         Some(reason) => println!("infeasible: {reason}"),
@@ -55,7 +67,6 @@ pub fn run(args: &PushArgs, config: &Config) -> Result<(), Failure> {
             pose.tilt_deg
         );
     }
-    Ok(())
 }
 
 /// Parses "x,y;x,y;..." into points, naming the bad item.

@@ -41,6 +41,9 @@ pub struct SceneArgs {
     /// Random scene: `cylinders` only or `ycb` mixed shapes.
     #[arg(long, value_enum, default_value_t = ShapesArg::Cylinders, requires = "random")]
     pub mix: ShapesArg,
+    /// Draw the scene from above into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
     /// Write the generated scene to this TOML file.
     #[arg(long, value_name = "FILE", requires = "random")]
     pub out: Option<PathBuf>,
@@ -86,12 +89,14 @@ pub fn run(args: &SceneArgs, config: &Config) -> Result<(), Failure> {
             };
             let scene = scene::generate(&options, config)?;
             if let Some(out) = &args.out {
-                std::fs::write(out, scene::to_toml(&scene)?).map_err(|e| Failure(format!("{}: {e}", out.display())))?;
-                eprintln!("wrote {}", out.display());
+                crate::write_file(out, &scene::to_toml(&scene)?)?;
             }
             scene
         }
     };
+    if let Some(path) = &args.svg {
+        crate::write_file(path, &crate::svg::render(&scene, &config.pusher, &[], None))?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&scene)?);
     } else {

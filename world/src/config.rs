@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 /// All tunable constants.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     pub shelf: ShelfConfig,
@@ -18,19 +18,6 @@ pub struct Config {
     pub physics: PhysicsConfig,
     pub feasibility: FeasibilityConfig,
     pub planner: PlannerConfig,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Config {
-            shelf: ShelfConfig::default(),
-            objects: ObjectDefaults::default(),
-            pusher: PusherConfig::default(),
-            physics: PhysicsConfig::default(),
-            feasibility: FeasibilityConfig::default(),
-            planner: PlannerConfig::default(),
-        }
-    }
 }
 
 /// The shelf of the original simulation, in Baxter's base frame (metres).

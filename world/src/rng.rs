@@ -34,7 +34,7 @@ impl Rng {
 
     /// Uniform in 0..n (n > 0), without modulo bias worth speaking of for small n.
     pub fn below(&mut self, n: usize) -> usize {
-        ((self.next_u64() >> 11) as u128 * n as u128 >> 53) as usize
+        (((self.next_u64() >> 11) as u128 * n as u128) >> 53) as usize
     }
 }
 

@@ -107,7 +107,7 @@ fn attempt(o: &GeneratorOptions, config: &Config, rng: &mut Rng) -> Option<Scene
             YCB_SHAPES.to_vec()
         }
     };
-    let mean_area = palette.iter().map(|s| area(s)).sum::<f64>() / palette.len() as f64;
+    let mean_area = palette.iter().map(area).sum::<f64>() / palette.len() as f64;
     let free_area = (x1 - x0) * (y1 - y0);
     let scale = (MAX_COVER * free_area / (o.obstacles as f64 * mean_area)).sqrt().min(1.0);
 
