@@ -1,3 +1,5 @@
+#![doc = include_str!("../../README.md")]
+
 //! The world of phim: scenes of a shelf, a target and obstacles, their files, and their
 //! physics in rapier.
 //!
