@@ -30,7 +30,7 @@ pub fn run(args: &DemoArgs, config: &Config) -> Result<(), Failure> {
     // The original plan's sweep starts at (0.72, −0.30); S2's recorded gripper is 0.1 mm off it.
     scene.pusher.tip = [0.72, -0.30];
     println!("S2, first sweep of the original PHIM plan: tip {:?} then {:?}", scene.pusher.tip, S2_FIRST_SWEEP);
-    let mut world = ShelfWorld::new(&scene, config);
+    let mut world = ShelfWorld::new(&scene, config)?;
     let started = std::time::Instant::now();
     let outcome = world.push(&S2_FIRST_SWEEP, config.pusher.speed)?;
     let elapsed = started.elapsed();

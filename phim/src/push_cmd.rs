@@ -35,7 +35,7 @@ pub fn run(args: &PushArgs, config: &Config) -> Result<(), Failure> {
     let scene = scene::load(&args.file, config, args.shapes.load_options())?.scene;
     let waypoints = parse_waypoints(&args.waypoints)?;
     let speed = args.speed.unwrap_or(config.pusher.speed);
-    let mut world = ShelfWorld::new(&scene, config);
+    let mut world = ShelfWorld::new(&scene, config)?;
     let outcome = world.push(&waypoints, speed)?;
     if let Some(path) = &args.svg {
         crate::write_file(path, &crate::svg::render(&scene, &config.pusher, &waypoints, Some(&outcome.objects)))?;

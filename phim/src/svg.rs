@@ -7,6 +7,7 @@
 use world::footprint::{rect_corners, Footprint, Vec2};
 use world::physics::ObjectPose;
 use world::config::PusherConfig;
+use world::scene::stick_footprints;
 use world::Scene;
 
 const PX_PER_M: f64 = 1000.0;
@@ -40,17 +41,12 @@ impl View {
     }
 }
 
-/// The stick's outline seen from above, its tip at `tip`, pointing along +x: the back and
-/// middle cylinders and the finger, as rectangles.
-fn stick(view: &View, pusher: &PusherConfig, tip: Vec2) -> String {
-    let origin = tip[0] - pusher.tip_offset;
-    let part = |from: f64, to: f64, half_width: f64| {
-        let f = Footprint::Rect { center: [origin + (from + to) / 2.0, tip[1]], half: [(to - from) / 2.0, half_width], yaw: 0.0 };
-        view.footprint(&f, "fill=\"#2ca02c\" fill-opacity=\"0.25\" stroke=\"#2ca02c\"")
-    };
-    part(pusher.back_extent[0], pusher.back_extent[1], pusher.back_radius)
-        + &part(pusher.middle_extent[0], pusher.middle_extent[1], pusher.middle_radius)
-        + &part(pusher.middle_extent[1], pusher.tip_offset, pusher.finger_width / 2.0)
+/// The stick's outline seen from above, its tip at `tip`.
+fn stick(view: &View, pusher: &PusherConfig, tip: Vec2, yaw: f64) -> String {
+    stick_footprints(pusher, tip, yaw)
+        .iter()
+        .map(|part| view.footprint(part, "fill=\"#2ca02c\" fill-opacity=\"0.25\" stroke=\"#2ca02c\""))
+        .collect()
 }
 
 /// The scene, with an optional pusher path (tip positions) and the objects' poses after.
@@ -107,7 +103,7 @@ pub fn render(scene: &Scene, pusher: &PusherConfig, path: &[Vec2], after: Option
             1,
         );
     }
-    out += &stick(&view, pusher, *tip_path.last().unwrap_or(&scene.pusher.tip));
+    out += &stick(&view, pusher, *tip_path.last().unwrap_or(&scene.pusher.tip), scene.pusher.yaw);
     let (u, v) = view.page(scene.pusher.tip);
     out += &format!("<circle cx=\"{u:.1}\" cy=\"{v:.1}\" r=\"5\" fill=\"#2ca02c\"/>\n");
     let legend = match after {

@@ -72,6 +72,21 @@ fn push_json_has_the_outcome_and_is_identical_across_processes() {
 }
 
 #[test]
+fn push_draws_the_scene_before_and_after() {
+    let dir = std::env::temp_dir().join(format!("phim-svg-{}", std::process::id()));
+    let svg = dir.join("s2.svg");
+    let o = phim(&["push", "scenes/paper/S2.txt", "--waypoints", S2_SWEEP, "--svg", svg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    // Eight cylinders twice (dashed before, filled after), plus the tip's start dot.
+    assert_eq!(text.matches("<circle").count(), 17, "{text}");
+    assert_eq!(text.matches("stroke-dasharray").count(), 8);
+    assert!(text.contains("<polyline"), "the tip's path is drawn");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn an_infeasible_push_still_exits_zero_and_says_why() {
     // Straight into the right wall from beside obstacle 7.
     let o = phim(&["push", "scenes/paper/S2.txt", "--waypoints", "0.72,-0.45;1.02,-0.45;1.02,-0.60"]);

@@ -12,7 +12,7 @@ use world::{Config, PushOutcome, Scene, ShelfWorld};
 const S2_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
 
 fn outcome(scene: &Scene, config: &Config, speed: f64) -> (PushOutcome, f64) {
-    let mut world = ShelfWorld::new(scene, config);
+    let mut world = ShelfWorld::new(scene, config).unwrap();
     let start = world.snapshot();
     let out = world.push(&S2_SWEEP, speed).unwrap();
     // Time enough pushes for a stable mean.

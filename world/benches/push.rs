@@ -16,7 +16,7 @@ const S2_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045
 fn s2_world(config: &Config) -> ShelfWorld {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
     let scene = scene::load(&path, config, LoadOptions::default()).unwrap().scene;
-    ShelfWorld::new(&scene, config)
+    ShelfWorld::new(&scene, config).unwrap()
 }
 
 fn benches(c: &mut Criterion) {

@@ -255,7 +255,59 @@ impl Config {
         if let Some(key) = first_non_finite(&value, String::new()) {
             return Err(ConfigError { file: file.to_string(), line: None, message: format!("{key} is not a finite number") });
         }
+        config.validate().map_err(|message| ConfigError { file: file.to_string(), line: None, message })?;
         Ok(config)
+    }
+
+    /// Checks that every constant is usable: positive sizes and rates, ordered ranges.
+    /// The message names the key and the value.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be positive")) };
+        let non_negative = |key: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be zero or more")) };
+        let below = |key: &str, v: f64, max: f64| if v <= max { Ok(()) } else { Err(format!("{key} = {v} must be at most {max}")) };
+        let (sh, o, p, ph, f, pl) = (&self.shelf, &self.objects, &self.pusher, &self.physics, &self.feasibility, &self.planner);
+        non_negative("shelf.table_friction", sh.table_friction)?;
+        positive("shelf.back_x - shelf.front_x", sh.back_x - sh.front_x)?;
+        positive("shelf.left_y - shelf.right_y", sh.left_y - sh.right_y)?;
+        positive("shelf.wall_thickness", sh.wall_thickness)?;
+        positive("shelf.wall_height", sh.wall_height)?;
+        positive("shelf.wall_mass", sh.wall_mass)?;
+        non_negative("shelf.wall_friction", sh.wall_friction)?;
+        positive("objects.radius", o.radius)?;
+        positive("objects.height", o.height)?;
+        positive("objects.mass", o.mass)?;
+        non_negative("objects.obstacle_friction", o.obstacle_friction)?;
+        non_negative("objects.target_friction", o.target_friction)?;
+        positive("pusher.height", p.height)?;
+        positive("pusher.back_radius", p.back_radius)?;
+        positive("pusher.middle_radius", p.middle_radius)?;
+        positive("pusher.finger_width", p.finger_width)?;
+        positive("pusher.finger_height", p.finger_height)?;
+        positive("pusher.back_extent length", p.back_extent[1] - p.back_extent[0])?;
+        positive("pusher.middle_extent length", p.middle_extent[1] - p.middle_extent[0])?;
+        positive("pusher.tip_offset beyond middle_extent", p.tip_offset - p.middle_extent[1])?;
+        non_negative("pusher.friction", p.friction)?;
+        positive("pusher.speed", p.speed)?;
+        positive("physics.dt", ph.dt)?;
+        below("physics.dt", ph.dt, 0.1)?;
+        if !(1..=64).contains(&ph.solver_iterations) {
+            return Err(format!("physics.solver_iterations = {} must be 1 to 64", ph.solver_iterations));
+        }
+        positive("physics.length_unit", ph.length_unit)?;
+        positive("physics.settle_linear_speed", ph.settle_linear_speed)?;
+        positive("physics.settle_angular_speed", ph.settle_angular_speed)?;
+        positive("physics.max_settle_time", ph.max_settle_time)?;
+        below("physics.max_settle_time", ph.max_settle_time, 60.0)?;
+        non_negative("physics.gravity", ph.gravity)?;
+        positive("feasibility.wall_displacement", f.wall_displacement)?;
+        positive("feasibility.topple_angle_deg", f.topple_angle_deg)?;
+        below("feasibility.topple_angle_deg", f.topple_angle_deg, 90.0)?;
+        positive("feasibility.fall_depth", f.fall_depth)?;
+        positive("feasibility.blocked_penetration", f.blocked_penetration)?;
+        non_negative("planner.persistence_nu", pl.persistence_nu)?;
+        non_negative("planner.gripper_width_h", pl.gripper_width_h)?;
+        positive("planner.path_width", pl.path_width)?;
+        non_negative("planner.uct_c", pl.uct_c)
     }
 
     /// Reads a TOML config file.

@@ -38,7 +38,7 @@ fn generated_scenes_never_overlap_and_fill_the_path_band() {
                 let o = GeneratorOptions { shapes, min_in_path: n.min(3), min_gap: 0.004, ..options(seed, n) };
                 let s = scene::generate(&o, &c).unwrap_or_else(|e| panic!("n {n} seed {seed}: {e}"));
                 assert_eq!(s.obstacles.len(), n);
-                scene::validate(&s, "generated").unwrap();
+                scene::validate(&s, &c, "generated").unwrap();
                 let objects: Vec<_> = s.objects().collect();
                 for (i, a) in objects.iter().enumerate() {
                     for b in &objects[..i] {

@@ -23,7 +23,7 @@ fn a_pushed_cylinder_moves_in_the_push_direction() {
     let c = Config::default();
     for (dir, start, end) in [("+x", [0.80, -0.30], [0.95, -0.30]), ("+y", [0.92, -0.40], [0.92, -0.20]), ("-y", [0.92, -0.20], [0.92, -0.40])] {
         let obstacle = [0.90, -0.30];
-        let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.05], &[obstacle]), &c);
+        let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.05], &[obstacle]), &c).unwrap();
         world.place_pusher(start, 0.0);
         let out = world.push(&[end], 0.1).unwrap();
         assert!(out.feasible, "{dir}: {:?}", out.infeasibility);
@@ -42,7 +42,7 @@ fn a_pushed_cylinder_moves_in_the_push_direction() {
 #[test]
 fn a_sweep_that_drives_an_object_into_a_wall_is_infeasible() {
     let c = Config::default();
-    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c);
+    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c).unwrap();
     world.place_pusher([0.92, -0.16], 0.0);
     let out = world.push(&[[0.92, 0.0]], 0.1).unwrap();
     assert!(!out.feasible);
@@ -55,7 +55,7 @@ fn a_sweep_that_drives_an_object_into_a_wall_is_infeasible() {
         ref other => panic!("expected a wall moved or a blocked pusher, got {other:?}"),
     }
     // The same sweep stopping short of the wall is fine.
-    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c);
+    let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.40], &[[0.90, -0.06]]), &c).unwrap();
     world.place_pusher([0.92, -0.16], 0.0);
     assert!(world.push(&[[0.92, -0.11]], 0.1).unwrap().feasible);
 }
@@ -68,7 +68,7 @@ fn an_object_knocked_over_is_detected() {
     let mut s = scene_with(&c, [1.15, -0.05], &[[0.90, -0.30]]);
     s.obstacles[0].shape = Shape::Cylinder { radius: 0.02, height: 0.235 };
     let push = |s: &Scene| {
-        let mut world = ShelfWorld::new(s, &c);
+        let mut world = ShelfWorld::new(s, &c).unwrap();
         world.place_pusher([0.85, -0.30], 0.0);
         world.push(&[[0.98, -0.30]], 0.1).unwrap()
     };
@@ -92,7 +92,7 @@ fn an_object_pushed_off_the_table_falls() {
     let mut s = scene_with(&c, [1.0, -0.05], &[[1.15, -0.30]]);
     s.shelf.walls.retain(|w| w.name != "back");
     s.shelf.table_x[1] = 1.20;
-    let mut world = ShelfWorld::new(&s, &c);
+    let mut world = ShelfWorld::new(&s, &c).unwrap();
     world.place_pusher([1.10, -0.30], 0.0);
     let out = world.push(&[[1.30, -0.30]], 0.2).unwrap();
     assert_eq!(out.infeasibility, Some(Infeasibility::ObjectFell { id: 1 }));
@@ -103,14 +103,14 @@ fn the_same_scene_and_push_give_identical_bytes() {
     let c = Config::default();
     let s = s2(&c);
     let run = || {
-        let mut world = ShelfWorld::new(&s, &c);
+        let mut world = ShelfWorld::new(&s, &c).unwrap();
         let out = world.push(&S2_SWEEP, 0.1).unwrap();
         serde_json::to_vec(&out).unwrap()
     };
     let first = run();
     assert_eq!(first, run());
     // And the push did something: it is not equal to doing nothing.
-    let still = serde_json::to_vec(&ShelfWorld::new(&s, &c).object_poses()).unwrap();
+    let still = serde_json::to_vec(&ShelfWorld::new(&s, &c).unwrap().object_poses()).unwrap();
     assert_ne!(first, still);
 }
 
@@ -118,7 +118,7 @@ fn the_same_scene_and_push_give_identical_bytes() {
 fn a_restored_snapshot_continues_exactly_as_the_original() {
     let c = Config::default();
     let s = s2(&c);
-    let mut world = ShelfWorld::new(&s, &c);
+    let mut world = ShelfWorld::new(&s, &c).unwrap();
     let first = world.push(&S2_SWEEP[..1], 0.1).unwrap();
     assert!(first.feasible);
     let mid = world.snapshot();
@@ -132,10 +132,10 @@ fn a_restored_snapshot_continues_exactly_as_the_original() {
     assert_eq!(serde_json::to_vec(&rest).unwrap(), serde_json::to_vec(&again).unwrap());
 
     // An uninterrupted world agrees with the restored one at every step.
-    let mut a = ShelfWorld::new(&s, &c);
+    let mut a = ShelfWorld::new(&s, &c).unwrap();
     a.push(&S2_SWEEP[..1], 0.1).unwrap();
     let snap = a.snapshot();
-    let mut b = ShelfWorld::new(&s, &c);
+    let mut b = ShelfWorld::new(&s, &c).unwrap();
     b.restore(&snap);
     for step in 0..200 {
         a.step();
@@ -153,8 +153,8 @@ fn halving_the_time_step_moves_s2_by_less_than_5_mm() {
     let s = s2(&c);
     let mut fine = c.clone();
     fine.physics.dt /= 2.0;
-    let coarse = ShelfWorld::new(&s, &c).push(&S2_SWEEP, 0.1).unwrap();
-    let detailed = ShelfWorld::new(&s, &fine).push(&S2_SWEEP, 0.1).unwrap();
+    let coarse = ShelfWorld::new(&s, &c).unwrap().push(&S2_SWEEP, 0.1).unwrap();
+    let detailed = ShelfWorld::new(&s, &fine).unwrap().push(&S2_SWEEP, 0.1).unwrap();
     assert!(coarse.feasible && detailed.feasible);
     let worst = coarse
         .objects
@@ -171,10 +171,25 @@ fn halving_the_time_step_moves_s2_by_less_than_5_mm() {
 #[test]
 fn bad_pushes_are_errors_not_panics() {
     let c = Config::default();
-    let mut world = ShelfWorld::new(&s2(&c), &c);
+    let mut world = ShelfWorld::new(&s2(&c), &c).unwrap();
     assert!(matches!(world.push(&[[f64::NAN, 0.0]], 0.1), Err(PushError::NonFiniteWaypoint { index: 0, .. })));
     assert!(matches!(world.push(&[[0.8, -0.3], [0.9, f64::INFINITY]], 0.1), Err(PushError::NonFiniteWaypoint { index: 1, .. })));
     assert!(matches!(world.push(&[[0.8, -0.3]], 0.0), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[0.8, -0.3]], f64::NAN), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[100.0, -0.3]], 0.1), Err(PushError::TooLong { .. })));
+}
+
+#[test]
+fn a_world_is_not_built_from_a_bad_scene_or_config() {
+    let c = Config::default();
+    let mut s = scene_with(&c, [1.15, -0.30], &[[0.90, -0.30]]);
+    s.obstacles[0].position[1] = f64::NAN;
+    match ShelfWorld::new(&s, &c) {
+        Err(world::physics::WorldError::Scene(e)) => assert!(e.to_string().contains("obstacles[0].position"), "{e}"),
+        other => panic!("expected a scene error, got {:?}", other.err()),
+    }
+    let mut bad = c.clone();
+    bad.physics.dt = 0.0;
+    let s = scene_with(&c, [1.15, -0.30], &[[0.90, -0.30]]);
+    assert!(matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(m)) if m.contains("physics.dt")));
 }

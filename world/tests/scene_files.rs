@@ -32,7 +32,7 @@ fn every_paper_scene_loads_with_one_target_and_seven_obstacles() {
             assert_eq!(s.target.id, 0);
             // Corrections of the recorded positions stay within the importer's bound.
             assert!(loaded.notes.len() <= 8, "{name}: {:?}", loaded.notes);
-            scene::validate(s, name).unwrap();
+            scene::validate(s, &config, name).unwrap();
             let boxes = s.obstacles.iter().filter(|o| matches!(o.shape, Shape::Box { .. })).count();
             assert_eq!(boxes, if shapes == OriginalShapes::Ycb { 3 } else { 0 }, "{name}");
         }
@@ -183,4 +183,29 @@ fn a_config_file_overrides_defaults_and_refuses_typos() {
     assert!(e.to_string().contains("dtt"), "{e}");
     let e = Config::from_toml("[shelf]\nfront_x = nan\n", "c.toml").unwrap_err();
     assert!(e.to_string().contains("shelf.front_x"), "{e}");
+}
+
+#[test]
+fn an_object_under_the_pusher_at_its_start_is_refused() {
+    // The tip starts at (0.72, -0.30); its finger reaches back 9.5 cm at 1.25 cm half-width.
+    let e = toml(&format!("{TARGET}[[obstacles]]\nposition = [0.72, -0.30]\n")).unwrap_err();
+    assert!(matches!(e.kind, SceneErrorKind::Overlap { ref other, .. } if other == "the pusher at its start"), "{e}");
+    assert!(e.to_string().starts_with("bad.toml:3: obstacles[0]"), "{e}");
+    // Beside the finger is fine.
+    toml(&format!("{TARGET}[[obstacles]]\nposition = [0.75, -0.36]\n")).unwrap();
+}
+
+#[test]
+fn unusable_config_values_are_refused_by_key() {
+    for (text, key) in [
+        ("[physics]\ndt = 0.0\n", "physics.dt"),
+        ("[physics]\ndt = 1.0\n", "physics.dt"),
+        ("[physics]\nsolver_iterations = 0\n", "physics.solver_iterations"),
+        ("[pusher]\nspeed = -0.1\n", "pusher.speed"),
+        ("[feasibility]\ntopple_angle_deg = 120.0\n", "feasibility.topple_angle_deg"),
+        ("[shelf]\nfront_x = 1.5\n", "shelf.back_x - shelf.front_x"),
+    ] {
+        let e = Config::from_toml(text, "c.toml").unwrap_err();
+        assert!(e.to_string().contains(key), "{text:?}: {e}");
+    }
 }

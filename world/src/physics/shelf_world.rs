@@ -6,6 +6,15 @@ use crate::scene::{Scene, Shape};
 use rapier3d::prelude::*;
 use std::f32::consts::FRAC_PI_2;
 
+/// Why a world could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum WorldError {
+    #[error("config: {0}")]
+    Config(String),
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+}
+
 /// A body of the scene in the rapier world.
 #[derive(Clone, Debug)]
 pub(crate) struct Body {
@@ -60,8 +69,11 @@ pub struct Snapshot {
 }
 
 impl ShelfWorld {
-    /// Builds the world of a (validated) scene, the pusher at the scene's start.
-    pub fn new(scene: &Scene, config: &Config) -> ShelfWorld {
+    /// Builds the world of a scene, the pusher at the scene's start. Checks the config and
+    /// the scene first: a NaN or an overlap never reaches the solver.
+    pub fn new(scene: &Scene, config: &Config) -> Result<ShelfWorld, WorldError> {
+        config.validate().map_err(WorldError::Config)?;
+        crate::scene::validate(scene, config, &scene.name)?;
         let pc = &config.physics;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -pc.gravity as f32);
@@ -166,7 +178,7 @@ impl ShelfWorld {
             table_y: shelf.table_y,
         };
         world.place_pusher(scene.pusher.tip, scene.pusher.yaw);
-        world
+        Ok(world)
     }
 
     /// Moves the pusher to a tip position and heading at once, without simulating the way

@@ -2,7 +2,7 @@
 //!
 //! Placement is rejection sampling on the footprints: a candidate is kept when it lies
 //! inside the shelf, at least `min_gap` from every placed object and from the pusher's
-//! finger. The first `min_in_path` obstacles are drawn inside the target's path band (the
+//! stick at its start. The first `min_in_path` obstacles are drawn inside the target's path band (the
 //! strip of width `path_width` from the open front to the target), the rest anywhere.
 //! Dense scenes would not fit with full-size objects (64 of the 7.8 cm cans cover more
 //! than the shelf), so objects shrink until their footprints cover at most a third of the
@@ -12,9 +12,9 @@
 
 use super::original::{YCB_FRICTION, YCB_MASS, YCB_PUSHER_HEIGHT, YCB_SHAPES};
 use super::validate::MAX_OBSTACLES;
-use super::{validate, Object, PusherStart, Scene, Shape, Shelf};
+use super::{stick_footprints, validate, Object, PusherStart, Scene, Shape, Shelf};
 use crate::config::Config;
-use crate::footprint::{distance_rect_rect, Footprint};
+use crate::footprint::Footprint;
 use crate::rng::Rng;
 
 /// Which shapes a generated scene holds.
@@ -84,7 +84,7 @@ pub fn generate(options: &GeneratorOptions, config: &Config) -> Result<Scene, Ge
         if let Some(scene) = attempt(options, config, &mut rng) {
             // The generator's own checks imply validity; a failure here is a bug, not bad
             // input, but it still reports rather than panics.
-            if validate(&scene, "<generated>").is_ok() {
+            if validate(&scene, config, "<generated>").is_ok() {
                 return Ok(scene);
             }
         }
@@ -127,10 +127,8 @@ fn attempt(o: &GeneratorOptions, config: &Config, rng: &mut Rng) -> Option<Scene
         mass: d.mass,
         friction: d.target_friction,
     };
-    // The pusher's finger at its start, which no obstacle may touch.
-    let finger_len = config.pusher.tip_offset - config.pusher.middle_extent[1];
-    let finger_center = [pusher.tip[0] - finger_len / 2.0, pusher.tip[1]];
-    let finger_half = [finger_len / 2.0, config.pusher.finger_width / 2.0];
+    // The stick at its start, which no obstacle may touch.
+    let stick = stick_footprints(&config.pusher, pusher.tip, pusher.yaw);
 
     let half_w = config.planner.path_width / 2.0;
     let mut placed: Vec<Footprint> = vec![target.footprint()];
@@ -158,15 +156,8 @@ fn attempt(o: &GeneratorOptions, config: &Config, rng: &mut Rng) -> Option<Scene
             let f = candidate.footprint();
             let (lo, hi) = f.aabb();
             let inside = lo[0] >= x0 && hi[0] <= x1 && lo[1] >= y0 && hi[1] <= y1;
-            let clear_of_finger = match f {
-                Footprint::Circle { center, radius } => {
-                    crate::footprint::distance_circle_rect(center, radius, finger_center, finger_half, 0.0) >= gap
-                }
-                Footprint::Rect { center, half, yaw } => {
-                    distance_rect_rect(center, half, yaw, finger_center, finger_half, 0.0) >= gap
-                }
-            };
-            if inside && clear_of_finger && placed.iter().all(|p| p.distance(&f) >= gap) {
+            let clear_of_stick = stick.iter().all(|part| part.distance(&f) >= gap);
+            if inside && clear_of_stick && placed.iter().all(|p| p.distance(&f) >= gap) {
                 found = Some(candidate);
                 break;
             }

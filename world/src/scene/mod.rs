@@ -16,9 +16,9 @@ pub use error::{Location, SceneError, SceneErrorKind};
 pub use generate::{generate, GenerateError, GeneratorOptions, ShapeMix};
 pub use native::{load_toml, parse_toml, to_toml};
 pub use original::{parse_original, OriginalShapes};
-pub use validate::validate;
+pub use validate::{validate, MAX_OBSTACLES};
 
-use crate::config::{Config, ObjectDefaults, ShelfConfig};
+use crate::config::{Config, ObjectDefaults, PusherConfig, ShelfConfig};
 use crate::footprint::{Footprint, Vec2};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -198,6 +198,22 @@ impl PusherStart {
     pub fn from_config(config: &Config) -> PusherStart {
         PusherStart { tip: config.pusher.start, height: config.pusher.height, yaw: 0.0, gripper_pose: None }
     }
+}
+
+/// The stick seen from above with its tip at `tip`, heading `yaw`: the back cylinder, the
+/// middle cylinder and the finger, each a rectangle (a lying cylinder's outline).
+pub fn stick_footprints(pusher: &PusherConfig, tip: Vec2, yaw: f64) -> [Footprint; 3] {
+    let (s, c) = (libm::sin(yaw), libm::cos(yaw));
+    let part = |from: f64, to: f64, half_width: f64| {
+        // Distances along the axis are from the stick's origin, tip_offset behind the tip.
+        let mid = (from + to) / 2.0 - pusher.tip_offset;
+        Footprint::Rect { center: [tip[0] + mid * c, tip[1] + mid * s], half: [(to - from) / 2.0, half_width], yaw }
+    };
+    [
+        part(pusher.back_extent[0], pusher.back_extent[1], pusher.back_radius),
+        part(pusher.middle_extent[0], pusher.middle_extent[1], pusher.middle_radius),
+        part(pusher.middle_extent[1], pusher.tip_offset, pusher.finger_width / 2.0),
+    ]
 }
 
 /// How to read a scene file.

@@ -112,7 +112,7 @@ pub fn parse_toml(text: &str, file: &str, default_name: &str, config: &Config) -
         target: resolve(target.get_ref(), 0, d.target_friction),
         obstacles,
     };
-    validate_at(&scene, file, &locations)?;
+    validate_at(&scene, config, file, &locations)?;
     Ok(scene)
 }
 

@@ -167,7 +167,7 @@ pub fn parse_original(
     let adjustments = separate(&mut scene).map_err(|(index, shift)| {
         SceneError::new(file, describe(index), SceneErrorKind::CannotReconcile { shift_mm: shift * 1e3 })
     })?;
-    validate_at(&scene, file, &locations)?;
+    validate_at(&scene, config, file, &locations)?;
     let notes = adjustments
         .iter()
         .map(|a| {

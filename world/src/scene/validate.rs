@@ -3,7 +3,8 @@
 //! Run on every scene that comes from outside (a file, a generator's output, later a
 //! perception message) before anything simulates it.
 
-use super::{Location, Object, Scene, SceneError, SceneErrorKind, Shape};
+use super::{stick_footprints, Location, Object, Scene, SceneError, SceneErrorKind, Shape};
+use crate::config::Config;
 
 /// The most obstacles a scene may hold (the wire format carries 64 tags).
 pub const MAX_OBSTACLES: usize = 64;
@@ -28,13 +29,14 @@ impl SceneLocations {
     }
 }
 
-/// Checks a scene that carries no file locations.
-pub fn validate(scene: &Scene, file: &str) -> Result<(), SceneError> {
-    validate_at(scene, file, &SceneLocations::default())
+/// Checks a scene that carries no file locations (`file` names it in errors); `config`
+/// gives the pusher's shape, which must not start inside an object.
+pub fn validate(scene: &Scene, config: &Config, file: &str) -> Result<(), SceneError> {
+    validate_at(scene, config, file, &SceneLocations::default())
 }
 
 /// Checks a scene, naming the file and, through `locations`, the line of each object.
-pub(crate) fn validate_at(scene: &Scene, file: &str, locations: &SceneLocations) -> Result<(), SceneError> {
+pub(crate) fn validate_at(scene: &Scene, config: &Config, file: &str, locations: &SceneLocations) -> Result<(), SceneError> {
     let err = |loc: Location, kind| SceneError::new(file, Some(loc), kind);
     let key = |k: &str| Location { line: None, key: k.to_string() };
 
@@ -71,6 +73,13 @@ pub(crate) fn validate_at(scene: &Scene, file: &str, locations: &SceneLocations)
                 locations.object(index),
                 SceneErrorKind::OutsideShelf { by_mm: by * 1e3, x_range: shelf.interior_x, y_range: shelf.interior_y },
             ));
+        }
+    }
+    let stick = stick_footprints(&config.pusher, p.tip, p.yaw);
+    for &(index, object) in &all {
+        let depth = stick.iter().map(|part| -part.distance(&object.footprint())).fold(f64::NEG_INFINITY, f64::max);
+        if depth > 1e-9 {
+            return Err(err(locations.object(index), SceneErrorKind::Overlap { other: "the pusher at its start".into(), depth_mm: depth * 1e3 }));
         }
     }
     for (n, &(index, a)) in all.iter().enumerate() {
