@@ -207,18 +207,51 @@ impl Default for FeasibilityConfig {
     }
 }
 
+/// Which obstacles count as in the path region Π.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PathMembership {
+    /// An obstacle whose footprint overlaps Π: anything the arm's swept band would touch.
+    #[default]
+    Footprint,
+    /// An obstacle whose centre lies in Π (the original code's rule: it misses cans that
+    /// stick into the band from beside it).
+    Centre,
+}
+
 /// The planner's parameters (the paper's defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {
     /// ν: a death radius persists when the next death comes more than ν later (m).
     pub persistence_nu: f64,
-    /// h: the gripper fits between clusters merging at more than h (m).
+    /// h: the gripper fits between clusters merging at more than h (m). The paper states
+    /// 0.05 m; the original runs used 0.08 m for S1–S4 and 0.04 m for S5 and the M scenes.
     pub gripper_width_h: f64,
     /// w: the width of the path region around the target's y (m).
     pub path_width: f64,
-    /// UCT exploration constant c (√2).
+    /// Which obstacles count as in the path region.
+    pub path_membership: PathMembership,
+    /// The path region ends this many obstacle radii before the target's centre (1.1).
+    pub target_clearance_radii: f64,
+    /// A sweep drives at most this far past the near edge of the cluster's rectangle (m):
+    /// the original's arm length of 0.2 m.
+    pub sweep_reach: f64,
+    /// Gap kept between the pusher's finger and the shelf's walls (m).
+    pub wall_clearance: f64,
+    /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
+    /// Simulated pushes (expansions) the search may spend at most.
+    pub iterations: usize,
+    /// Wall-time limit of one search (s), the paper's threshold.
+    pub time_limit: f64,
+    /// The longest plan searched (actions).
+    pub max_actions: usize,
+    /// Stop expanding nodes that could only give plans longer than the best found. With
+    /// this off the search spends its whole budget.
+    pub prune_longer: bool,
+    /// Threads simulating a node's children (1 or more; the plan is the same for any).
+    pub threads: usize,
 }
 
 impl Default for PlannerConfig {
@@ -227,7 +260,16 @@ impl Default for PlannerConfig {
             persistence_nu: 0.015,
             gripper_width_h: 0.05,
             path_width: 0.16,
+            path_membership: PathMembership::Footprint,
+            target_clearance_radii: 1.1,
+            sweep_reach: 0.2,
+            wall_clearance: 0.005,
             uct_c: std::f64::consts::SQRT_2,
+            iterations: 256,
+            time_limit: 500.0,
+            max_actions: 8,
+            prune_longer: true,
+            threads: 2,
         }
     }
 }
@@ -307,6 +349,16 @@ impl Config {
         non_negative("planner.persistence_nu", pl.persistence_nu)?;
         non_negative("planner.gripper_width_h", pl.gripper_width_h)?;
         positive("planner.path_width", pl.path_width)?;
+        non_negative("planner.target_clearance_radii", pl.target_clearance_radii)?;
+        positive("planner.sweep_reach", pl.sweep_reach)?;
+        non_negative("planner.wall_clearance", pl.wall_clearance)?;
+        positive("planner.time_limit", pl.time_limit)?;
+        if pl.iterations == 0 || pl.max_actions == 0 || pl.threads == 0 || pl.threads > 64 {
+            return Err(format!(
+                "planner.iterations ({}), planner.max_actions ({}) and planner.threads ({}, at most 64) must be at least 1",
+                pl.iterations, pl.max_actions, pl.threads
+            ));
+        }
         non_negative("planner.uct_c", pl.uct_c)
     }
 

@@ -1,0 +1,104 @@
+//! What a state offers the planner: Π, the obstacles in it, their persistence, and the
+//! sweeps R(X) × {up, down}.
+
+use crate::cluster::{self, Rect};
+use crate::path_region::PathRegion;
+use crate::persistence::{gripper_radii, persistent_radii, Persistence};
+use crate::sweep::{sweep, Direction, Waypoints};
+use serde::Serialize;
+use world::config::Config;
+use world::footprint::{Footprint, Vec2};
+use world::scene::{Object, Scene};
+
+/// Where the objects are: (position, yaw) per object, the target first, in scene order.
+pub type Poses = Vec<(Vec2, f64)>;
+
+/// The objects' poses as the scene gives them.
+pub fn scene_poses(scene: &Scene) -> Poses {
+    scene.objects().map(|o| (o.position, o.yaw)).collect()
+}
+
+fn footprint_at(o: &Object, pose: (Vec2, f64)) -> Footprint {
+    Object { position: pose.0, yaw: pose.1, ..o.clone() }.footprint()
+}
+
+/// Π and its obstacles in one state.
+#[derive(Clone, Debug)]
+pub struct View {
+    pub region: PathRegion,
+    /// Indices into `scene.obstacles` of the obstacles in Π, in scene order.
+    pub in_region: Vec<usize>,
+    /// Their centres in Π's local frame.
+    pub points: Vec<Vec2>,
+    pub persistence: Persistence,
+    /// R_ν.
+    pub radii_nu: Vec<f64>,
+    /// R_ν,h (or the fallback, the path width).
+    pub radii: Vec<f64>,
+    /// The pusher's home tip in Π's local frame.
+    pub tip_local: Vec2,
+}
+
+/// One push action: a radius, a direction, the cluster's rectangle and the sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Action {
+    pub radius: f64,
+    pub direction: Direction,
+    /// The closest cluster's rectangle in Π's local frame.
+    pub rectangle: Rect,
+    /// Ids of the obstacles in that cluster.
+    pub cluster: Vec<u32>,
+    /// The tip's start and the ends of the three segments, base frame.
+    pub waypoints: Waypoints,
+    /// The stick's heading (rad): Π's direction.
+    pub yaw: f64,
+}
+
+/// Looks at a state: `poses` of every object, the pusher's home `tip`.
+pub fn view(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Config) -> View {
+    let region = PathRegion::new(poses[0].0, tip, &scene.shelf, config);
+    let rule = config.planner.path_membership;
+    let in_region: Vec<usize> = scene
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter(|&(i, o)| region.holds(&footprint_at(o, poses[i + 1]), rule))
+        .map(|(i, _)| i)
+        .collect();
+    let points: Vec<Vec2> = in_region.iter().map(|&i| region.to_local(poses[i + 1].0)).collect();
+    let persistence = Persistence::of(&points);
+    let radii_nu = persistent_radii(&persistence.deaths(), config.planner.persistence_nu);
+    let radii = gripper_radii(&radii_nu, config.planner.gripper_width_h, config.planner.path_width);
+    let tip_local = region.to_local(tip);
+    View { region, in_region, points, persistence, radii_nu, radii, tip_local }
+}
+
+impl View {
+    /// Clusters of Π's obstacles at radius r.
+    pub fn cluster_count(&self, r: f64) -> usize {
+        cluster::clusters(&self.persistence, r).len()
+    }
+
+    /// The actions R(X) × {up, down}, without duplicates (two radii can pick the same
+    /// cluster, hence the same sweep), in order of radius then direction.
+    pub fn actions(&self, scene: &Scene, tip: Vec2, config: &Config) -> Vec<Action> {
+        let mut actions: Vec<Action> = Vec::new();
+        if self.in_region.is_empty() {
+            return actions;
+        }
+        for &r in &self.radii {
+            let clusters = cluster::clusters(&self.persistence, r);
+            let k = cluster::closest(&clusters, &self.points, self.tip_local);
+            let rect = cluster::rectangle(&clusters[k], &self.points);
+            let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
+            for direction in Direction::BOTH {
+                let Some(waypoints) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
+                if actions.iter().any(|a| a.waypoints == waypoints) {
+                    continue;
+                }
+                actions.push(Action { radius: r, direction, rectangle: rect, cluster: ids.clone(), waypoints, yaw: self.region.angle });
+            }
+        }
+        actions
+    }
+}

@@ -1,0 +1,19 @@
+//! The PHIM planner: persistence-guided push actions searched by Monte-Carlo tree search
+//! over physics-simulated sweeps.
+//!
+//! - [`persistence`]: H0 persistence diagrams and persistent radii; [`emst`] for large sets.
+//! - [`path_region`]: the region Π between the gripper and the target, rotated for
+//!   targets near a side wall.
+//! - [`cluster`]: the obstacles in Π clustered at a radius, the closest cluster, its
+//!   circumscribed rectangle.
+//! - [`sweep`]: the three-segment sweep that pushes a cluster out of Π.
+//! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
+
+pub mod actions;
+pub mod cluster;
+pub mod emst;
+pub mod mcts;
+pub mod path_region;
+pub mod persistence;
+pub mod plan;
+pub mod sweep;

@@ -1,0 +1,304 @@
+//! PHIM: Monte-Carlo tree search over physics-simulated sweeps.
+//!
+//! Each node holds a physics snapshot. Expanding a node simulates every action it offers
+//! (R(X) × {up, down}, see [`crate::actions`]) from its snapshot, in parallel over
+//! `threads` physics worlds, which restore the same snapshot and so give the same result
+//! whichever thread runs them. A child whose push was infeasible is a failure node: no
+//! reward, never expanded. A child whose Π is empty is terminal: a plan.
+//!
+//! Reward of an action a from X to X': rwd(a) = b(a) + t(a)·m(a), where b is the number of
+//! obstacles that left Π, m = max(#clusters(X') − #clusters(X), 0) counted on each node's
+//! own obstacles in Π at a's radius, and t = 1 iff b > 0. A new child's value is its
+//! reward; every ancestor adds the return from it down to the child. Selection descends by
+//! UCT, Q/N + c·√(ln N_parent / N), natural log, c = √2, on rewards scaled by the number
+//! of obstacles initially in Π so that values stay near [0, 1]; exact ties are broken by
+//! the seeded generator.
+//!
+//! The result is the shortest successful sequence found, ties broken by the larger total
+//! reward, then by the order of discovery. With `prune_longer` the search does not expand
+//! nodes that could only lead to longer plans than the best one found, and stops as soon
+//! as a one-action plan exists.
+
+use crate::actions::{self, Action, Poses};
+use crate::plan::{Plan, PlannedAction, Stop};
+use std::time::Instant;
+use world::config::Config;
+use world::footprint::Vec2;
+use world::physics::{Infeasibility, PushOutcome, WorldError};
+use world::rng::Rng;
+use world::{Scene, ShelfWorld, Snapshot};
+
+struct Node {
+    parent: Option<usize>,
+    depth: usize,
+    action: Option<Action>,
+    outcome: Option<PushOutcome>,
+    snapshot: Snapshot,
+    poses: Poses,
+    in_region: usize,
+    reward: f64,
+    removed: i64,
+    clusters_created: i64,
+    visits: f64,
+    value: f64,
+    children: Vec<usize>,
+    expanded: bool,
+    terminal: bool,
+    failed: Option<Infeasibility>,
+    exhausted: bool,
+}
+
+/// Plans with PHIM.
+pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, WorldError> {
+    let started = Instant::now();
+    let p = &config.planner;
+    let tip = scene.pusher.tip;
+    let threads = p.threads.max(1);
+    let mut worlds: Vec<ShelfWorld> = (0..threads).map(|_| ShelfWorld::new(scene, config)).collect::<Result<_, _>>()?;
+    let mut rng = Rng::new(seed);
+
+    let root_poses = actions::scene_poses(scene);
+    let root_view = actions::view(scene, &root_poses, tip, config);
+    let initial_in_region = root_view.in_region.len();
+    let scale = initial_in_region.max(1) as f64;
+    let mut nodes = vec![Node {
+        parent: None,
+        depth: 0,
+        action: None,
+        outcome: None,
+        snapshot: worlds[0].snapshot(),
+        poses: root_poses,
+        in_region: initial_in_region,
+        reward: 0.0,
+        removed: 0,
+        clusters_created: 0,
+        visits: 1.0,
+        value: 0.0,
+        children: Vec::new(),
+        expanded: false,
+        terminal: initial_in_region == 0,
+        failed: None,
+        exhausted: false,
+    }];
+    let mut best: Option<(usize, f64, usize)> = None; // (depth, total reward, node)
+    let mut iterations = 0;
+    let deadline = p.time_limit;
+    let stop = loop {
+        if nodes[0].terminal {
+            break Stop::AlreadyClear;
+        }
+        if p.prune_longer && best.is_some_and(|(depth, _, _)| depth == 1) {
+            break Stop::Shortest;
+        }
+        if iterations >= p.iterations {
+            break Stop::Iterations;
+        }
+        if started.elapsed().as_secs_f64() >= deadline {
+            break Stop::TimeLimit;
+        }
+        let limit = match best {
+            Some((depth, _, _)) if p.prune_longer => depth - 1,
+            _ => p.max_actions,
+        };
+        let Some(leaf) = select(&mut nodes, limit, p.uct_c, &mut rng) else { break Stop::Exhausted };
+
+        let view = actions::view(scene, &nodes[leaf].poses, tip, config);
+        let candidates = view.actions(scene, tip, config);
+        nodes[leaf].expanded = true;
+        if candidates.is_empty() {
+            nodes[leaf].exhausted = true;
+            continue;
+        }
+        let results = simulate(&mut worlds, &nodes[leaf].snapshot, &candidates, config.pusher.speed);
+        iterations += candidates.len();
+        for (action, (outcome, snapshot)) in candidates.into_iter().zip(results) {
+            let id = nodes.len();
+            let depth = nodes[leaf].depth + 1;
+            let mut child = Node {
+                parent: Some(leaf),
+                depth,
+                action: Some(action),
+                outcome: None,
+                snapshot,
+                poses: outcome.objects.iter().map(|o| (o.position, o.yaw)).collect(),
+                in_region: 0,
+                reward: 0.0,
+                removed: 0,
+                clusters_created: 0,
+                visits: 1.0,
+                value: 0.0,
+                children: Vec::new(),
+                expanded: false,
+                terminal: false,
+                failed: outcome.infeasibility.clone(),
+                exhausted: false,
+            };
+            if child.failed.is_none() {
+                let radius = child.action.as_ref().map_or(0.0, |a| a.radius);
+                let after = actions::view(scene, &child.poses, tip, config);
+                child.in_region = after.in_region.len();
+                child.removed = nodes[leaf].in_region as i64 - child.in_region as i64;
+                child.clusters_created = (after.cluster_count(radius) as i64 - view.cluster_count(radius) as i64).max(0);
+                let t = if child.removed > 0 { 1.0 } else { 0.0 };
+                child.reward = child.removed as f64 + t * child.clusters_created as f64;
+                child.terminal = child.in_region == 0;
+                child.value = child.reward / scale;
+            }
+            child.outcome = Some(outcome);
+            let (reward, terminal, failed) = (child.reward, child.terminal, child.failed.is_some());
+            nodes.push(child);
+            nodes[leaf].children.push(id);
+            if failed {
+                continue;
+            }
+            // Back up the return from each ancestor down to the new child.
+            let mut ret = reward / scale;
+            let mut at = Some(leaf);
+            while let Some(a) = at {
+                nodes[a].visits += 1.0;
+                nodes[a].value += ret;
+                ret += nodes[a].reward / scale;
+                at = nodes[a].parent;
+            }
+            if terminal {
+                let total = path(&nodes, id).iter().map(|&n| nodes[n].reward).sum::<f64>();
+                let better = match best {
+                    None => true,
+                    Some((d, r, _)) => depth < d || (depth == d && total > r),
+                };
+                if better {
+                    best = Some((depth, total, id));
+                }
+            }
+        }
+    };
+
+    let actions = match best {
+        Some((_, _, leaf)) => path(&nodes, leaf)
+            .into_iter()
+            .map(|n| {
+                let node = &nodes[n];
+                let parent = node.parent.expect("a path below the root");
+                let region = actions::view(scene, &nodes[parent].poses, tip, config).region;
+                PlannedAction {
+                    action: node.action.clone().expect("a child has an action"),
+                    region,
+                    removed: node.removed,
+                    clusters_created: node.clusters_created,
+                    reward: node.reward,
+                    objects: node.outcome.as_ref().map(|o| o.objects.clone()).unwrap_or_default(),
+                }
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    Ok(Plan {
+        method: "phim".into(),
+        scene: scene.name.clone(),
+        seed,
+        success: best.is_some() || stop == Stop::AlreadyClear,
+        actions,
+        initial_in_region,
+        iterations,
+        nodes: nodes.len(),
+        stop,
+        planning_time_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The nodes from the root's child down to `leaf`.
+fn path(nodes: &[Node], leaf: usize) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut at = leaf;
+    while let Some(parent) = nodes[at].parent {
+        out.push(at);
+        at = parent;
+    }
+    out.reverse();
+    out
+}
+
+/// Descends by UCT to a node to expand whose depth is below `limit`; marks dead ends
+/// exhausted on the way. None when the whole tree is exhausted.
+fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usize> {
+    'restart: loop {
+        let mut at = 0;
+        loop {
+            if nodes[at].exhausted {
+                return None;
+            }
+            if !nodes[at].expanded {
+                if nodes[at].depth < limit {
+                    return Some(at);
+                }
+                nodes[at].exhausted = true;
+                continue 'restart;
+            }
+            let open: Vec<usize> = nodes[at]
+                .children
+                .iter()
+                .copied()
+                .filter(|&k| nodes[k].failed.is_none() && !nodes[k].terminal && !nodes[k].exhausted && nodes[k].depth < limit)
+                .collect();
+            if open.is_empty() {
+                nodes[at].exhausted = true;
+                if at == 0 {
+                    return None;
+                }
+                continue 'restart;
+            }
+            let ln_n = nodes[at].visits.ln();
+            let uct = |k: usize| nodes[k].value / nodes[k].visits + c * (ln_n / nodes[k].visits).sqrt();
+            let top = open.iter().map(|&k| uct(k)).fold(f64::NEG_INFINITY, f64::max);
+            let tied: Vec<usize> = open.into_iter().filter(|&k| uct(k) == top).collect();
+            at = tied[if tied.len() > 1 { rng.below(tied.len()) } else { 0 }];
+        }
+    }
+}
+
+/// Simulates each action from `snapshot`, spread over the worlds (one thread each); the
+/// results come back in the actions' order.
+fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action], speed: f64) -> Vec<(PushOutcome, Snapshot)> {
+    let threads = worlds.len().min(candidates.len()).max(1);
+    let run = |world: &mut ShelfWorld, action: &Action| {
+        world.restore(snapshot);
+        world.place_pusher(action.waypoints[0], action.yaw);
+        let outcome = world.push(&action.waypoints[1..], speed).expect("sweep waypoints are finite and short");
+        (outcome, world.snapshot())
+    };
+    if threads == 1 {
+        return candidates.iter().map(|a| run(&mut worlds[0], a)).collect();
+    }
+    let mut slots: Vec<Option<(PushOutcome, Snapshot)>> = (0..candidates.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let mut handles = Vec::new();
+        for (t, world) in worlds.iter_mut().take(threads).enumerate() {
+            let run = &run;
+            handles.push(scope.spawn(move || {
+                candidates.iter().enumerate().skip(t).step_by(threads).map(|(i, a)| (i, run(world, a))).collect::<Vec<_>>()
+            }));
+        }
+        for h in handles {
+            for (i, r) in h.join().expect("a simulation thread panicked") {
+                slots[i] = Some(r);
+            }
+        }
+    });
+    slots.into_iter().map(|s| s.expect("every action simulated")).collect()
+}
+
+/// Replays a plan's actions in a fresh world of the scene; returns the final poses.
+pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Result<Vec<PushOutcome>, WorldError> {
+    let mut world = ShelfWorld::new(scene, config)?;
+    let mut outcomes = Vec::new();
+    for a in actions {
+        world.place_pusher(a.action.waypoints[0], a.action.yaw);
+        outcomes.push(world.push(&a.action.waypoints[1..], config.pusher.speed).expect("plan waypoints are finite"));
+    }
+    Ok(outcomes)
+}
+
+/// The number of obstacles in Π after the given poses (the target first).
+pub fn in_region_after(scene: &Scene, config: &Config, poses: &[(Vec2, f64)]) -> usize {
+    actions::view(scene, poses, scene.pusher.tip, config).in_region.len()
+}

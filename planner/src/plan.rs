@@ -1,0 +1,59 @@
+//! A plan: the push actions found, what the simulation expects after each, and how the
+//! search went.
+
+use crate::actions::Action;
+use crate::path_region::PathRegion;
+use serde::Serialize;
+use world::physics::ObjectPose;
+
+/// One action of a plan, with the state the simulation expects after it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlannedAction {
+    #[serde(flatten)]
+    pub action: Action,
+    /// Π as it was when the action was chosen.
+    pub region: PathRegion,
+    /// b(a): obstacles removed from Π.
+    pub removed: i64,
+    /// m(a): clusters created (at the action's radius).
+    pub clusters_created: i64,
+    /// rwd(a) = b + t·m.
+    pub reward: f64,
+    /// Every object's simulated pose after the action, the target first.
+    pub objects: Vec<ObjectPose>,
+}
+
+/// Why the search stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// Π was already clear.
+    AlreadyClear,
+    /// A one-action plan was found: none can be shorter.
+    Shortest,
+    /// The expansion budget was spent.
+    Iterations,
+    /// The wall-time limit was reached.
+    TimeLimit,
+    /// Every branch was searched (to the depth limit, or to the best plan's length).
+    Exhausted,
+}
+
+/// The result of a search.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plan {
+    pub method: String,
+    pub scene: String,
+    pub seed: u64,
+    pub success: bool,
+    pub actions: Vec<PlannedAction>,
+    /// Obstacles in Π at the start.
+    pub initial_in_region: usize,
+    /// Simulated pushes (expansions).
+    pub iterations: usize,
+    /// Nodes of the tree, the root included.
+    pub nodes: usize,
+    pub stop: Stop,
+    /// Wall time of the search (s). The only field that differs between two runs.
+    pub planning_time_s: f64,
+}

@@ -1,0 +1,106 @@
+//! The sweep that pushes a cluster out of Π: three straight segments of the pusher's tip.
+//!
+//! In Π's local frame (x toward the target, y across), for a cluster rectangle R and the
+//! tip starting at (x₀, y₀):
+//!
+//! 1. sideways to beside R: to y = R's near side − w/2 (Π's near edge when R sticks out
+//!    beyond it), w/2 being the path region's half width, so the finger passes clear of
+//!    the cluster's cans on the way in;
+//! 2. forward alongside R to its far edge: one obstacle radius past R's last centre, or
+//!    `sweep_reach` past R's near edge for a long cluster, never beyond Π's end before
+//!    the target;
+//! 3. across Π to its far edge, pushing the cluster out.
+//!
+//! "Up" sweeps toward +y, "down" toward −y. The waypoints are then held inside the shelf:
+//! the stick keeps `wall_clearance` from the side walls with its widest part that reaches
+//! into the shelf at the sweep's depth (the 6 cm back cylinder, once the tip is 18 cm
+//! deep), and the sweep stops one obstacle diameter short of the wall it sweeps toward,
+//! so a can is not crushed into it.
+//! These are the original's choices (shared/scenes/paper/plans: with its settings S2's
+//! first sweep comes out to 0.1 mm).
+
+use crate::cluster::Rect;
+use crate::path_region::PathRegion;
+use serde::Serialize;
+use world::config::Config;
+use world::footprint::Vec2;
+use world::scene::Shelf;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// Toward +y of the path region's frame.
+    Up,
+    /// Toward −y.
+    Down,
+}
+
+impl Direction {
+    pub const BOTH: [Direction; 2] = [Direction::Up, Direction::Down];
+}
+
+/// Half the width of the stick's widest part that is inside the shelf (beyond the front
+/// edge) when the tip is at depth `tip_x`.
+pub fn stick_half_width_inside(pusher: &world::config::PusherConfig, tip_x: f64, front_x: f64) -> f64 {
+    let origin = tip_x - pusher.tip_offset;
+    let parts = [
+        (pusher.back_extent[1], pusher.back_radius),
+        (pusher.middle_extent[1], pusher.middle_radius),
+        (pusher.tip_offset, pusher.finger_width / 2.0),
+    ];
+    parts.iter().filter(|(far_end, _)| origin + far_end > front_x).map(|&(_, half)| half).fold(0.0, f64::max)
+}
+
+/// The shortest sweep across Π worth simulating (m).
+const MIN_SWEEP: f64 = 0.01;
+
+/// The tip's waypoints in the base frame: the start, then the ends of the three segments.
+pub type Waypoints = [Vec2; 4];
+
+/// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
+/// frame), or None when the cluster is not ahead of the tip.
+pub fn sweep(region: &PathRegion, rect: Rect, direction: Direction, tip: Vec2, shelf: &Shelf, config: &Config) -> Option<Waypoints> {
+    let p = &config.planner;
+    let r = config.objects.radius;
+    let half = p.path_width / 2.0;
+    let start = region.to_local(tip);
+    let reach = if rect.max[0] - rect.min[0] < p.sweep_reach { rect.max[0] + r } else { rect.min[0] + p.sweep_reach };
+    let reach = reach.min(region.x[1]);
+    if reach - start[0] < 1e-3 {
+        return None;
+    }
+    let (side, end) = match direction {
+        Direction::Up => (rect.min[1].max(region.y[0]) - half, region.y[1]),
+        Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0]),
+    };
+    let local = [start, [start[0], side], [reach, side], [reach, end]];
+    let mut world = local.map(|q| region.to_world(q));
+
+    // Keep the stick off the walls: its widest part inside the shelf at the sweep's depth,
+    // plus the clearance. The sweep itself stops a can's diameter before the wall it
+    // sweeps toward, so a can ahead of the finger is not crushed into it.
+    let deepest = world.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
+    let margin = stick_half_width_inside(&config.pusher, deepest, shelf.interior_x[0]) + p.wall_clearance;
+    let finger = config.pusher.finger_width / 2.0;
+    let room = (2.0 * r + finger + p.wall_clearance).max(margin);
+    let [right, left] = shelf.interior_y;
+    if left - right <= 2.0 * room {
+        return None;
+    }
+    for w in &mut world[1..] {
+        w[1] = w[1].clamp(right + margin, left - margin);
+        w[0] = w[0].min(shelf.interior_x[1] - finger - p.wall_clearance);
+    }
+    let toward_left = world[3][1] > world[2][1];
+    world[3][1] = if toward_left { world[3][1].min(left - room) } else { world[3][1].max(right + room) };
+    // The walls may leave no room for the sweep (or turn it around): no action then.
+    let across = region.to_local(world[3])[1] - region.to_local(world[2])[1];
+    let wanted = match direction {
+        Direction::Up => across,
+        Direction::Down => -across,
+    };
+    if wanted < MIN_SWEEP {
+        return None;
+    }
+    Some(world)
+}
