@@ -37,10 +37,9 @@ pub fn closest(clusters: &[Vec<usize>], points: &[Vec2], tip: Vec2) -> usize {
 pub fn rectangle(cluster: &[usize], points: &[Vec2]) -> Rect {
     let mut r = Rect { min: [f64::INFINITY; 2], max: [f64::NEG_INFINITY; 2] };
     for &i in cluster {
-        for k in 0..2 {
-            r.min[k] = r.min[k].min(points[i][k]);
-            r.max[k] = r.max[k].max(points[i][k]);
-        }
+        let [x, y] = points[i];
+        r.min = [r.min[0].min(x), r.min[1].min(y)];
+        r.max = [r.max[0].max(x), r.max[1].max(y)];
     }
     r
 }

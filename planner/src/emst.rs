@@ -145,10 +145,9 @@ pub fn boruvka(points: &[Vec2]) -> Vec<Edge> {
                 }
             }
         }
-        for c in 0..n {
-            let e = best[c];
+        for e in &best {
             if e.a != NONE && uf.union(e.a, e.b) {
-                edges.push(e);
+                edges.push(*e);
             }
         }
     }

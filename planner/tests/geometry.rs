@@ -1,0 +1,126 @@
+//! The path region (straight and turned near a wall) and the sweeps' geometry.
+
+use planner::actions;
+use planner::path_region::PathRegion;
+use planner::sweep::{sweep, Direction};
+use std::path::PathBuf;
+use world::config::{Config, PathMembership};
+use world::footprint::Footprint;
+use world::scene::{self, LoadOptions, Shelf};
+
+fn s2_raw(config: &Config) -> world::Scene {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let mut s = scene::load(&path, config, LoadOptions::default()).unwrap().scene;
+    // Obstacles 3 and 6 as recorded (the importer separated them; neither is in Π below).
+    s.obstacles[2].position = [0.9177019808786934, -0.19027847551145177];
+    s.obstacles[5].position = [0.9555324908529162, -0.1411790477298553];
+    s
+}
+
+#[test]
+fn the_straight_region_spans_tip_to_target() {
+    let c = Config::default();
+    let shelf = Shelf::from_config(&c.shelf);
+    let r = PathRegion::new([1.1, -0.27], [0.72, -0.30], &shelf, &c);
+    assert!(!r.rotated);
+    assert_eq!(r.x, [0.72, 1.1 - 1.1 * 0.039]);
+    assert_eq!(r.y, [-0.27 - 0.08, -0.27 + 0.08]);
+    // Footprint rule: a can whose edge reaches 1 cm into the band counts; by centre it does not.
+    let can = Footprint::Circle { center: [0.9, -0.35 - 0.029], radius: 0.039 };
+    assert!(r.holds(&can, PathMembership::Footprint));
+    assert!(!r.holds(&can, PathMembership::Centre));
+    let clear = Footprint::Circle { center: [0.9, -0.35 - 0.040], radius: 0.039 };
+    assert!(!r.holds(&clear, PathMembership::Footprint));
+}
+
+#[test]
+fn a_target_3_cm_from_either_side_wall_turns_the_region_through_the_front() {
+    let c = Config::default();
+    let shelf = Shelf::from_config(&c.shelf);
+    let [right, left] = shelf.interior_y;
+    let front = shelf.interior_x[0];
+    let rt = c.objects.radius;
+    for (side, ty, far_corner) in [("right", right + 0.03 + rt, [front, left]), ("left", left - 0.03 - rt, [front, right])] {
+        let target = [1.12, ty];
+        let r = PathRegion::new(target, [0.72, -0.30], &shelf, &c);
+        assert!(r.rotated, "{side}");
+        // φ turns the approach toward the near wall: negative for the right wall.
+        assert_eq!(r.angle < 0.0, side == "right", "{side}: φ = {}", r.angle);
+        assert!(r.angle.abs() > 0.1 && r.angle.abs() < 1.2, "{side}: φ = {}", r.angle);
+        // The target is on the centre line, at the region's far end plus the clearance.
+        let t = r.to_local(target);
+        assert!(t[1].abs() < 1e-12 && (t[0] - (r.x[1] + 1.1 * rt)).abs() < 1e-12, "{side}: {t:?}");
+        // The far edge passes through the far front corner.
+        let corner = r.to_local(far_corner);
+        let far_edge = if side == "right" { r.y[1] } else { r.y[0] };
+        assert!((corner[1] - far_edge).abs() < 1e-9, "{side}: corner at {corner:?}, edge {far_edge}");
+        // The entry point, on the centre line at the pusher's starting depth, is in the shelf.
+        let entry = r.to_world([r.x[0], 0.0]);
+        assert!((entry[0] - 0.72).abs() < 1e-9 && entry[1] > right && entry[1] < left, "{side}: entry {entry:?}");
+        // Round trip of the frame.
+        let back = r.to_world(r.to_local([0.9, -0.2]));
+        assert!((back[0] - 0.9).abs() < 1e-12 && (back[1] + 0.2).abs() < 1e-12);
+        // The straight band would have crossed the wall.
+        assert!(ty - 0.08 < right || ty + 0.08 > left);
+    }
+}
+
+#[test]
+fn near_wall_sweeps_run_in_the_turned_frame_and_stay_in_the_shelf() {
+    let c = Config::default();
+    let s = world::Scene::with_cylinders(&c, "near right wall", [1.12, -0.555 + 0.069], &[[0.95, -0.43], [0.85, -0.33]]);
+    let v = actions::view(&s, &actions::scene_poses(&s), s.pusher.tip, &c);
+    assert!(v.region.rotated);
+    assert!(!v.in_region.is_empty(), "obstacles on the diagonal are in Π");
+    let acts = v.actions(&s, s.pusher.tip, &c);
+    assert!(!acts.is_empty());
+    for a in &acts {
+        assert_eq!(a.yaw, v.region.angle);
+        for w in &a.waypoints[1..] {
+            assert!(w[1] > -0.555 + 0.0125 && w[1] < 0.025 - 0.0125 && w[0] < 1.21, "{:?}", a.waypoints);
+        }
+    }
+}
+
+#[test]
+fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
+    // The original: obstacles counted by centre, h = 0.08, tip at (0.72, −0.30).
+    let mut c = Config::default();
+    c.planner.path_membership = PathMembership::Centre;
+    c.planner.gripper_width_h = 0.08;
+    let s = s2_raw(&c);
+    let tip = [0.72, -0.30];
+    let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
+    let ids: Vec<u32> = v.in_region.iter().map(|&i| s.obstacles[i].id).collect();
+    assert_eq!(ids, vec![4, 5]);
+    let acts = v.actions(&s, tip, &c);
+    let up = acts.iter().find(|a| a.direction == Direction::Up).expect("an up sweep");
+    // shared/scenes/paper/plans/S2_PHIM.txt, first block, from (0.72, −0.30):
+    // [0,−1] 0.08249, [1,0] 0.24045, [0,1] 0.18811.
+    let original = [[0.72, -0.30], [0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
+    for (k, (ours, theirs)) in up.waypoints.iter().zip(original).enumerate() {
+        let d = (ours[0] - theirs[0]).hypot(ours[1] - theirs[1]);
+        assert!(d < 1e-3, "waypoint {k}: {ours:?} vs {theirs:?} ({:.2} mm)", d * 1e3);
+    }
+    // And the sweep alone, from a rectangle and region, reproduces the same numbers.
+    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap();
+    assert_eq!(again, up.waypoints);
+}
+
+#[test]
+fn default_sweeps_keep_the_stick_off_the_walls() {
+    let c = Config::default();
+    for name in ["S1.txt", "S3.txt", "M4.txt"] {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper").join(name);
+        let s = scene::load(&path, &c, LoadOptions::default()).unwrap().scene;
+        let v = actions::view(&s, &actions::scene_poses(&s), s.pusher.tip, &c);
+        for a in v.actions(&s, s.pusher.tip, &c) {
+            let deep = a.waypoints.iter().map(|w| w[0]).fold(0.0, f64::max);
+            // Beyond 0.8575 m the stick's 6 cm back cylinder is inside the shelf.
+            let margin = if deep > 0.8575 { 0.065 } else { 0.045 };
+            for w in &a.waypoints[1..] {
+                assert!(w[1] >= -0.555 + margin - 1e-12 && w[1] <= 0.025 - margin + 1e-12, "{name}: {:?}", a.waypoints);
+            }
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! The search: same seed, same plan, for any thread count; budgets respected; rewards
+//! as the paper defines them.
+
+use planner::mcts;
+use planner::plan::{Plan, Stop};
+use std::path::PathBuf;
+use world::scene::{self, GeneratorOptions, LoadOptions};
+use world::Config;
+
+fn load(name: &str, config: &Config) -> world::Scene {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper").join(name);
+    scene::load(&path, config, LoadOptions::default()).unwrap().scene
+}
+
+/// The plan as JSON without its wall time, the one field allowed to differ.
+fn bytes(plan: &Plan) -> Vec<u8> {
+    let mut p = plan.clone();
+    p.planning_time_s = 0.0;
+    serde_json::to_vec(&p).unwrap()
+}
+
+#[test]
+fn the_same_scene_and_seed_give_the_same_plan_whatever_the_threads() {
+    let mut config = Config::default();
+    config.planner.prune_longer = false;
+    config.planner.iterations = 40;
+    let s = load("S1.txt", &config);
+    let a = mcts::plan(&s, &config, 5).unwrap();
+    let b = mcts::plan(&s, &config, 5).unwrap();
+    assert_eq!(bytes(&a), bytes(&b));
+    config.planner.threads = 1;
+    let single = mcts::plan(&s, &config, 5).unwrap();
+    assert_eq!(bytes(&a), bytes(&single), "1 thread and 2 threads agree");
+    assert!(a.iterations >= 40 && a.success);
+}
+
+#[test]
+fn the_budget_bounds_the_search() {
+    let mut config = Config::default();
+    config.planner.prune_longer = false;
+    config.planner.iterations = 12;
+    let s = load("S1.txt", &config);
+    let plan = mcts::plan(&s, &config, 1).unwrap();
+    assert_eq!(plan.stop, Stop::Iterations);
+    // A node's children are simulated together, so the budget can be passed by one node's worth.
+    assert!(plan.iterations >= 12 && plan.iterations < 12 + 8, "{}", plan.iterations);
+    config.planner.time_limit = 1e-9;
+    let plan = mcts::plan(&s, &config, 1).unwrap();
+    assert_eq!((plan.stop, plan.iterations, plan.success), (Stop::TimeLimit, 0, false));
+}
+
+#[test]
+fn rewards_follow_the_definition() {
+    let config = Config::default();
+    let s = load("S1.txt", &config);
+    let plan = mcts::plan(&s, &config, 1).unwrap();
+    assert!(plan.success);
+    let mut before = plan.initial_in_region as i64;
+    for a in &plan.actions {
+        let after = mcts::in_region_after(&s, &config, &a.objects.iter().map(|o| (o.position, o.yaw)).collect::<Vec<_>>()) as i64;
+        assert_eq!(a.removed, before - after);
+        let t = if a.removed > 0 { 1.0 } else { 0.0 };
+        assert_eq!(a.reward, a.removed as f64 + t * a.clusters_created as f64);
+        assert!(a.clusters_created >= 0);
+        before = after;
+    }
+    assert_eq!(before, 0, "the last action clears Π");
+}
+
+#[test]
+fn a_clear_path_needs_no_action_and_generated_scenes_are_planned() {
+    let config = Config::default();
+    let clear = world::Scene::with_cylinders(&config, "clear", [1.1, -0.27], &[[0.9, -0.05]]);
+    let plan = mcts::plan(&clear, &config, 0).unwrap();
+    assert_eq!((plan.success, plan.actions.len(), plan.stop), (true, 0, Stop::AlreadyClear));
+    let mut planned = 0;
+    for seed in 0..6 {
+        let s = scene::generate(&GeneratorOptions { seed, obstacles: 8, min_in_path: 3, ..Default::default() }, &config).unwrap();
+        let plan = mcts::plan(&s, &config, seed).unwrap();
+        if plan.success {
+            planned += 1;
+            let last = mcts::replay(&s, &config, &plan.actions).unwrap();
+            let poses: Vec<_> = last.last().unwrap().objects.iter().map(|o| (o.position, o.yaw)).collect();
+            assert_eq!(mcts::in_region_after(&s, &config, &poses), 0, "seed {seed}");
+        }
+    }
+    assert!(planned >= 5, "{planned} of 6 generated scenes planned");
+}
