@@ -36,6 +36,6 @@ pub fn run(args: &DemoArgs, config: &Config) -> Result<(), Failure> {
     let elapsed = started.elapsed();
     print_outcome(&scene, &outcome);
     println!("simulated in {:.1} ms", elapsed.as_secs_f64() * 1e3);
-    crate::write_file(&args.svg, &crate::svg::render(&scene, &config.pusher, &S2_FIRST_SWEEP, Some(&outcome.objects)))?;
+    crate::write_file(&args.svg, &crate::svg::push_picture(&scene, &config.pusher, &S2_FIRST_SWEEP, Some(&outcome.objects)))?;
     Ok(())
 }

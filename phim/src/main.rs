@@ -2,6 +2,8 @@
 //! library crates; the work itself lives in them.
 
 mod demo_cmd;
+mod ph_cmd;
+mod plan_cmd;
 mod push_cmd;
 mod scene_cmd;
 mod svg;
@@ -36,11 +38,15 @@ enum Command {
     Scene(scene_cmd::SceneArgs),
     /// Simulate one push of the pusher's tip through waypoints, from the scene's start.
     Push(push_cmd::PushArgs),
+    /// The H0 persistence diagram of a scene's obstacles, the persistent radii, the clusters.
+    Ph(ph_cmd::PhArgs),
+    /// Plan the pushes that clear the path to the target (PHIM).
+    Plan(plan_cmd::PlanArgs),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
     Demo(demo_cmd::DemoArgs),
 }
 
-/// A failure to report: the message, and the exit code.
+/// Bad input or a failure to carry out the command: the message. Exits 2.
 pub struct Failure(pub String);
 
 impl<E: std::fmt::Display> From<E> for Failure {
@@ -61,22 +67,26 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> Result<(), Failure>
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let run = || -> Result<(), Failure> {
+    // Ok(false): the command ran but found nothing (a plan that could not be made): exit 1.
+    let run = || -> Result<bool, Failure> {
         let config = match &cli.config {
             Some(path) => Config::load(path)?,
             None => Config::default(),
         };
         match &cli.command {
-            Command::Scene(args) => scene_cmd::run(args, &config),
-            Command::Push(args) => push_cmd::run(args, &config),
-            Command::Demo(args) => demo_cmd::run(args, &config),
+            Command::Scene(args) => scene_cmd::run(args, &config).map(|()| true),
+            Command::Push(args) => push_cmd::run(args, &config).map(|()| true),
+            Command::Ph(args) => ph_cmd::run(args, &config).map(|()| true),
+            Command::Plan(args) => plan_cmd::run(args, &config),
+            Command::Demo(args) => demo_cmd::run(args, &config).map(|()| true),
         }
     };
     match run() {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
         Err(Failure(message)) => {
             eprintln!("error: {message}");
-            ExitCode::FAILURE
+            ExitCode::from(2)
         }
     }
 }

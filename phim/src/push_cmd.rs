@@ -38,7 +38,7 @@ pub fn run(args: &PushArgs, config: &Config) -> Result<(), Failure> {
     let mut world = ShelfWorld::new(&scene, config)?;
     let outcome = world.push(&waypoints, speed)?;
     if let Some(path) = &args.svg {
-        crate::write_file(path, &crate::svg::render(&scene, &config.pusher, &waypoints, Some(&outcome.objects)))?;
+        crate::write_file(path, &crate::svg::push_picture(&scene, &config.pusher, &waypoints, Some(&outcome.objects)))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&outcome)?);

@@ -95,7 +95,7 @@ pub fn run(args: &SceneArgs, config: &Config) -> Result<(), Failure> {
         }
     };
     if let Some(path) = &args.svg {
-        crate::write_file(path, &crate::svg::render(&scene, &config.pusher, &[], None))?;
+        crate::write_file(path, &crate::svg::push_picture(&scene, &config.pusher, &[], None))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&scene)?);

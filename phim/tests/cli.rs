@@ -121,3 +121,61 @@ fn help_explains_the_commands() {
     let o = phim(&["push", "--help"]);
     assert!(stdout(&o).contains("Waypoints of the pusher's tip"), "{}", stdout(&o));
 }
+
+#[test]
+fn ph_reports_the_diagram_radii_and_clusters() {
+    let o = phim(&["ph", "scenes/paper/S2.txt", "--all", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let pairs = v["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 7);
+    assert!(pairs[6][1].is_null(), "the infinite pair has death null");
+    assert_eq!(pairs[0][0], 0.0);
+    assert!(!v["radii_nu"].as_array().unwrap().is_empty());
+    assert!(!v["radii"].as_array().unwrap().is_empty());
+    let clusters = v["clusters"].as_array().unwrap();
+    assert_eq!(clusters.len(), v["radii_nu"].as_array().unwrap().len());
+    // At the last persistent radius every obstacle is in one cluster.
+    assert_eq!(clusters.last().unwrap()["clusters"].as_array().unwrap().len(), 1);
+    // --nu larger than every gap leaves only the last death.
+    let o = phim(&["ph", "scenes/paper/S2.txt", "--all", "--nu", "1", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["radii_nu"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn plan_exits_0_with_a_plan_and_writes_json_and_svg() {
+    let dir = std::env::temp_dir().join(format!("phim-plan-{}", std::process::id()));
+    let (out, svg) = (dir.join("s2.json"), dir.join("s2.svg"));
+    let o = phim(&["plan", "scenes/paper/S2.txt", "--seed", "3", "--out", out.to_str().unwrap(), "--svg", svg.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["success"], true);
+    let actions = v["actions"].as_array().unwrap();
+    assert!(!actions.is_empty());
+    for a in actions {
+        for key in ["radius", "direction", "rectangle", "waypoints", "objects", "reward"] {
+            assert!(!a[key].is_null(), "action key {key}");
+        }
+        assert_eq!(a["waypoints"].as_array().unwrap().len(), 4);
+        assert_eq!(a["objects"].as_array().unwrap().len(), 8);
+    }
+    for key in ["planning_time_s", "iterations", "nodes"] {
+        assert!(v[key].is_number(), "plan key {key}");
+    }
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert_eq!(picture.matches("font-weight=\"bold\"").count(), actions.len(), "one numbered marker per action");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn plan_exits_1_without_a_plan_and_2_on_bad_input() {
+    let o = phim(&["plan", "scenes/paper/S1.txt", "--time-limit", "0.000000001"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains("no plan found"));
+    let o = phim(&["plan", "scenes/paper/nope.txt"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = phim(&["plan", "scenes/paper/S1.txt", "--iterations", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("planner.iterations"), "{}", stderr(&o));
+}

@@ -1,0 +1,108 @@
+//! `phim plan`: plan the pushes that clear the path to the target.
+
+use crate::scene_cmd::ShapesArg;
+use crate::Failure;
+use clap::{Args, ValueEnum};
+use planner::mcts;
+use std::path::PathBuf;
+use world::{scene, Config};
+
+#[derive(Args)]
+#[command(after_help = "Exit status: 0 when a plan was found, 1 when none was, 2 on bad input.\n\n\
+    Example:\n  phim plan scenes/paper/S2.txt --seed 1 --out s2_plan.json --svg s2_plan.svg")]
+pub struct PlanArgs {
+    /// The scene file (.toml, or the original format).
+    pub file: PathBuf,
+    /// The planning method.
+    #[arg(long, value_enum, default_value_t = Method::Phim)]
+    pub method: Method,
+    /// Seed of the search's tie-breaking: the same seed gives the same plan.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Most simulated pushes (expansions) to spend; default: the config's (256).
+    #[arg(long, value_name = "N")]
+    pub iterations: Option<usize>,
+    /// Wall-time limit (s); default: the config's (500, the paper's).
+    #[arg(long, value_name = "SECS")]
+    pub time_limit: Option<f64>,
+    /// Spend the whole budget instead of stopping once no shorter plan can be found.
+    #[arg(long)]
+    pub no_prune: bool,
+    /// Shapes of an original-format scene's obstacles.
+    #[arg(long, value_enum, default_value_t = ShapesArg::Cylinders)]
+    pub shapes: ShapesArg,
+    /// Print the plan as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the plan as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Draw the plan into this SVG file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Method {
+    /// Persistent homology informed actions and rewards, MCTS (the paper's method).
+    Phim,
+}
+
+/// Ok(true) when a plan was found.
+pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
+    let mut config = config.clone();
+    if let Some(n) = args.iterations {
+        config.planner.iterations = n;
+    }
+    if let Some(t) = args.time_limit {
+        config.planner.time_limit = t;
+    }
+    if args.no_prune {
+        config.planner.prune_longer = false;
+    }
+    config.validate().map_err(|m| Failure(format!("--iterations/--time-limit: {m}")))?;
+    let loaded = scene::load(&args.file, &config, args.shapes.load_options())?;
+    for note in &loaded.notes {
+        eprintln!("note: {note}");
+    }
+    let scene = loaded.scene;
+    let plan = match args.method {
+        Method::Phim => mcts::plan(&scene, &config, args.seed)?,
+    };
+    let json = serde_json::to_string_pretty(&plan)?;
+    if let Some(path) = &args.out {
+        crate::write_file(path, &(json.clone() + "\n"))?;
+    }
+    if let Some(path) = &args.svg {
+        crate::write_file(path, &crate::svg::plan_picture(&scene, &config, &plan))?;
+    }
+    if args.json {
+        println!("{json}");
+    } else {
+        println!(
+            "{}: {} — {} action(s) in {:.3} s ({} simulated pushes, {} nodes, stopped: {:?}); {} obstacle(s) in the path region at the start",
+            plan.scene,
+            if plan.success { "plan found" } else { "no plan found" },
+            plan.actions.len(),
+            plan.planning_time_s,
+            plan.iterations,
+            plan.nodes,
+            plan.stop,
+            plan.initial_in_region
+        );
+        for (k, a) in plan.actions.iter().enumerate() {
+            let w = &a.action.waypoints;
+            println!(
+                "  {}. r = {:.4}, sweep {:?}, cluster {:?}: tip ({:.4}, {:.4}) -> ({:.4}, {:.4}) -> ({:.4}, {:.4}) -> ({:.4}, {:.4}); {} out of Π, reward {}",
+                k + 1,
+                a.action.radius,
+                a.action.direction,
+                a.action.cluster,
+                w[0][0], w[0][1], w[1][0], w[1][1], w[2][0], w[2][1], w[3][0], w[3][1],
+                a.removed,
+                a.reward
+            );
+        }
+    }
+    Ok(plan.success)
+}
