@@ -2,6 +2,7 @@
 //! library crates; the work itself lives in them.
 
 mod demo_cmd;
+mod h0_cmd;
 mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
@@ -42,6 +43,8 @@ enum Command {
     Ph(ph_cmd::PhArgs),
     /// Plan the pushes that clear the path to the target (PHIM).
     Plan(plan_cmd::PlanArgs),
+    /// H0 persistence of a file of planar points, timed (benchmarks).
+    H0(h0_cmd::H0Args),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
     Demo(demo_cmd::DemoArgs),
 }
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
             Command::Ph(args) => ph_cmd::run(args, &config).map(|()| true),
             Command::Plan(args) => plan_cmd::run(args, &config),
             Command::Demo(args) => demo_cmd::run(args, &config).map(|()| true),
+            Command::H0(args) => h0_cmd::run(args).map(|()| true),
         }
     };
     match run() {
