@@ -1,24 +1,25 @@
-//! `phim demo`: the plan-free demo. S2 (a real-robot scene of the paper) and the first
-//! sweep of the plan the original PHIM code made for it, simulated here, with a picture.
-//! The scene is built into the binary, so the demo runs from any directory.
+//! `phim demo`: the main job until the live pipeline arrives. S2, a real-robot scene of
+//! the paper: plan with PHIM, execute the plan open-loop in a fresh physics world, report
+//! whether the path to the target is clear, and draw the plan. The scene is built into
+//! the binary, so the demo runs from any directory.
 
-use crate::push_cmd::print_outcome;
 use crate::Failure;
 use clap::Args;
+use planner::mcts;
 use std::path::PathBuf;
 use world::scene::{self, OriginalShapes};
-use world::{Config, ShelfWorld};
+use world::Config;
 
 const S2: &str = include_str!("../../scenes/paper/S2.txt");
-/// From shared/scenes/paper/plans/S2_PHIM.txt: from the tip (0.72, −0.30), 0.0825 m toward
-/// −y, 0.2405 m forward, 0.1881 m toward +y.
-const S2_FIRST_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
 
 #[derive(Args)]
 pub struct DemoArgs {
-    /// Where to draw the before/after picture.
-    #[arg(long, value_name = "FILE", default_value = "target/demo/s2_first_sweep.svg")]
+    /// Where to draw the plan.
+    #[arg(long, value_name = "FILE", default_value = "target/demo/s2_plan.svg")]
     pub svg: PathBuf,
+    /// Seed of the search.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 pub fn run(args: &DemoArgs, config: &Config) -> Result<(), Failure> {
@@ -26,16 +27,35 @@ pub fn run(args: &DemoArgs, config: &Config) -> Result<(), Failure> {
     for note in &loaded.notes {
         eprintln!("note: {note}");
     }
-    let mut scene = loaded.scene;
-    // The original plan's sweep starts at (0.72, −0.30); S2's recorded gripper is 0.1 mm off it.
-    scene.pusher.tip = [0.72, -0.30];
-    println!("S2, first sweep of the original PHIM plan: tip {:?} then {:?}", scene.pusher.tip, S2_FIRST_SWEEP);
-    let mut world = ShelfWorld::new(&scene, config)?;
-    let started = std::time::Instant::now();
-    let outcome = world.push(&S2_FIRST_SWEEP, config.pusher.speed)?;
-    let elapsed = started.elapsed();
-    print_outcome(&scene, &outcome);
-    println!("simulated in {:.1} ms", elapsed.as_secs_f64() * 1e3);
-    crate::write_file(&args.svg, &crate::svg::push_picture(&scene, &config.pusher, &S2_FIRST_SWEEP, Some(&outcome.objects)))?;
+    let scene = loaded.scene;
+    let plan = mcts::plan(&scene, config, args.seed)?;
+    println!(
+        "S2: {} obstacles block the path to the target; PHIM planned {} push(es) in {:.0} ms ({} simulated pushes)",
+        plan.initial_in_region,
+        plan.actions.len(),
+        plan.planning_time_s * 1e3,
+        plan.iterations
+    );
+    for (k, a) in plan.actions.iter().enumerate() {
+        println!(
+            "  {}. sweep the cluster {:?} (radius {:.3} m) {:?}: {} obstacle(s) out of the path",
+            k + 1,
+            a.action.cluster,
+            a.action.radius,
+            a.action.direction,
+            a.removed
+        );
+    }
+    let outcomes = mcts::replay(&scene, config, &plan.actions)?;
+    let feasible = outcomes.iter().all(|o| o.feasible);
+    let left = outcomes
+        .last()
+        .map(|o| mcts::in_region_after(&scene, config, &o.objects.iter().map(|p| (p.position, p.yaw)).collect::<Vec<_>>()))
+        .unwrap_or(plan.initial_in_region);
+    println!(
+        "executed open-loop in a fresh simulation: {} — {left} obstacle(s) left in the path",
+        if feasible && left == 0 { "the path to the target is clear" } else { "the path is NOT clear" }
+    );
+    crate::write_file(&args.svg, &crate::svg::plan_picture(&scene, config, &plan))?;
     Ok(())
 }
