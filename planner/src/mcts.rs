@@ -24,9 +24,18 @@ use crate::plan::{Plan, PlannedAction, Stop};
 use std::time::Instant;
 use world::config::Config;
 use world::footprint::Vec2;
-use world::physics::{Infeasibility, PushOutcome, WorldError};
+use world::physics::{Infeasibility, PushError, PushOutcome, WorldError};
 use world::rng::Rng;
 use world::{Scene, ShelfWorld, Snapshot};
+
+/// Why a plan or a replay could not be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error(transparent)]
+    World(#[from] WorldError),
+    #[error("action {action}: {source}")]
+    Push { action: usize, source: PushError },
+}
 
 struct Node {
     parent: Option<usize>,
@@ -49,7 +58,7 @@ struct Node {
 }
 
 /// Plans with PHIM.
-pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, WorldError> {
+pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let p = &config.planner;
     let tip = scene.pusher.tip;
@@ -109,7 +118,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, WorldErro
             nodes[leaf].exhausted = true;
             continue;
         }
-        let results = simulate(&mut worlds, &nodes[leaf].snapshot, &candidates, config.pusher.speed);
+        let results = simulate(&mut worlds, &nodes[leaf].snapshot, &candidates, config.pusher.speed)
+            .map_err(|(action, source)| PlanError::Push { action, source })?;
         iterations += candidates.len();
         for (action, (outcome, snapshot)) in candidates.into_iter().zip(results) {
             let id = nodes.len();
@@ -256,20 +266,23 @@ fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usi
     }
 }
 
+type Simulated = Result<(PushOutcome, Snapshot), PushError>;
+
 /// Simulates each action from `snapshot`, spread over the worlds (one thread each); the
-/// results come back in the actions' order.
-fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action], speed: f64) -> Vec<(PushOutcome, Snapshot)> {
+/// results come back in the actions' order. An error names the action's index.
+fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action], speed: f64) -> Result<Vec<(PushOutcome, Snapshot)>, (usize, PushError)> {
     let threads = worlds.len().min(candidates.len()).max(1);
-    let run = |world: &mut ShelfWorld, action: &Action| {
+    let run = |world: &mut ShelfWorld, action: &Action| -> Simulated {
         world.restore(snapshot);
         world.place_pusher(action.waypoints[0], action.yaw);
-        let outcome = world.push(&action.waypoints[1..], speed).expect("sweep waypoints are finite and short");
-        (outcome, world.snapshot())
+        let outcome = world.push(&action.waypoints[1..], speed)?;
+        Ok((outcome, world.snapshot()))
     };
+    let collect = |results: Vec<Simulated>| results.into_iter().enumerate().map(|(i, r)| r.map_err(|e| (i, e))).collect();
     if threads == 1 {
-        return candidates.iter().map(|a| run(&mut worlds[0], a)).collect();
+        return collect(candidates.iter().map(|a| run(&mut worlds[0], a)).collect());
     }
-    let mut slots: Vec<Option<(PushOutcome, Snapshot)>> = (0..candidates.len()).map(|_| None).collect();
+    let mut slots: Vec<Option<Simulated>> = (0..candidates.len()).map(|_| None).collect();
     std::thread::scope(|scope| {
         let mut handles = Vec::new();
         for (t, world) in worlds.iter_mut().take(threads).enumerate() {
@@ -284,16 +297,17 @@ fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action
             }
         }
     });
-    slots.into_iter().map(|s| s.expect("every action simulated")).collect()
+    collect(slots.into_iter().map(|s| s.expect("every action is given to one thread")).collect())
 }
 
 /// Replays a plan's actions in a fresh world of the scene; returns the final poses.
-pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Result<Vec<PushOutcome>, WorldError> {
+pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Result<Vec<PushOutcome>, PlanError> {
     let mut world = ShelfWorld::new(scene, config)?;
     let mut outcomes = Vec::new();
-    for a in actions {
+    for (k, a) in actions.iter().enumerate() {
         world.place_pusher(a.action.waypoints[0], a.action.yaw);
-        outcomes.push(world.push(&a.action.waypoints[1..], config.pusher.speed).expect("plan waypoints are finite"));
+        let outcome = world.push(&a.action.waypoints[1..], config.pusher.speed).map_err(|source| PlanError::Push { action: k, source })?;
+        outcomes.push(outcome);
     }
     Ok(outcomes)
 }

@@ -177,6 +177,8 @@ fn bad_pushes_are_errors_not_panics() {
     assert!(matches!(world.push(&[[0.8, -0.3]], 0.0), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[0.8, -0.3]], f64::NAN), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[100.0, -0.3]], 0.1), Err(PushError::TooLong { .. })));
+    world.place_pusher([f64::NAN, -0.3], 0.0);
+    assert!(matches!(world.push(&[[0.8, -0.3]], 0.1), Err(PushError::NonFiniteStart(_))));
 }
 
 #[test]

@@ -45,6 +45,8 @@ pub struct PushOutcome {
 pub enum PushError {
     #[error("waypoint {index} ({point:?}) is not finite")]
     NonFiniteWaypoint { index: usize, point: Vec2 },
+    #[error("the pusher's tip {0:?} is not finite (placed at a non-finite point)")]
+    NonFiniteStart(Vec2),
     #[error("speed {0} m/s must be finite and positive")]
     BadSpeed(f64),
     #[error("the push is {length:.2} m long, more than the {max} m a shelf allows")]
@@ -60,6 +62,9 @@ impl ShelfWorld {
     pub fn push(&mut self, waypoints: &[Vec2], speed: f64) -> Result<PushOutcome, PushError> {
         if !(speed.is_finite() && speed > 0.0) {
             return Err(PushError::BadSpeed(speed));
+        }
+        if !(self.tip[0].is_finite() && self.tip[1].is_finite() && self.yaw.is_finite()) {
+            return Err(PushError::NonFiniteStart(self.tip));
         }
         let mut length = 0.0;
         let mut from = self.tip;
