@@ -57,6 +57,31 @@ struct Node {
     exhausted: bool,
 }
 
+impl Node {
+    /// A node just simulated: one visit, no reward yet, not expanded.
+    fn new(parent: Option<usize>, depth: usize, snapshot: Snapshot, poses: Poses) -> Node {
+        Node {
+            parent,
+            depth,
+            action: None,
+            outcome: None,
+            snapshot,
+            poses,
+            in_region: 0,
+            reward: 0.0,
+            removed: 0,
+            clusters_created: 0,
+            visits: 1.0,
+            value: 0.0,
+            children: Vec::new(),
+            expanded: false,
+            terminal: false,
+            failed: None,
+            exhausted: false,
+        }
+    }
+}
+
 /// Plans with PHIM.
 pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
     let started = Instant::now();
@@ -70,25 +95,10 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     let root_view = actions::view(scene, &root_poses, tip, config);
     let initial_in_region = root_view.in_region.len();
     let scale = initial_in_region.max(1) as f64;
-    let mut nodes = vec![Node {
-        parent: None,
-        depth: 0,
-        action: None,
-        outcome: None,
-        snapshot: worlds[0].snapshot(),
-        poses: root_poses,
-        in_region: initial_in_region,
-        reward: 0.0,
-        removed: 0,
-        clusters_created: 0,
-        visits: 1.0,
-        value: 0.0,
-        children: Vec::new(),
-        expanded: false,
-        terminal: initial_in_region == 0,
-        failed: None,
-        exhausted: false,
-    }];
+    let mut root = Node::new(None, 0, worlds[0].snapshot(), root_poses);
+    root.in_region = initial_in_region;
+    root.terminal = initial_in_region == 0;
+    let mut nodes = vec![root];
     let mut best: Option<(usize, f64, usize)> = None; // (depth, total reward, node)
     let mut iterations = 0;
     let deadline = p.time_limit;
@@ -124,25 +134,10 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         for (action, (outcome, snapshot)) in candidates.into_iter().zip(results) {
             let id = nodes.len();
             let depth = nodes[leaf].depth + 1;
-            let mut child = Node {
-                parent: Some(leaf),
-                depth,
-                action: Some(action),
-                outcome: None,
-                snapshot,
-                poses: outcome.objects.iter().map(|o| (o.position, o.yaw)).collect(),
-                in_region: 0,
-                reward: 0.0,
-                removed: 0,
-                clusters_created: 0,
-                visits: 1.0,
-                value: 0.0,
-                children: Vec::new(),
-                expanded: false,
-                terminal: false,
-                failed: outcome.infeasibility.clone(),
-                exhausted: false,
-            };
+            let poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+            let mut child = Node::new(Some(leaf), depth, snapshot, poses);
+            child.action = Some(action);
+            child.failed = outcome.infeasibility.clone();
             if child.failed.is_none() {
                 let radius = child.action.as_ref().map_or(0.0, |a| a.radius);
                 let after = actions::view(scene, &child.poses, tip, config);
