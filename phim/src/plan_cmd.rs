@@ -91,14 +91,13 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
             plan.initial_in_region
         );
         for (k, a) in plan.actions.iter().enumerate() {
-            let w = &a.action.waypoints;
+            let tip_path = a.action.waypoints.iter().map(|w| format!("({:.4}, {:.4})", w[0], w[1])).collect::<Vec<_>>().join(" -> ");
             println!(
-                "  {}. r = {:.4}, sweep {:?}, cluster {:?}: tip ({:.4}, {:.4}) -> ({:.4}, {:.4}) -> ({:.4}, {:.4}) -> ({:.4}, {:.4}); {} out of Π, reward {}",
+                "  {}. r = {:.4}, sweep {:?}, cluster {:?}: tip {tip_path}; {} out of Π, reward {}",
                 k + 1,
                 a.action.radius,
                 a.action.direction,
                 a.action.cluster,
-                w[0][0], w[0][1], w[1][0], w[1][1], w[2][0], w[2][1], w[3][0], w[3][1],
                 a.removed,
                 a.reward
             );

@@ -4,7 +4,7 @@
 use crate::cluster::{self, Rect};
 use crate::path_region::PathRegion;
 use crate::persistence::{gripper_radii, persistent_radii, Persistence};
-use crate::sweep::{sweep, Direction, Waypoints};
+use crate::sweep::{sweep, Direction};
 use serde::Serialize;
 use world::config::Config;
 use world::footprint::{Footprint, Vec2};
@@ -48,8 +48,9 @@ pub struct Action {
     pub rectangle: Rect,
     /// Ids of the obstacles in that cluster.
     pub cluster: Vec<u32>,
-    /// The tip's start and the ends of the three segments, base frame.
-    pub waypoints: Waypoints,
+    /// The tip's start, then the end of each straight segment, base frame (a sweep has
+    /// three segments, a straight-line push one).
+    pub waypoints: Vec<Vec2>,
     /// The stick's heading (rad): Π's direction.
     pub yaw: f64,
 }
@@ -93,10 +94,10 @@ impl View {
             let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
             for direction in Direction::BOTH {
                 let Some(waypoints) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
-                if actions.iter().any(|a| a.waypoints == waypoints) {
+                if actions.iter().any(|a| a.waypoints[..] == waypoints[..]) {
                     continue;
                 }
-                actions.push(Action { radius: r, direction, rectangle: rect, cluster: ids.clone(), waypoints, yaw: self.region.angle });
+                actions.push(Action { radius: r, direction, rectangle: rect, cluster: ids.clone(), waypoints: waypoints.to_vec(), yaw: self.region.angle });
             }
         }
         actions

@@ -33,6 +33,8 @@ pub enum Direction {
     Up,
     /// Toward −y.
     Down,
+    /// A straight-line push toward a goal (GRTC-H).
+    Line,
 }
 
 impl Direction {
@@ -72,6 +74,7 @@ pub fn sweep(region: &PathRegion, rect: Rect, direction: Direction, tip: Vec2, s
     let (side, end) = match direction {
         Direction::Up => (rect.min[1].max(region.y[0]) - half, region.y[1]),
         Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0]),
+        Direction::Line => return None,
     };
     let local = [start, [start[0], side], [reach, side], [reach, end]];
     let mut world = local.map(|q| region.to_world(q));
@@ -95,10 +98,7 @@ pub fn sweep(region: &PathRegion, rect: Rect, direction: Direction, tip: Vec2, s
     world[3][1] = if toward_left { world[3][1].min(left - room) } else { world[3][1].max(right + room) };
     // The walls may leave no room for the sweep (or turn it around): no action then.
     let across = region.to_local(world[3])[1] - region.to_local(world[2])[1];
-    let wanted = match direction {
-        Direction::Up => across,
-        Direction::Down => -across,
-    };
+    let wanted = if direction == Direction::Up { across } else { -across };
     if wanted < MIN_SWEEP {
         return None;
     }

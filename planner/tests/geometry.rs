@@ -104,7 +104,7 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
     }
     // And the sweep alone, from a rectangle and region, reproduces the same numbers.
     let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap();
-    assert_eq!(again, up.waypoints);
+    assert_eq!(again.to_vec(), up.waypoints);
 }
 
 #[test]

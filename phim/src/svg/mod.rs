@@ -196,8 +196,9 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
         v.body += &format!("<polygon points=\"{poly}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" stroke-dasharray=\"3 3\"/>\n");
         v.path(&a.action.waypoints, colour);
         v.dot(a.action.waypoints[0], colour);
-        // The action's number on the middle of its sweep across Π.
-        let (w2, w3) = (a.action.waypoints[2], a.action.waypoints[3]);
+        // The action's number on the middle of its last segment (the sweep across Π).
+        let w = &a.action.waypoints;
+        let (w2, w3) = (w[w.len().saturating_sub(2)], w[w.len() - 1]);
         let (u, y) = v.page([(w2[0] + w3[0]) / 2.0, (w2[1] + w3[1]) / 2.0]);
         v.body += &format!(
             "<circle cx=\"{u:.1}\" cy=\"{y:.1}\" r=\"11\" fill=\"{colour}\" stroke=\"white\" stroke-width=\"2\"/><text x=\"{u:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"white\" font-weight=\"bold\">{}</text>\n",
