@@ -103,3 +103,27 @@ impl View {
         actions
     }
 }
+
+/// The paper's reward of an action from the state seen in `before` to the one in `after`:
+/// (b, m, rwd) with b the obstacles that left Π, m = max(#clusters(after) − #clusters(before),
+/// 0) at the action's radius, each counted on its own state's obstacles, and
+/// rwd = b + t·m, t = 1 iff b > 0.
+pub fn reward(before: &View, after: &View, radius: f64) -> (i64, i64, f64) {
+    let removed = before.in_region.len() as i64 - after.in_region.len() as i64;
+    let created = (after.cluster_count(radius) as i64 - before.cluster_count(radius) as i64).max(0);
+    let t = if removed > 0 { 1.0 } else { 0.0 };
+    (removed, created, removed as f64 + t * created as f64)
+}
+
+/// Whether the stick, its tip at `tip` heading `yaw`, stands clear (by `gap`) of every
+/// object at `poses` and of the walls.
+pub fn stick_clear(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, yaw: f64, gap: f64, config: &Config) -> bool {
+    let stick = world::scene::stick_footprints(&config.pusher, tip, yaw);
+    let walls = scene.shelf.walls.iter().map(|w| Footprint::Rect {
+        center: [w.center[0], w.center[1]],
+        half: [w.size[0] / 2.0, w.size[1] / 2.0],
+        yaw: 0.0,
+    });
+    let objects = scene.objects().zip(poses).map(|(o, &pose)| footprint_at(o, pose));
+    walls.chain(objects).all(|f| stick.iter().all(|part| part.distance(&f) >= gap))
+}

@@ -17,3 +17,4 @@ pub mod path_region;
 pub mod persistence;
 pub mod plan;
 pub mod sweep;
+pub mod baselines;

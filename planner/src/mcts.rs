@@ -142,10 +142,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 let radius = child.action.as_ref().map_or(0.0, |a| a.radius);
                 let after = actions::view(scene, &child.poses, tip, config);
                 child.in_region = after.in_region.len();
-                child.removed = nodes[leaf].in_region as i64 - child.in_region as i64;
-                child.clusters_created = (after.cluster_count(radius) as i64 - view.cluster_count(radius) as i64).max(0);
-                let t = if child.removed > 0 { 1.0 } else { 0.0 };
-                child.reward = child.removed as f64 + t * child.clusters_created as f64;
+                (child.removed, child.clusters_created, child.reward) = actions::reward(&view, &after, radius);
                 child.terminal = child.in_region == 0;
                 child.value = child.reward / scale;
             }

@@ -37,6 +37,8 @@ pub enum Stop {
     TimeLimit,
     /// Every branch was searched (to the depth limit, or to the best plan's length).
     Exhausted,
+    /// A greedy method ran its course: Π clear, or no feasible next push.
+    Finished,
 }
 
 /// The result of a search.

@@ -1,0 +1,52 @@
+//! OOA: one obstacle at a time. The obstacle in Π closest to the gripper is swept out of
+//! Π on its own (its rectangle is its centre), toward the nearer edge of Π first and the
+//! other if that is infeasible; repeat until Π is clear. No clustering.
+
+use super::{Method, Rollout};
+use crate::cluster::Rect;
+use crate::mcts::PlanError;
+use crate::persistence::distance;
+use crate::plan::{Plan, Stop};
+use crate::sweep::{sweep, Direction};
+use crate::actions::Action;
+use world::config::Config;
+use world::Scene;
+
+pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
+    let mut r = Rollout::new(scene, config)?;
+    if r.clear() {
+        return Ok(r.finish(Method::Ooa, seed, Stop::AlreadyClear));
+    }
+    while !r.clear() && r.actions.len() < config.planner.max_actions {
+        if let Some(stop) = r.spent() {
+            return Ok(r.finish(Method::Ooa, seed, stop));
+        }
+        let v = &r.view;
+        let (k, _) = v
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| (k, distance(p, v.tip_local)))
+            .fold((0, f64::INFINITY), |best, (k, d)| if d < best.1 { (k, d) } else { best });
+        let point = v.points[k];
+        let id = scene.obstacles[v.in_region[k]].id;
+        let rect = Rect { min: point, max: point };
+        let middle = (v.region.y[0] + v.region.y[1]) / 2.0;
+        let order = if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
+        let mut done = false;
+        for direction in order {
+            let Some(waypoints) = sweep(&r.view.region, rect, direction, r.tip, &scene.shelf, config) else { continue };
+            let action = Action { radius: 0.0, direction, rectangle: rect, cluster: vec![id], waypoints: waypoints.to_vec(), yaw: r.view.region.angle };
+            let trial = r.try_action(&action)?;
+            if trial.feasible() {
+                r.commit(action, trial);
+                done = true;
+                break;
+            }
+        }
+        if !done {
+            break;
+        }
+    }
+    Ok(r.finish(Method::Ooa, seed, Stop::Finished))
+}

@@ -1,0 +1,112 @@
+//! PHIS: the PHIM tree without rewards, searched breadth first. Every node's actions are
+//! R(X) × {up, down}; the first node found with Π clear is on the shallowest level, so its
+//! path is a shortest successful sequence (ties: the first found in breadth-first order).
+
+use super::Method;
+use crate::actions::{self, Action, Poses};
+use crate::mcts::PlanError;
+use crate::plan::{Plan, PlannedAction, Stop};
+use std::collections::VecDeque;
+use std::time::Instant;
+use world::config::Config;
+use world::physics::PushOutcome;
+use world::{Scene, ShelfWorld, Snapshot};
+
+struct Node {
+    parent: Option<usize>,
+    depth: usize,
+    snapshot: Snapshot,
+    poses: Poses,
+    action: Option<(Action, PushOutcome)>,
+}
+
+pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let p = &config.planner;
+    let tip = scene.pusher.tip;
+    let mut world = ShelfWorld::new(scene, config)?;
+    let root_poses = actions::scene_poses(scene);
+    let initial_in_region = actions::view(scene, &root_poses, tip, config).in_region.len();
+    let mut nodes = vec![Node { parent: None, depth: 0, snapshot: world.snapshot(), poses: root_poses, action: None }];
+    let mut queue = VecDeque::from([0usize]);
+    let mut iterations = 0;
+    let mut found = if initial_in_region == 0 { Some(0) } else { None };
+    let mut stop = if found.is_some() { Stop::AlreadyClear } else { Stop::Exhausted };
+    'search: while found.is_none() {
+        let Some(at) = queue.pop_front() else { break };
+        if nodes[at].depth >= p.max_actions {
+            continue;
+        }
+        let view = actions::view(scene, &nodes[at].poses, tip, config);
+        for action in view.actions(scene, tip, config) {
+            if iterations >= p.iterations {
+                stop = Stop::Iterations;
+                break 'search;
+            }
+            if started.elapsed().as_secs_f64() >= p.time_limit {
+                stop = Stop::TimeLimit;
+                break 'search;
+            }
+            iterations += 1;
+            world.restore(&nodes[at].snapshot);
+            world.place_pusher(action.waypoints[0], action.yaw);
+            let outcome = world
+                .push(&action.waypoints[1..], config.pusher.speed)
+                .map_err(|source| PlanError::Push { action: nodes[at].depth, source })?;
+            if !outcome.feasible {
+                continue;
+            }
+            let poses: Poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+            let clear = actions::view(scene, &poses, tip, config).in_region.is_empty();
+            let id = nodes.len();
+            nodes.push(Node { parent: Some(at), depth: nodes[at].depth + 1, snapshot: world.snapshot(), poses, action: Some((action, outcome)) });
+            if clear {
+                found = Some(id);
+                stop = Stop::Shortest;
+                break 'search;
+            }
+            queue.push_back(id);
+        }
+    }
+
+    let mut path = Vec::new();
+    let mut at = found;
+    while let Some(n) = at {
+        if nodes[n].parent.is_some() {
+            path.push(n);
+        }
+        at = nodes[n].parent;
+    }
+    path.reverse();
+    let planned = path
+        .iter()
+        .map(|&n| {
+            let parent = &nodes[nodes[n].parent.expect("below the root")];
+            let (action, outcome) = nodes[n].action.clone().expect("a child has an action");
+            let before = actions::view(scene, &parent.poses, tip, config);
+            let after = actions::view(scene, &nodes[n].poses, tip, config);
+            // PHIS searches without rewards; the paper's reward is reported for comparison.
+            let (removed, created, reward) = actions::reward(&before, &after, action.radius);
+            PlannedAction {
+                region: before.region,
+                removed,
+                clusters_created: created,
+                reward,
+                objects: outcome.objects,
+                action,
+            }
+        })
+        .collect();
+    Ok(Plan {
+        method: Method::Phis.name().into(),
+        scene: scene.name.clone(),
+        seed,
+        success: found.is_some(),
+        actions: planned,
+        initial_in_region,
+        iterations,
+        nodes: nodes.len(),
+        stop,
+        planning_time_s: started.elapsed().as_secs_f64(),
+    })
+}
