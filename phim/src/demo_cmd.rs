@@ -50,7 +50,9 @@ pub fn run(args: &DemoArgs, config: &Config) -> Result<(), Failure> {
     let feasible = outcomes.iter().all(|o| o.feasible);
     let left = outcomes
         .last()
-        .map(|o| mcts::in_region_after(&scene, config, &o.objects.iter().map(|p| (p.position, p.yaw)).collect::<Vec<_>>()))
+        .map(|o| {
+            mcts::in_region_after(&scene, config, &o.objects.iter().map(|p| (p.position, p.yaw)).collect::<Vec<_>>())
+        })
         .unwrap_or(plan.initial_in_region);
     println!(
         "executed open-loop in a fresh simulation: {} — {left} obstacle(s) left in the path",

@@ -26,7 +26,12 @@ pub fn run(args: &H0Args) -> Result<(), Failure> {
         if line.is_empty() {
             continue;
         }
-        let numbers: Vec<f64> = line.split(|c: char| c == ',' || c.is_whitespace()).filter(|w| !w.is_empty()).map(|w| w.parse::<f64>()).collect::<Result<_, _>>().map_err(|e| Failure(format!("{name}:{}: {e}", n + 1)))?;
+        let numbers: Vec<f64> = line
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|w| !w.is_empty())
+            .map(|w| w.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| Failure(format!("{name}:{}: {e}", n + 1)))?;
         match numbers[..] {
             [x, y] if x.is_finite() && y.is_finite() => points.push([x, y]),
             _ => return Err(Failure(format!("{name}:{}: expected two finite numbers `x y`", n + 1))),
@@ -39,7 +44,13 @@ pub fn run(args: &H0Args) -> Result<(), Failure> {
     if args.json {
         println!("{}", serde_json::json!({ "points": points.len(), "seconds": seconds, "deaths": deaths }));
     } else {
-        println!("{} points: {} finite deaths, largest {:.6}, in {:.3} ms", points.len(), deaths.len(), deaths.last().copied().unwrap_or(0.0), seconds * 1e3);
+        println!(
+            "{} points: {} finite deaths, largest {:.6}, in {:.3} ms",
+            points.len(),
+            deaths.len(),
+            deaths.last().copied().unwrap_or(0.0),
+            seconds * 1e3
+        );
     }
     Ok(())
 }

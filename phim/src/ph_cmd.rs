@@ -72,7 +72,11 @@ pub fn run(args: &PhArgs, config: &Config) -> Result<(), Failure> {
     let p = Persistence::of(&points);
     let deaths = p.deaths();
     let radii_nu = persistent_radii(&deaths, config.planner.persistence_nu);
-    let radii = if points.is_empty() { Vec::new() } else { gripper_radii(&radii_nu, config.planner.gripper_width_h, config.planner.path_width) };
+    let radii = if points.is_empty() {
+        Vec::new()
+    } else {
+        gripper_radii(&radii_nu, config.planner.gripper_width_h, config.planner.path_width)
+    };
     let clusters = radii_nu
         .iter()
         .map(|&r| Clusters {
@@ -83,7 +87,11 @@ pub fn run(args: &PhArgs, config: &Config) -> Result<(), Failure> {
     let report = Report { scene: scene.name.clone(), obstacles: ids, pairs: p.pairs(), radii_nu, radii, clusters };
     if let Some(path) = &args.svg {
         let n = report.obstacles.len();
-        let title = if args.all { format!("{}: H0 persistence of all {n} obstacles", scene.name) } else { format!("{}: H0 persistence of the {n} obstacles in Π", scene.name) };
+        let title = if args.all {
+            format!("{}: H0 persistence of all {n} obstacles", scene.name)
+        } else {
+            format!("{}: H0 persistence of the {n} obstacles in Π", scene.name)
+        };
         crate::write_file(path, &crate::svg::diagram::render(&deaths, &report.radii_nu, &report.radii, &title))?;
     }
     if args.json {
@@ -91,9 +99,25 @@ pub fn run(args: &PhArgs, config: &Config) -> Result<(), Failure> {
         return Ok(());
     }
     println!("{}: {} obstacles {:?}", report.scene, report.obstacles.len(), report.obstacles);
-    println!("pairs (birth, death): {}", report.pairs.iter().map(|(b, d)| format!("({b}, {})", d.map_or("inf".into(), |d| format!("{d:.4}")))).collect::<Vec<_>>().join(" "));
-    println!("R_nu (nu = {}): {:?}", config.planner.persistence_nu, report.radii_nu.iter().map(|r| format!("{r:.4}")).collect::<Vec<_>>());
-    println!("R_nu,h (h = {}): {:?}", config.planner.gripper_width_h, report.radii.iter().map(|r| format!("{r:.4}")).collect::<Vec<_>>());
+    println!(
+        "pairs (birth, death): {}",
+        report
+            .pairs
+            .iter()
+            .map(|(b, d)| format!("({b}, {})", d.map_or("inf".into(), |d| format!("{d:.4}"))))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    println!(
+        "R_nu (nu = {}): {:?}",
+        config.planner.persistence_nu,
+        report.radii_nu.iter().map(|r| format!("{r:.4}")).collect::<Vec<_>>()
+    );
+    println!(
+        "R_nu,h (h = {}): {:?}",
+        config.planner.gripper_width_h,
+        report.radii.iter().map(|r| format!("{r:.4}")).collect::<Vec<_>>()
+    );
     for c in &report.clusters {
         println!("  clusters at {:.4}: {:?}", c.radius, c.clusters);
     }

@@ -91,7 +91,13 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
             plan.initial_in_region
         );
         for (k, a) in plan.actions.iter().enumerate() {
-            let tip_path = a.action.waypoints.iter().map(|w| format!("({:.4}, {:.4})", w[0], w[1])).collect::<Vec<_>>().join(" -> ");
+            let tip_path = a
+                .action
+                .waypoints
+                .iter()
+                .map(|w| format!("({:.4}, {:.4})", w[0], w[1]))
+                .collect::<Vec<_>>()
+                .join(" -> ");
             println!(
                 "  {}. r = {:.4}, sweep {:?}, cluster {:?}: tip {tip_path}; {} out of Π, reward {}",
                 k + 1,

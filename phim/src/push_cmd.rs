@@ -57,7 +57,8 @@ pub fn print_outcome(scene: &world::Scene, outcome: &world::PushOutcome) {
     println!("{} steps, {:.2} s simulated", outcome.steps, outcome.simulated_seconds);
     println!("  id  x        y        moved (mm)  tilt (deg)");
     for (pose, start) in outcome.objects.iter().zip(scene.objects()) {
-        let moved = ((pose.position[0] - start.position[0]).powi(2) + (pose.position[1] - start.position[1]).powi(2)).sqrt();
+        let moved =
+            ((pose.position[0] - start.position[0]).powi(2) + (pose.position[1] - start.position[1]).powi(2)).sqrt();
         println!(
             "  {:<3} {:>8.4} {:>8.4} {:>10.1} {:>10.1}",
             pose.id,

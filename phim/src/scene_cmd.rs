@@ -7,8 +7,10 @@ use world::scene::{self, GeneratorOptions, LoadOptions, OriginalShapes, Scene, S
 use world::Config;
 
 #[derive(Args)]
-#[command(after_help = "Examples:\n  phim scene scenes/paper/S2.txt\n  phim scene scenes/paper/M4.txt --shapes ycb --json\n  \
-    phim scene --random --obstacles 14 --seed 7 --out dense.toml")]
+#[command(
+    after_help = "Examples:\n  phim scene scenes/paper/S2.txt\n  phim scene scenes/paper/M4.txt --shapes ycb --json\n  \
+    phim scene --random --obstacles 14 --seed 7 --out dense.toml"
+)]
 pub struct SceneArgs {
     /// The scene file: .toml (native) or the original config.txt format (any other name).
     #[arg(required_unless_present = "random", conflicts_with = "random")]

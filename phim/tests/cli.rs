@@ -48,7 +48,8 @@ fn random_scenes_are_written_and_load_back() {
     let dir = std::env::temp_dir().join(format!("phim-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("dense.toml");
-    let o = phim(&["scene", "--random", "--obstacles", "14", "--seed", "7", "--near-wall", "--out", out.to_str().unwrap()]);
+    let o =
+        phim(&["scene", "--random", "--obstacles", "14", "--seed", "7", "--near-wall", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let again = phim(&["scene", out.to_str().unwrap()]);
     assert!(again.status.success(), "{}", stderr(&again));
@@ -147,7 +148,16 @@ fn ph_reports_the_diagram_radii_and_clusters() {
 fn plan_exits_0_with_a_plan_and_writes_json_and_svg() {
     let dir = std::env::temp_dir().join(format!("phim-plan-{}", std::process::id()));
     let (out, svg) = (dir.join("s2.json"), dir.join("s2.svg"));
-    let o = phim(&["plan", "scenes/paper/S2.txt", "--seed", "3", "--out", out.to_str().unwrap(), "--svg", svg.to_str().unwrap()]);
+    let o = phim(&[
+        "plan",
+        "scenes/paper/S2.txt",
+        "--seed",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["success"], true);

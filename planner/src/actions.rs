@@ -97,7 +97,14 @@ impl View {
                 if actions.iter().any(|a| a.waypoints[..] == waypoints[..]) {
                     continue;
                 }
-                actions.push(Action { radius: r, direction, rectangle: rect, cluster: ids.clone(), waypoints: waypoints.to_vec(), yaw: self.region.angle });
+                actions.push(Action {
+                    radius: r,
+                    direction,
+                    rectangle: rect,
+                    cluster: ids.clone(),
+                    waypoints: waypoints.to_vec(),
+                    yaw: self.region.angle,
+                });
             }
         }
         actions

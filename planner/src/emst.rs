@@ -32,7 +32,11 @@ struct KdTree<'a> {
 
 impl<'a> KdTree<'a> {
     fn new(points: &'a [Vec2]) -> KdTree<'a> {
-        let mut tree = KdTree { points, order: (0..points.len()).collect(), nodes: Vec::with_capacity(2 * points.len() / LEAF + 1) };
+        let mut tree = KdTree {
+            points,
+            order: (0..points.len()).collect(),
+            nodes: Vec::with_capacity(2 * points.len() / LEAF + 1),
+        };
         tree.build(0, points.len());
         tree
     }
@@ -105,7 +109,11 @@ pub fn boruvka(points: &[Vec2]) -> Vec<Edge> {
             let node = &tree.nodes[id];
             node_component[id] = if node.left == NONE {
                 let first = component[tree.order[node.start]];
-                if tree.order[node.start..node.end].iter().all(|&i| component[i] == first) { first } else { NONE }
+                if tree.order[node.start..node.end].iter().all(|&i| component[i] == first) {
+                    first
+                } else {
+                    NONE
+                }
             } else if node_component[node.left] == node_component[node.right] {
                 node_component[node.left]
             } else {

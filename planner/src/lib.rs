@@ -10,6 +10,7 @@
 //! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
 
 pub mod actions;
+pub mod baselines;
 pub mod cluster;
 pub mod emst;
 pub mod mcts;
@@ -17,4 +18,3 @@ pub mod path_region;
 pub mod persistence;
 pub mod plan;
 pub mod sweep;
-pub mod baselines;

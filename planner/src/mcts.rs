@@ -240,7 +240,9 @@ fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usi
                 .children
                 .iter()
                 .copied()
-                .filter(|&k| nodes[k].failed.is_none() && !nodes[k].terminal && !nodes[k].exhausted && nodes[k].depth < limit)
+                .filter(|&k| {
+                    nodes[k].failed.is_none() && !nodes[k].terminal && !nodes[k].exhausted && nodes[k].depth < limit
+                })
                 .collect();
             if open.is_empty() {
                 nodes[at].exhausted = true;
@@ -262,7 +264,12 @@ type Simulated = Result<(PushOutcome, Snapshot), PushError>;
 
 /// Simulates each action from `snapshot`, spread over the worlds (one thread each); the
 /// results come back in the actions' order. An error names the action's index.
-fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action], speed: f64) -> Result<Vec<(PushOutcome, Snapshot)>, (usize, PushError)> {
+fn simulate(
+    worlds: &mut [ShelfWorld],
+    snapshot: &Snapshot,
+    candidates: &[Action],
+    speed: f64,
+) -> Result<Vec<(PushOutcome, Snapshot)>, (usize, PushError)> {
     let threads = worlds.len().min(candidates.len()).max(1);
     let run = |world: &mut ShelfWorld, action: &Action| -> Simulated {
         world.restore(snapshot);
@@ -270,7 +277,8 @@ fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action
         let outcome = world.push(&action.waypoints[1..], speed)?;
         Ok((outcome, world.snapshot()))
     };
-    let collect = |results: Vec<Simulated>| results.into_iter().enumerate().map(|(i, r)| r.map_err(|e| (i, e))).collect();
+    let collect =
+        |results: Vec<Simulated>| results.into_iter().enumerate().map(|(i, r)| r.map_err(|e| (i, e))).collect();
     if threads == 1 {
         return collect(candidates.iter().map(|a| run(&mut worlds[0], a)).collect());
     }
@@ -280,7 +288,13 @@ fn simulate(worlds: &mut [ShelfWorld], snapshot: &Snapshot, candidates: &[Action
         for (t, world) in worlds.iter_mut().take(threads).enumerate() {
             let run = &run;
             handles.push(scope.spawn(move || {
-                candidates.iter().enumerate().skip(t).step_by(threads).map(|(i, a)| (i, run(world, a))).collect::<Vec<_>>()
+                candidates
+                    .iter()
+                    .enumerate()
+                    .skip(t)
+                    .step_by(threads)
+                    .map(|(i, a)| (i, run(world, a)))
+                    .collect::<Vec<_>>()
             }));
         }
         for h in handles {
@@ -298,7 +312,9 @@ pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Resu
     let mut outcomes = Vec::new();
     for (k, a) in actions.iter().enumerate() {
         world.place_pusher(a.action.waypoints[0], a.action.yaw);
-        let outcome = world.push(&a.action.waypoints[1..], config.pusher.speed).map_err(|source| PlanError::Push { action: k, source })?;
+        let outcome = world
+            .push(&a.action.waypoints[1..], config.pusher.speed)
+            .map_err(|source| PlanError::Push { action: k, source })?;
         outcomes.push(outcome);
     }
     Ok(outcomes)

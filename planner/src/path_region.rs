@@ -84,7 +84,11 @@ impl PathRegion {
     /// Π as a rectangle in the base frame.
     pub fn footprint(&self) -> Footprint {
         let center = self.to_world([(self.x[0] + self.x[1]) / 2.0, (self.y[0] + self.y[1]) / 2.0]);
-        Footprint::Rect { center, half: [(self.x[1] - self.x[0]).max(0.0) / 2.0, (self.y[1] - self.y[0]) / 2.0], yaw: self.angle }
+        Footprint::Rect {
+            center,
+            half: [(self.x[1] - self.x[0]).max(0.0) / 2.0, (self.y[1] - self.y[0]) / 2.0],
+            yaw: self.angle,
+        }
     }
 
     /// Whether an object with this footprint counts as in Π.

@@ -45,7 +45,9 @@ impl Persistence {
     /// The persistence of `points` (any count, duplicates allowed).
     pub fn of(points: &[Vec2]) -> Persistence {
         let mut edges = if points.len() <= PRIM_MAX { prim(points) } else { emst::boruvka(points) };
-        edges.sort_by(|e, f| e.length.total_cmp(&f.length).then((e.a.min(e.b), e.a.max(e.b)).cmp(&(f.a.min(f.b), f.a.max(f.b)))));
+        edges.sort_by(|e, f| {
+            e.length.total_cmp(&f.length).then((e.a.min(e.b), e.a.max(e.b)).cmp(&(f.a.min(f.b), f.a.max(f.b))))
+        });
         Persistence { edges, points: points.len() }
     }
 
@@ -175,5 +177,9 @@ pub fn persistent_radii(deaths: &[f64], nu: f64) -> Vec<f64> {
 /// fallback (the path region's width) when none is.
 pub fn gripper_radii(radii_nu: &[f64], h: f64, fallback: f64) -> Vec<f64> {
     let radii: Vec<f64> = radii_nu.iter().copied().filter(|&r| r > h).collect();
-    if radii.is_empty() { vec![fallback] } else { radii }
+    if radii.is_empty() {
+        vec![fallback]
+    } else {
+        radii
+    }
 }

@@ -61,7 +61,14 @@ pub type Waypoints = [Vec2; 4];
 
 /// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
 /// frame), or None when the cluster is not ahead of the tip.
-pub fn sweep(region: &PathRegion, rect: Rect, direction: Direction, tip: Vec2, shelf: &Shelf, config: &Config) -> Option<Waypoints> {
+pub fn sweep(
+    region: &PathRegion,
+    rect: Rect,
+    direction: Direction,
+    tip: Vec2,
+    shelf: &Shelf,
+    config: &Config,
+) -> Option<Waypoints> {
     let p = &config.planner;
     let r = config.objects.radius;
     let half = p.path_width / 2.0;

@@ -19,7 +19,13 @@ fn every_method_plans_s1_and_s2_and_the_plan_clears_the_path() {
         let s = load(name, &config);
         for method in Method::ALL {
             let plan = baselines::plan(method, &s, &config, 3).unwrap();
-            report += &format!("{name} {method}: success {} actions {} iterations {} stop {:?}\n", plan.success, plan.actions.len(), plan.iterations, plan.stop);
+            report += &format!(
+                "{name} {method}: success {} actions {} iterations {} stop {:?}\n",
+                plan.success,
+                plan.actions.len(),
+                plan.iterations,
+                plan.stop
+            );
             assert!(plan.success, "{name} {method}\n{report}");
             assert_eq!(plan.method, method.name());
             let outcomes = mcts::replay(&s, &config, &plan.actions).unwrap();

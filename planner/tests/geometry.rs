@@ -40,7 +40,9 @@ fn a_target_3_cm_from_either_side_wall_turns_the_region_through_the_front() {
     let [right, left] = shelf.interior_y;
     let front = shelf.interior_x[0];
     let rt = c.objects.radius;
-    for (side, ty, far_corner) in [("right", right + 0.03 + rt, [front, left]), ("left", left - 0.03 - rt, [front, right])] {
+    for (side, ty, far_corner) in
+        [("right", right + 0.03 + rt, [front, left]), ("left", left - 0.03 - rt, [front, right])]
+    {
         let target = [1.12, ty];
         let r = PathRegion::new(target, [0.72, -0.30], &shelf, &c);
         assert!(r.rotated, "{side}");
@@ -68,7 +70,8 @@ fn a_target_3_cm_from_either_side_wall_turns_the_region_through_the_front() {
 #[test]
 fn near_wall_sweeps_run_in_the_turned_frame_and_stay_in_the_shelf() {
     let c = Config::default();
-    let s = world::Scene::with_cylinders(&c, "near right wall", [1.12, -0.555 + 0.069], &[[0.95, -0.43], [0.85, -0.33]]);
+    let s =
+        world::Scene::with_cylinders(&c, "near right wall", [1.12, -0.555 + 0.069], &[[0.95, -0.43], [0.85, -0.33]]);
     let v = actions::view(&s, &actions::scene_poses(&s), s.pusher.tip, &c);
     assert!(v.region.rotated);
     assert!(!v.in_region.is_empty(), "obstacles on the diagonal are in Π");

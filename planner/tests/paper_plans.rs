@@ -14,7 +14,8 @@ fn load(name: &str, config: &Config) -> world::Scene {
 #[test]
 fn every_paper_scene_is_planned_and_the_plan_clears_the_path() {
     let config = Config::default();
-    let names: Vec<String> = (1..=5).map(|i| format!("S{i}.txt")).chain((1..=10).map(|i| format!("M{i}.txt"))).collect();
+    let names: Vec<String> =
+        (1..=5).map(|i| format!("S{i}.txt")).chain((1..=10).map(|i| format!("M{i}.txt"))).collect();
     let mut report = String::new();
     let mut failures = Vec::new();
     for name in &names {

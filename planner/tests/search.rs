@@ -57,7 +57,9 @@ fn rewards_follow_the_definition() {
     assert!(plan.success);
     let mut before = plan.initial_in_region as i64;
     for a in &plan.actions {
-        let after = mcts::in_region_after(&s, &config, &a.objects.iter().map(|o| (o.position, o.yaw)).collect::<Vec<_>>()) as i64;
+        let after =
+            mcts::in_region_after(&s, &config, &a.objects.iter().map(|o| (o.position, o.yaw)).collect::<Vec<_>>())
+                as i64;
         assert_eq!(a.removed, before - after);
         let t = if a.removed > 0 { 1.0 } else { 0.0 };
         assert_eq!(a.reward, a.removed as f64 + t * a.clusters_created as f64);
@@ -75,7 +77,9 @@ fn a_clear_path_needs_no_action_and_generated_scenes_are_planned() {
     assert_eq!((plan.success, plan.actions.len(), plan.stop), (true, 0, Stop::AlreadyClear));
     let mut planned = 0;
     for seed in 0..6 {
-        let s = scene::generate(&GeneratorOptions { seed, obstacles: 8, min_in_path: 3, ..Default::default() }, &config).unwrap();
+        let s =
+            scene::generate(&GeneratorOptions { seed, obstacles: 8, min_in_path: 3, ..Default::default() }, &config)
+                .unwrap();
         let plan = mcts::plan(&s, &config, seed).unwrap();
         if plan.success {
             planned += 1;

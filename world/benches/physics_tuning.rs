@@ -26,7 +26,11 @@ fn outcome(scene: &Scene, config: &Config, speed: f64) -> (PushOutcome, f64) {
 }
 
 fn deviation(a: &PushOutcome, b: &PushOutcome) -> f64 {
-    a.objects.iter().zip(&b.objects).map(|(p, q)| (p.position[0] - q.position[0]).hypot(p.position[1] - q.position[1])).fold(0.0, f64::max)
+    a.objects
+        .iter()
+        .zip(&b.objects)
+        .map(|(p, q)| (p.position[0] - q.position[0]).hypot(p.position[1] - q.position[1]))
+        .fold(0.0, f64::max)
 }
 
 fn main() {

@@ -88,13 +88,7 @@ pub struct ObjectDefaults {
 
 impl Default for ObjectDefaults {
     fn default() -> Self {
-        ObjectDefaults {
-            radius: 0.039,
-            height: 0.235,
-            mass: 0.35,
-            obstacle_friction: 1.4,
-            target_friction: 0.2,
-        }
+        ObjectDefaults { radius: 0.039, height: 0.235, mass: 0.35, obstacle_friction: 1.4, target_friction: 0.2 }
     }
 }
 
@@ -293,9 +287,17 @@ impl Config {
         })?;
         // Every number in the config is a float, an integer or an array of them: walk the
         // TOML value to find one that is not finite, and name its key.
-        let value = toml::Value::try_from(&config).map_err(|e| ConfigError { file: file.into(), line: None, message: e.to_string() })?;
+        let value = toml::Value::try_from(&config).map_err(|e| ConfigError {
+            file: file.into(),
+            line: None,
+            message: e.to_string(),
+        })?;
         if let Some(key) = first_non_finite(&value, String::new()) {
-            return Err(ConfigError { file: file.to_string(), line: None, message: format!("{key} is not a finite number") });
+            return Err(ConfigError {
+                file: file.to_string(),
+                line: None,
+                message: format!("{key} is not a finite number"),
+            });
         }
         config.validate().map_err(|message| ConfigError { file: file.to_string(), line: None, message })?;
         Ok(config)
@@ -304,10 +306,29 @@ impl Config {
     /// Checks that every constant is usable: positive sizes and rates, ordered ranges.
     /// The message names the key and the value.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be positive")) };
-        let non_negative = |key: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v} must be zero or more")) };
-        let below = |key: &str, v: f64, max: f64| if v <= max { Ok(()) } else { Err(format!("{key} = {v} must be at most {max}")) };
-        let (sh, o, p, ph, f, pl) = (&self.shelf, &self.objects, &self.pusher, &self.physics, &self.feasibility, &self.planner);
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v} must be positive"))
+            }
+        };
+        let non_negative = |key: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v} must be zero or more"))
+            }
+        };
+        let below = |key: &str, v: f64, max: f64| {
+            if v <= max {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v} must be at most {max}"))
+            }
+        };
+        let (sh, o, p, ph, f, pl) =
+            (&self.shelf, &self.objects, &self.pusher, &self.physics, &self.feasibility, &self.planner);
         non_negative("shelf.table_friction", sh.table_friction)?;
         positive("shelf.back_x - shelf.front_x", sh.back_x - sh.front_x)?;
         positive("shelf.left_y - shelf.right_y", sh.left_y - sh.right_y)?;
@@ -365,7 +386,11 @@ impl Config {
     /// Reads a TOML config file.
     pub fn load(path: &std::path::Path) -> Result<Config, ConfigError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError { file: file.clone(), line: None, message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+            file: file.clone(),
+            line: None,
+            message: e.to_string(),
+        })?;
         Config::from_toml(&text, &file)
     }
 }
@@ -373,9 +398,9 @@ impl Config {
 fn first_non_finite(value: &toml::Value, key: String) -> Option<String> {
     match value {
         toml::Value::Float(f) if !f.is_finite() => Some(key),
-        toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
-            first_non_finite(v, if key.is_empty() { k.clone() } else { format!("{key}.{k}") })
-        }),
+        toml::Value::Table(t) => t
+            .iter()
+            .find_map(|(k, v)| first_non_finite(v, if key.is_empty() { k.clone() } else { format!("{key}.{k}") })),
         toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| first_non_finite(v, format!("{key}[{i}]"))),
         _ => None,
     }

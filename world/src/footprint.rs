@@ -15,9 +15,16 @@ pub type Vec2 = [f64; 2];
 /// The outline of an upright object seen from above.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Footprint {
-    Circle { center: Vec2, radius: f64 },
+    Circle {
+        center: Vec2,
+        radius: f64,
+    },
     /// A rectangle of half extents `half` along its own axes, turned by `yaw` (rad).
-    Rect { center: Vec2, half: Vec2, yaw: f64 },
+    Rect {
+        center: Vec2,
+        half: Vec2,
+        yaw: f64,
+    },
 }
 
 impl Footprint {
@@ -102,10 +109,7 @@ pub fn rect_corners(center: Vec2, half: Vec2, yaw: f64) -> [Vec2; 4] {
     let u = axis(yaw);
     let v = perp(u);
     let corner = |sx: f64, sy: f64| {
-        [
-            center[0] + sx * half[0] * u[0] + sy * half[1] * v[0],
-            center[1] + sx * half[0] * u[1] + sy * half[1] * v[1],
-        ]
+        [center[0] + sx * half[0] * u[0] + sy * half[1] * v[0], center[1] + sx * half[0] * u[1] + sy * half[1] * v[1]]
     };
     [corner(1.0, 1.0), corner(-1.0, 1.0), corner(-1.0, -1.0), corner(1.0, -1.0)]
 }

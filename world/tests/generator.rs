@@ -1,6 +1,6 @@
 //! The scene generator: seeded, never overlapping, with obstacles in the path band.
 
-use world::scene::{self, GenerateError, GeneratorOptions, ShapeMix, Shape};
+use world::scene::{self, GenerateError, GeneratorOptions, Shape, ShapeMix};
 use world::Config;
 
 fn options(seed: u64, obstacles: usize) -> GeneratorOptions {

@@ -21,7 +21,11 @@ const S2_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045
 #[test]
 fn a_pushed_cylinder_moves_in_the_push_direction() {
     let c = Config::default();
-    for (dir, start, end) in [("+x", [0.80, -0.30], [0.95, -0.30]), ("+y", [0.92, -0.40], [0.92, -0.20]), ("-y", [0.92, -0.20], [0.92, -0.40])] {
+    for (dir, start, end) in [
+        ("+x", [0.80, -0.30], [0.95, -0.30]),
+        ("+y", [0.92, -0.40], [0.92, -0.20]),
+        ("-y", [0.92, -0.20], [0.92, -0.40]),
+    ] {
         let obstacle = [0.90, -0.30];
         let mut world = ShelfWorld::new(&scene_with(&c, [1.15, -0.05], &[obstacle]), &c).unwrap();
         world.place_pusher(start, 0.0);
@@ -164,7 +168,11 @@ fn halving_the_time_step_moves_s2_by_less_than_5_mm() {
         .fold(0.0, f64::max);
     assert!(worst < 0.005, "dt {} vs {}: objects differ by up to {:.1} mm", c.physics.dt, fine.physics.dt, worst * 1e3);
     // The sweep did move objects by more than that difference.
-    let moved = coarse.objects.iter().zip(s.objects()).map(|(a, o)| (a.position[0] - o.position[0]).hypot(a.position[1] - o.position[1]));
+    let moved = coarse
+        .objects
+        .iter()
+        .zip(s.objects())
+        .map(|(a, o)| (a.position[0] - o.position[0]).hypot(a.position[1] - o.position[1]));
     assert!(moved.fold(0.0, f64::max) > 0.05);
 }
 
@@ -173,7 +181,10 @@ fn bad_pushes_are_errors_not_panics() {
     let c = Config::default();
     let mut world = ShelfWorld::new(&s2(&c), &c).unwrap();
     assert!(matches!(world.push(&[[f64::NAN, 0.0]], 0.1), Err(PushError::NonFiniteWaypoint { index: 0, .. })));
-    assert!(matches!(world.push(&[[0.8, -0.3], [0.9, f64::INFINITY]], 0.1), Err(PushError::NonFiniteWaypoint { index: 1, .. })));
+    assert!(matches!(
+        world.push(&[[0.8, -0.3], [0.9, f64::INFINITY]], 0.1),
+        Err(PushError::NonFiniteWaypoint { index: 1, .. })
+    ));
     assert!(matches!(world.push(&[[0.8, -0.3]], 0.0), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[0.8, -0.3]], f64::NAN), Err(PushError::BadSpeed(_))));
     assert!(matches!(world.push(&[[100.0, -0.3]], 0.1), Err(PushError::TooLong { .. })));
@@ -193,5 +204,7 @@ fn a_world_is_not_built_from_a_bad_scene_or_config() {
     let mut bad = c.clone();
     bad.physics.dt = 0.0;
     let s = scene_with(&c, [1.15, -0.30], &[[0.90, -0.30]]);
-    assert!(matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(m)) if m.contains("physics.dt")));
+    assert!(
+        matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(m)) if m.contains("physics.dt"))
+    );
 }

@@ -22,7 +22,8 @@ const TARGET: &str = "[target]\nposition = [1.13, -0.27]\n";
 #[test]
 fn every_paper_scene_loads_with_one_target_and_seven_obstacles() {
     let config = Config::default();
-    let names: Vec<String> = (1..=5).map(|i| format!("S{i}.txt")).chain((1..=10).map(|i| format!("M{i}.txt"))).collect();
+    let names: Vec<String> =
+        (1..=5).map(|i| format!("S{i}.txt")).chain((1..=10).map(|i| format!("M{i}.txt"))).collect();
     for name in &names {
         for shapes in [OriginalShapes::Cylinders, OriginalShapes::Ycb] {
             let loaded = scene::load(&paper(name), &config, LoadOptions { original_shapes: shapes })
@@ -75,7 +76,9 @@ fn the_native_example_loads_and_round_trips_through_toml() {
 
 #[test]
 fn overlapping_objects_are_refused_naming_both_lines() {
-    let e = toml(&format!("{TARGET}[[obstacles]]\nposition = [0.80, -0.25]\n[[obstacles]]\nposition = [0.85, -0.25]\n")).unwrap_err();
+    let e =
+        toml(&format!("{TARGET}[[obstacles]]\nposition = [0.80, -0.25]\n[[obstacles]]\nposition = [0.85, -0.25]\n"))
+            .unwrap_err();
     assert!(matches!(e.kind, SceneErrorKind::Overlap { depth_mm, .. } if (depth_mm - 28.0).abs() < 1e-6), "{e}");
     let text = e.to_string();
     assert!(text.starts_with("bad.toml:5: obstacles[1]"), "{text}");
@@ -113,8 +116,10 @@ fn a_scene_without_a_target_is_refused() {
 
 #[test]
 fn duplicate_ids_are_refused() {
-    let e = toml(&format!("{TARGET}[[obstacles]]\nid = 4\nposition = [0.80, -0.25]\n[[obstacles]]\nid = 4\nposition = [0.95, -0.25]\n"))
-        .unwrap_err();
+    let e = toml(&format!(
+        "{TARGET}[[obstacles]]\nid = 4\nposition = [0.80, -0.25]\n[[obstacles]]\nid = 4\nposition = [0.95, -0.25]\n"
+    ))
+    .unwrap_err();
     assert!(matches!(e.kind, SceneErrorKind::DuplicateId { id: 4, .. }), "{e}");
     assert!(e.to_string().starts_with("bad.toml:6: obstacles[1]"), "{e}");
     let e = toml("[target]\nposition = [1.13, -0.27]\n[[obstacles]]\nid = 0\nposition = [0.80, -0.25]\n").unwrap_err();

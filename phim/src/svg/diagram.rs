@@ -25,15 +25,28 @@ pub fn render(deaths: &[f64], radii_nu: &[f64], radii: &[f64], title: &str) -> S
         out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{d:.3}</text>\n", PAD - 6.0, y(d) + 4.0);
         out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{d:.3}</text>\n", x(d), PAD + W + 18.0);
     }
-    out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">birth (m)</text>\n", PAD + W / 2.0, PAD + W + 36.0);
-    out += &format!("<text x=\"14\" y=\"{:.1}\" transform=\"rotate(-90 14 {:.1})\" text-anchor=\"middle\">death (m)</text>\n", PAD + W / 2.0, PAD + W / 2.0);
+    out += &format!(
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">birth (m)</text>\n",
+        PAD + W / 2.0,
+        PAD + W + 36.0
+    );
+    out += &format!(
+        "<text x=\"14\" y=\"{:.1}\" transform=\"rotate(-90 14 {:.1})\" text-anchor=\"middle\">death (m)</text>\n",
+        PAD + W / 2.0,
+        PAD + W / 2.0
+    );
     for &r in radii_nu {
         let chosen = radii.contains(&r);
         let (colour, dash) = if chosen { ("#d62728", "") } else { ("#ff7f0e", " stroke-dasharray=\"5 4\"") };
         for (x0, x1) in [(PAD, PAD + W), (bar_x0, bar_x0 + W)] {
-            out += &format!("<line x1=\"{x0}\" y1=\"{:.1}\" x2=\"{x1}\" y2=\"{:.1}\" stroke=\"{colour}\"{dash}/>\n", y(r), y(r));
+            out += &format!(
+                "<line x1=\"{x0}\" y1=\"{:.1}\" x2=\"{x1}\" y2=\"{:.1}\" stroke=\"{colour}\"{dash}/>\n",
+                y(r),
+                y(r)
+            );
         }
-        out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{colour}\">r = {r:.4}</text>\n", PAD + W - 70.0, y(r) - 4.0);
+        out +=
+            &format!("<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{colour}\">r = {r:.4}</text>\n", PAD + W - 70.0, y(r) - 4.0);
     }
     for &d in deaths {
         out += &format!("<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"4\" fill=\"#1f77b4\"/>\n", x(0.0), y(d));

@@ -35,11 +35,26 @@ impl TopView {
         let s = &scene.shelf;
         let (x_min, x_max) = (s.table_x[0].min(scene.pusher.tip[0]) - front, s.table_x[1] + MARGIN);
         let (y_min, y_max) = (s.table_y[0] - MARGIN, s.table_y[1] + MARGIN);
-        let mut v = TopView { x_max, y_max, width: (y_max - y_min) * PX_PER_M, height: (x_max - x_min) * PX_PER_M, body: String::new() };
-        let table = [[s.table_x[0], s.table_y[0]], [s.table_x[1], s.table_y[0]], [s.table_x[1], s.table_y[1]], [s.table_x[0], s.table_y[1]]];
+        let mut v = TopView {
+            x_max,
+            y_max,
+            width: (y_max - y_min) * PX_PER_M,
+            height: (x_max - x_min) * PX_PER_M,
+            body: String::new(),
+        };
+        let table = [
+            [s.table_x[0], s.table_y[0]],
+            [s.table_x[1], s.table_y[0]],
+            [s.table_x[1], s.table_y[1]],
+            [s.table_x[0], s.table_y[1]],
+        ];
         v.body += &format!("<polygon points=\"{}\" fill=\"#f3efe6\" stroke=\"#b8ad94\"/>\n", v.polygon(&table));
         for wall in &s.walls {
-            let f = Footprint::Rect { center: [wall.center[0], wall.center[1]], half: [wall.size[0] / 2.0, wall.size[1] / 2.0], yaw: 0.0 };
+            let f = Footprint::Rect {
+                center: [wall.center[0], wall.center[1]],
+                half: [wall.size[0] / 2.0, wall.size[1] / 2.0],
+                yaw: 0.0,
+            };
             v.shape(&f, "fill=\"#8c8c8c\"");
         }
         v
@@ -118,7 +133,10 @@ impl TopView {
     /// Text at a point; `anchor` is SVG's text-anchor.
     pub fn text(&mut self, p: Vec2, text: &str, colour: &str, anchor: &str) {
         let (u, v) = self.page(p);
-        self.body += &format!("<text x=\"{u:.1}\" y=\"{:.1}\" text-anchor=\"{anchor}\" fill=\"{colour}\">{text}</text>\n", v + 5.0);
+        self.body += &format!(
+            "<text x=\"{u:.1}\" y=\"{:.1}\" text-anchor=\"{anchor}\" fill=\"{colour}\">{text}</text>\n",
+            v + 5.0
+        );
     }
 
     /// The finished picture, with a caption under it (one line per entry).
@@ -130,7 +148,11 @@ impl TopView {
         );
         out += &self.body;
         for (k, line) in caption.iter().enumerate() {
-            out += &format!("<text x=\"10\" y=\"{:.0}\">{}</text>\n", self.height + 8.0 + 20.0 * (k + 1) as f64, escape(line));
+            out += &format!(
+                "<text x=\"10\" y=\"{:.0}\">{}</text>\n",
+                self.height + 8.0 + 20.0 * (k + 1) as f64,
+                escape(line)
+            );
         }
         out += "</svg>\n";
         out
@@ -169,7 +191,10 @@ pub fn push_picture(scene: &Scene, pusher: &PusherConfig, path: &[Vec2], after: 
 pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan::Plan) -> String {
     let mut v = TopView::new(scene, 0.05);
     let start = planner::actions::view(scene, &planner::actions::scene_poses(scene), scene.pusher.tip, config);
-    v.shape(&start.region.footprint(), "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"#c9a100\" stroke-dasharray=\"6 3\"");
+    v.shape(
+        &start.region.footprint(),
+        "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"#c9a100\" stroke-dasharray=\"6 3\"",
+    );
     v.objects(scene, None, true);
     if let Some(last) = plan.actions.last() {
         v.objects(scene, Some(&last.objects), false);
@@ -182,7 +207,8 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
             plan.actions.len(),
             if plan.success { "clears Π" } else { "no plan found" }
         ),
-        "yellow: the path region Π at the start; filled: objects at the start; dashed circles: where they end;".to_string(),
+        "yellow: the path region Π at the start; filled: objects at the start; dashed circles: where they end;"
+            .to_string(),
         "dashed boxes: the cluster each action sweeps; arrows: the tip's path, numbered in order".to_string(),
     ];
     for (k, a) in plan.actions.iter().enumerate() {
@@ -190,9 +216,15 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
         // The cluster: its rectangle of centres R(X, r), grown by a can's radius so that
         // it encloses the cans themselves.
         let (r, grow) = (&a.action.rectangle, config.objects.radius);
-        let rect = [[r.min[0] - grow, r.min[1] - grow], [r.max[0] + grow, r.min[1] - grow], [r.max[0] + grow, r.max[1] + grow], [r.min[0] - grow, r.max[1] + grow]];
+        let rect = [
+            [r.min[0] - grow, r.min[1] - grow],
+            [r.max[0] + grow, r.min[1] - grow],
+            [r.max[0] + grow, r.max[1] + grow],
+            [r.min[0] - grow, r.max[1] + grow],
+        ];
         let corners = rect.map(|q| a.region.to_world(q));
-        let poly = corners.iter().map(|&p| v.page(p)).map(|(x, y)| format!("{x:.1},{y:.1}")).collect::<Vec<_>>().join(" ");
+        let poly =
+            corners.iter().map(|&p| v.page(p)).map(|(x, y)| format!("{x:.1},{y:.1}")).collect::<Vec<_>>().join(" ");
         v.body += &format!("<polygon points=\"{poly}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" stroke-dasharray=\"3 3\"/>\n");
         v.path(&a.action.waypoints, colour);
         v.dot(a.action.waypoints[0], colour);

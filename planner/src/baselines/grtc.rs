@@ -93,12 +93,10 @@ fn sample_push(r: &Rollout, index: usize, rng: &mut Rng) -> Option<Action> {
         if lo[0] < x0 || hi[0] > x1 || lo[1] < y0 || hi[1] > y1 {
             continue;
         }
-        let free = scene
-            .objects()
-            .zip(&r.poses)
-            .enumerate()
-            .filter(|&(i, _)| i != index + 1)
-            .all(|(_, (o, &(p, yaw)))| Object { position: p, yaw, ..o.clone() }.footprint().distance(&there) >= GAP);
+        let free =
+            scene.objects().zip(&r.poses).enumerate().filter(|&(i, _)| i != index + 1).all(|(_, (o, &(p, yaw)))| {
+                Object { position: p, yaw, ..o.clone() }.footprint().distance(&there) >= GAP
+            });
         if !free {
             continue;
         }
@@ -122,7 +120,10 @@ fn sample_push(r: &Rollout, index: usize, rng: &mut Rng) -> Option<Action> {
         return Some(Action {
             radius: 0.0,
             direction: Direction::Line,
-            rectangle: { let q = v.region.to_local(at); Rect { min: q, max: q } },
+            rectangle: {
+                let q = v.region.to_local(at);
+                Rect { min: q, max: q }
+            },
             cluster: vec![obstacle.id],
             waypoints: vec![start, end],
             yaw,

@@ -106,7 +106,19 @@ impl<'a> Rollout<'a> {
         let poses = actions::scene_poses(scene);
         let view = actions::view(scene, &poses, tip, config);
         let initial_in_region = view.in_region.len();
-        Ok(Rollout { scene, config, tip, snapshot: world.snapshot(), world, poses, view, actions: Vec::new(), iterations: 0, started: Instant::now(), initial_in_region })
+        Ok(Rollout {
+            scene,
+            config,
+            tip,
+            snapshot: world.snapshot(),
+            world,
+            poses,
+            view,
+            actions: Vec::new(),
+            iterations: 0,
+            started: Instant::now(),
+            initial_in_region,
+        })
     }
 
     pub fn clear(&self) -> bool {

@@ -3,12 +3,12 @@
 //! other if that is infeasible; repeat until Π is clear. No clustering.
 
 use super::{Method, Rollout};
+use crate::actions::Action;
 use crate::cluster::Rect;
 use crate::mcts::PlanError;
 use crate::persistence::distance;
 use crate::plan::{Plan, Stop};
 use crate::sweep::{sweep, Direction};
-use crate::actions::Action;
 use world::config::Config;
 use world::Scene;
 
@@ -32,11 +32,19 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         let id = scene.obstacles[v.in_region[k]].id;
         let rect = Rect { min: point, max: point };
         let middle = (v.region.y[0] + v.region.y[1]) / 2.0;
-        let order = if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
+        let order =
+            if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
         let mut done = false;
         for direction in order {
             let Some(waypoints) = sweep(&r.view.region, rect, direction, r.tip, &scene.shelf, config) else { continue };
-            let action = Action { radius: 0.0, direction, rectangle: rect, cluster: vec![id], waypoints: waypoints.to_vec(), yaw: r.view.region.angle };
+            let action = Action {
+                radius: 0.0,
+                direction,
+                rectangle: rect,
+                cluster: vec![id],
+                waypoints: waypoints.to_vec(),
+                yaw: r.view.region.angle,
+            };
             let trial = r.try_action(&action)?;
             if trial.feasible() {
                 r.commit(action, trial);

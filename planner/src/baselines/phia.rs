@@ -19,7 +19,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             return Ok(r.finish(Method::Phia, seed, stop));
         }
         let smallest = r.view.radii.iter().copied().fold(f64::INFINITY, f64::min);
-        let candidates: Vec<_> = r.view.actions(scene, r.tip, config).into_iter().filter(|a| a.radius == smallest).collect();
+        let candidates: Vec<_> =
+            r.view.actions(scene, r.tip, config).into_iter().filter(|a| a.radius == smallest).collect();
         let mut best = None;
         for action in candidates {
             let trial = r.try_action(&action)?;

@@ -59,7 +59,13 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             let poses: Poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
             let clear = actions::view(scene, &poses, tip, config).in_region.is_empty();
             let id = nodes.len();
-            nodes.push(Node { parent: Some(at), depth: nodes[at].depth + 1, snapshot: world.snapshot(), poses, action: Some((action, outcome)) });
+            nodes.push(Node {
+                parent: Some(at),
+                depth: nodes[at].depth + 1,
+                snapshot: world.snapshot(),
+                poses,
+                action: Some((action, outcome)),
+            });
             if clear {
                 found = Some(id);
                 stop = Stop::Shortest;

@@ -82,7 +82,10 @@ impl ShelfWorld {
             }
             let up = (body.rotation() * Vector::Z).z as f64;
             if up < cos_topple {
-                return Some(Infeasibility::ObjectToppled { id: o.id, tilt_deg: libm::acos(up.clamp(-1.0, 1.0)).to_degrees() });
+                return Some(Infeasibility::ObjectToppled {
+                    id: o.id,
+                    tilt_deg: libm::acos(up.clamp(-1.0, 1.0)).to_degrees(),
+                });
             }
         }
         self.pusher_blocked()
@@ -109,7 +112,8 @@ impl ShelfWorld {
         let p = &self.config.physics;
         self.objects.iter().all(|o| {
             let b = &self.physics.bodies[o.handle];
-            (b.linvel().length() as f64) < p.settle_linear_speed && (b.angvel().length() as f64) < p.settle_angular_speed
+            (b.linvel().length() as f64) < p.settle_linear_speed
+                && (b.angvel().length() as f64) < p.settle_angular_speed
         })
     }
 }

@@ -85,7 +85,8 @@ impl ShelfWorld {
         let shelf = &scene.shelf;
         let top = shelf.table_top_z;
         // The table: a slab whose top face is the table top.
-        let table_half = [(shelf.table_x[1] - shelf.table_x[0]) / 2.0, (shelf.table_y[1] - shelf.table_y[0]) / 2.0, 0.025];
+        let table_half =
+            [(shelf.table_x[1] - shelf.table_x[0]) / 2.0, (shelf.table_y[1] - shelf.table_y[0]) / 2.0, 0.025];
         physics.insert(
             RigidBodyBuilder::fixed().translation(v3(
                 (shelf.table_x[0] + shelf.table_x[1]) / 2.0,
@@ -118,8 +119,10 @@ impl ShelfWorld {
             .map(|o| {
                 let rest_z = top + o.shape.height() / 2.0;
                 let collider = match o.shape {
-                    Shape::Cylinder { radius, height } => ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32)
-                        .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2))),
+                    Shape::Cylinder { radius, height } => {
+                        ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32)
+                            .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2)))
+                    }
                     Shape::Box { size } => {
                         ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32)
                     }
@@ -158,9 +161,13 @@ impl ShelfWorld {
         let pusher_z = top + scene.pusher.height;
         let (pusher, pusher_collider) = physics.insert(
             RigidBodyBuilder::kinematic_position_based(),
-            ColliderBuilder::compound(vec![cylinder(p.back_radius, p.back_extent), cylinder(p.middle_radius, p.middle_extent), finger])
-                .friction(p.friction as f32)
-                .friction_combine_rule(CoefficientCombineRule::Min),
+            ColliderBuilder::compound(vec![
+                cylinder(p.back_radius, p.back_extent),
+                cylinder(p.middle_radius, p.middle_extent),
+                finger,
+            ])
+            .friction(p.friction as f32)
+            .friction_combine_rule(CoefficientCombineRule::Min),
         );
 
         let mut world = ShelfWorld {

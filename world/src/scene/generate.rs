@@ -43,7 +43,14 @@ pub struct GeneratorOptions {
 
 impl Default for GeneratorOptions {
     fn default() -> Self {
-        GeneratorOptions { seed: 0, obstacles: 7, shapes: ShapeMix::Cylinders, min_gap: 0.005, near_wall: false, min_in_path: 2 }
+        GeneratorOptions {
+            seed: 0,
+            obstacles: 7,
+            shapes: ShapeMix::Cylinders,
+            min_gap: 0.005,
+            near_wall: false,
+            min_in_path: 2,
+        }
     }
 }
 
@@ -115,7 +122,11 @@ fn attempt(o: &GeneratorOptions, config: &Config, rng: &mut Rng) -> Option<Scene
     let rt = d.radius;
     let tx = rng.range(x1 - 0.18, x1 - rt - gap);
     let ty = if o.near_wall {
-        if rng.below(2) == 0 { y0 + rt + NEAR_WALL_GAP } else { y1 - rt - NEAR_WALL_GAP }
+        if rng.below(2) == 0 {
+            y0 + rt + NEAR_WALL_GAP
+        } else {
+            y1 - rt - NEAR_WALL_GAP
+        }
     } else {
         rng.range(y0 + rt + 0.06, y1 - rt - 0.06)
     };
@@ -166,13 +177,7 @@ fn attempt(o: &GeneratorOptions, config: &Config, rng: &mut Rng) -> Option<Scene
         placed.push(object.footprint());
         obstacles.push(object);
     }
-    Some(Scene {
-        name: format!("random-n{}-s{}", o.obstacles, o.seed),
-        shelf,
-        pusher,
-        target,
-        obstacles,
-    })
+    Some(Scene { name: format!("random-n{}-s{}", o.obstacles, o.seed), shelf, pusher, target, obstacles })
 }
 
 fn area(shape: &Shape) -> f64 {

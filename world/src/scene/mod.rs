@@ -79,9 +79,14 @@ pub struct Object {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Shape {
-    Cylinder { radius: f64, height: f64 },
+    Cylinder {
+        radius: f64,
+        height: f64,
+    },
     /// A box of full size x × y × z in its own frame (turned by the object's yaw).
-    Box { size: [f64; 3] },
+    Box {
+        size: [f64; 3],
+    },
 }
 
 /// Where the pusher's tip starts, and the height at which its axis runs.
@@ -119,11 +124,9 @@ impl Object {
     pub fn footprint(&self) -> Footprint {
         match self.shape {
             Shape::Cylinder { radius, .. } => Footprint::Circle { center: self.position, radius },
-            Shape::Box { size } => Footprint::Rect {
-                center: self.position,
-                half: [size[0] / 2.0, size[1] / 2.0],
-                yaw: self.yaw,
-            },
+            Shape::Box { size } => {
+                Footprint::Rect { center: self.position, half: [size[0] / 2.0, size[1] / 2.0], yaw: self.yaw }
+            }
         }
     }
 }
@@ -235,8 +238,8 @@ pub struct Loaded {
 /// other extension).
 pub fn load(path: &Path, config: &Config, options: LoadOptions) -> Result<Loaded, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SceneError::new(&file, None, SceneErrorKind::Io(e.to_string())))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| SceneError::new(&file, None, SceneErrorKind::Io(e.to_string())))?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if path.extension().is_some_and(|e| e == "toml") {
         parse_toml(&text, &file, &stem, config).map(|scene| Loaded { scene, notes: Vec::new() })

@@ -92,7 +92,9 @@ pub fn parse_toml(text: &str, file: &str, default_name: &str, config: &Config) -
     };
     let mut obstacles = Vec::with_capacity(parsed.obstacles.len());
     for (i, o) in parsed.obstacles.iter().enumerate() {
-        locations.obstacles.push(Location { line: Some(line_of(text, o.span().start)), key: format!("obstacles[{i}]") });
+        locations
+            .obstacles
+            .push(Location { line: Some(line_of(text, o.span().start)), key: format!("obstacles[{i}]") });
         obstacles.push(resolve(o.get_ref(), i as u32 + 1, d.obstacle_friction));
     }
     let pusher_default = PusherStart::from_config(config);

@@ -163,7 +163,8 @@ pub fn parse_original(
             .map(|(i, &(_, line))| Location { line: Some(line), key: format!("obstacle {}", i + 1) })
             .collect(),
     };
-    let describe = |index: usize| if index == 0 { locations.target.clone() } else { locations.obstacles.get(index - 1).cloned() };
+    let describe =
+        |index: usize| if index == 0 { locations.target.clone() } else { locations.obstacles.get(index - 1).cloned() };
     let adjustments = separate(&mut scene).map_err(|(index, shift)| {
         SceneError::new(file, describe(index), SceneErrorKind::CannotReconcile { shift_mm: shift * 1e3 })
     })?;

@@ -61,8 +61,20 @@ pub fn separate(scene: &mut Scene) -> Result<Vec<Adjustment>, (usize, f64)> {
             let dx = (x0 - lo[0]).max(0.0) - (hi[0] - x1).max(0.0);
             let dy = (y0 - lo[1]).max(0.0) - (hi[1] - y1).max(0.0);
             if dx != 0.0 || dy != 0.0 {
-                let sx = if dx > 0.0 { dx + CLEARANCE } else if dx < 0.0 { dx - CLEARANCE } else { 0.0 };
-                let sy = if dy > 0.0 { dy + CLEARANCE } else if dy < 0.0 { dy - CLEARANCE } else { 0.0 };
+                let sx = if dx > 0.0 {
+                    dx + CLEARANCE
+                } else if dx < 0.0 {
+                    dx - CLEARANCE
+                } else {
+                    0.0
+                };
+                let sy = if dy > 0.0 {
+                    dy + CLEARANCE
+                } else if dy < 0.0 {
+                    dy - CLEARANCE
+                } else {
+                    0.0
+                };
                 shift(object_mut(scene, i), [sx, sy]);
                 moved = true;
             }
@@ -85,11 +97,19 @@ pub fn separate(scene: &mut Scene) -> Result<Vec<Adjustment>, (usize, f64)> {
 }
 
 fn object(scene: &Scene, i: usize) -> &Object {
-    if i == 0 { &scene.target } else { &scene.obstacles[i - 1] }
+    if i == 0 {
+        &scene.target
+    } else {
+        &scene.obstacles[i - 1]
+    }
 }
 
 fn object_mut(scene: &mut Scene, i: usize) -> &mut Object {
-    if i == 0 { &mut scene.target } else { &mut scene.obstacles[i - 1] }
+    if i == 0 {
+        &mut scene.target
+    } else {
+        &mut scene.obstacles[i - 1]
+    }
 }
 
 fn shift(o: &mut Object, by: Vec2) {

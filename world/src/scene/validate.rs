@@ -36,12 +36,20 @@ pub fn validate(scene: &Scene, config: &Config, file: &str) -> Result<(), SceneE
 }
 
 /// Checks a scene, naming the file and, through `locations`, the line of each object.
-pub(crate) fn validate_at(scene: &Scene, config: &Config, file: &str, locations: &SceneLocations) -> Result<(), SceneError> {
+pub(crate) fn validate_at(
+    scene: &Scene,
+    config: &Config,
+    file: &str,
+    locations: &SceneLocations,
+) -> Result<(), SceneError> {
     let err = |loc: Location, kind| SceneError::new(file, Some(loc), kind);
     let key = |k: &str| Location { line: None, key: k.to_string() };
 
     if scene.obstacles.len() > MAX_OBSTACLES {
-        return Err(err(key("obstacles"), SceneErrorKind::TooManyObstacles { count: scene.obstacles.len(), max: MAX_OBSTACLES }));
+        return Err(err(
+            key("obstacles"),
+            SceneErrorKind::TooManyObstacles { count: scene.obstacles.len(), max: MAX_OBSTACLES },
+        ));
     }
     check_shelf(scene, file)?;
     let p = &scene.pusher;
@@ -50,8 +58,9 @@ pub(crate) fn validate_at(scene: &Scene, config: &Config, file: &str, locations:
     positive(file, key("pusher.height"), p.height)?;
 
     // Index None is the target, Some(i) obstacle i.
-    let all: Vec<(Option<usize>, &Object)> =
-        std::iter::once((None, &scene.target)).chain(scene.obstacles.iter().enumerate().map(|(i, o)| (Some(i), o))).collect();
+    let all: Vec<(Option<usize>, &Object)> = std::iter::once((None, &scene.target))
+        .chain(scene.obstacles.iter().enumerate().map(|(i, o)| (Some(i), o)))
+        .collect();
     for &(index, object) in &all {
         check_object(object, file, locations.object(index))?;
     }
@@ -79,7 +88,10 @@ pub(crate) fn validate_at(scene: &Scene, config: &Config, file: &str, locations:
     for &(index, object) in &all {
         let depth = stick.iter().map(|part| -part.distance(&object.footprint())).fold(f64::NEG_INFINITY, f64::max);
         if depth > 1e-9 {
-            return Err(err(locations.object(index), SceneErrorKind::Overlap { other: "the pusher at its start".into(), depth_mm: depth * 1e3 }));
+            return Err(err(
+                locations.object(index),
+                SceneErrorKind::Overlap { other: "the pusher at its start".into(), depth_mm: depth * 1e3 },
+            ));
         }
     }
     for (n, &(index, a)) in all.iter().enumerate() {
@@ -105,11 +117,17 @@ fn check_shelf(scene: &Scene, file: &str) -> Result<(), SceneError> {
     let s = &scene.shelf;
     let key = |k: String| Location { line: None, key: k };
     finite(file, key("shelf.table_top_z".into()), &[s.table_top_z, s.table_friction])?;
-    for (name, range) in [("table_x", s.table_x), ("table_y", s.table_y), ("interior_x", s.interior_x), ("interior_y", s.interior_y)] {
+    for (name, range) in
+        [("table_x", s.table_x), ("table_y", s.table_y), ("interior_x", s.interior_x), ("interior_y", s.interior_y)]
+    {
         let k = format!("shelf.{name}");
         finite(file, key(k.clone()), &range)?;
         if range[0] >= range[1] {
-            return Err(SceneError::new(file, Some(key(k)), SceneErrorKind::OutOfRange { value: range[1], must: "greater than the range's start" }));
+            return Err(SceneError::new(
+                file,
+                Some(key(k)),
+                SceneErrorKind::OutOfRange { value: range[1], must: "greater than the range's start" },
+            ));
         }
     }
     non_negative(file, key("shelf.table_friction".into()), s.table_friction)?;
