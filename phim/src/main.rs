@@ -1,6 +1,7 @@
 //! `phim`: the front door. Each subcommand parses its arguments here and calls the
 //! library crates; the work itself lives in them.
 
+mod bench_cmd;
 mod demo_cmd;
 mod h0_cmd;
 mod ph_cmd;
@@ -43,6 +44,8 @@ enum Command {
     Ph(ph_cmd::PhArgs),
     /// Plan the pushes that clear the path to the target (PHIM).
     Plan(plan_cmd::PlanArgs),
+    /// The paper's experiment: methods × scenes, plans executed under noise; CSV, summary, figures.
+    Bench(bench_cmd::BenchArgs),
     /// H0 persistence of a file of planar points, timed (benchmarks).
     H0(h0_cmd::H0Args),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
             Command::Plan(args) => plan_cmd::run(args, &config),
             Command::Demo(args) => demo_cmd::run(args, &config).map(|()| true),
             Command::H0(args) => h0_cmd::run(args).map(|()| true),
+            Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
         }
     };
     match run() {

@@ -167,7 +167,7 @@ fn plan_exits_0_with_a_plan_and_writes_json_and_svg() {
         for key in ["radius", "direction", "rectangle", "waypoints", "objects", "reward"] {
             assert!(!a[key].is_null(), "action key {key}");
         }
-        assert_eq!(a["waypoints"].as_array().unwrap().len(), 4);
+        assert!(a["waypoints"].as_array().unwrap().len() >= 4, "a start and three segments at least");
         assert_eq!(a["objects"].as_array().unwrap().len(), 8);
     }
     for key in ["planning_time_s", "iterations", "nodes"] {

@@ -111,6 +111,23 @@ impl View {
     }
 }
 
+/// Obstacles in the true Π (no robust margin): how success is judged.
+pub fn in_true_region(scene: &Scene, poses: &[(Vec2, f64)], config: &Config) -> usize {
+    let mut exact = config.clone();
+    exact.planner.robust_margin = 0.0;
+    view(scene, poses, scene.pusher.tip, &exact).in_region.len()
+}
+
+/// How far the obstacles stand clear of the true Π (no robust margin): the smallest gap
+/// between an obstacle's footprint and Π (negative: one is in it). The slack a plan
+/// leaves against objects that are not quite where it thought.
+pub fn true_clearance(scene: &Scene, poses: &[(Vec2, f64)], config: &Config) -> f64 {
+    let mut exact = config.clone();
+    exact.planner.robust_margin = 0.0;
+    let region = PathRegion::new(poses[0].0, scene.pusher.tip, &scene.shelf, &exact).footprint();
+    scene.obstacles.iter().enumerate().map(|(i, o)| region.distance(&footprint_at(o, poses[i + 1]))).fold(f64::INFINITY, f64::min)
+}
+
 /// The paper's reward of an action from the state seen in `before` to the one in `after`:
 /// (b, m, rwd) with b the obstacles that left Π, m = max(#clusters(after) − #clusters(before),
 /// 0) at the action's radius, each counted on its own state's obstacles, and

@@ -18,3 +18,5 @@ pub mod path_region;
 pub mod persistence;
 pub mod plan;
 pub mod sweep;
+pub mod execute;
+pub mod experiment;

@@ -15,7 +15,9 @@
 //! the seeded generator.
 //!
 //! The result is the shortest successful sequence found, ties broken by the larger total
-//! reward, then by the order of discovery. With `prune_longer` the search does not expand
+//! reward, then by the larger clearance its final state leaves around the true Π (the
+//! slack against objects that are not quite where the plan thought), then by the order
+//! of discovery. With `prune_longer` the search does not expand
 //! nodes that could only lead to longer plans than the best one found, and stops as soon
 //! as a one-action plan exists.
 
@@ -99,14 +101,15 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     root.in_region = initial_in_region;
     root.terminal = initial_in_region == 0;
     let mut nodes = vec![root];
-    let mut best: Option<(usize, f64, usize)> = None; // (depth, total reward, node)
+    // (depth, total reward, clearance left, node)
+    let mut best: Option<(usize, f64, f64, usize)> = None;
     let mut iterations = 0;
     let deadline = p.time_limit;
     let stop = loop {
         if nodes[0].terminal {
             break Stop::AlreadyClear;
         }
-        if p.prune_longer && best.is_some_and(|(depth, _, _)| depth == 1) {
+        if p.prune_longer && best.is_some_and(|(depth, ..)| depth == 1) {
             break Stop::Shortest;
         }
         if iterations >= p.iterations {
@@ -116,7 +119,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             break Stop::TimeLimit;
         }
         let limit = match best {
-            Some((depth, _, _)) if p.prune_longer => depth - 1,
+            Some((depth, ..)) if p.prune_longer => depth - 1,
             _ => p.max_actions,
         };
         let Some(leaf) = select(&mut nodes, limit, p.uct_c, &mut rng) else { break Stop::Exhausted };
@@ -164,19 +167,20 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             }
             if terminal {
                 let total = path(&nodes, id).iter().map(|&n| nodes[n].reward).sum::<f64>();
+                let slack = actions::true_clearance(scene, &nodes[id].poses, config);
                 let better = match best {
                     None => true,
-                    Some((d, r, _)) => depth < d || (depth == d && total > r),
+                    Some((d, r, c, _)) => depth < d || (depth == d && (total > r || (total == r && slack > c))),
                 };
                 if better {
-                    best = Some((depth, total, id));
+                    best = Some((depth, total, slack, id));
                 }
             }
         }
     };
 
     let actions = match best {
-        Some((_, _, leaf)) => path(&nodes, leaf)
+        Some((.., leaf)) => path(&nodes, leaf)
             .into_iter()
             .map(|n| {
                 let node = &nodes[n];
@@ -320,7 +324,7 @@ pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Resu
     Ok(outcomes)
 }
 
-/// The number of obstacles in Π after the given poses (the target first).
+/// The number of obstacles in the true Π (no robust margin) at the given poses (the target first).
 pub fn in_region_after(scene: &Scene, config: &Config, poses: &[(Vec2, f64)]) -> usize {
-    actions::view(scene, poses, scene.pusher.tip, config).in_region.len()
+    actions::in_true_region(scene, poses, config)
 }

@@ -1,5 +1,8 @@
 //! The path region Π: the band the arm sweeps on its way from the gripper to the target.
 //!
+//! Planning uses Π widened by `robust_margin` (see the config): the plan then clears the
+//! region wherever the target and the objects really are within that error. Whether a
+//! state is clear is judged on the true Π ([`crate::actions::in_true_region`]).
 //! Π is a rectangle in a local frame whose x axis is the direction of approach. For a
 //! target in the open, the frame is the base frame itself: x from the pusher's tip to
 //! `target_clearance_radii` obstacle radii before the target, y within w/2 of the target.
@@ -42,11 +45,12 @@ pub struct PathRegion {
 }
 
 impl PathRegion {
-    /// Π for a target at `target` and a pusher tip starting at `tip`.
+    /// Π for a target at `target` and a pusher tip starting at `tip`, widened by the
+    /// config's `robust_margin` on both sides and toward the target.
     pub fn new(target: Vec2, tip: Vec2, shelf: &Shelf, config: &Config) -> PathRegion {
         let p = &config.planner;
-        let half = p.path_width / 2.0;
-        let before = p.target_clearance_radii * config.objects.radius;
+        let half = p.path_width / 2.0 + p.robust_margin;
+        let before = p.target_clearance_radii * config.objects.radius - p.robust_margin;
         let [right, left] = shelf.interior_y;
         let near_right = target[1] - half < right;
         let near_left = target[1] + half > left;

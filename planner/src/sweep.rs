@@ -3,7 +3,8 @@
 //! In Π's local frame (x toward the target, y across), for a cluster rectangle R and the
 //! tip starting at (x₀, y₀):
 //!
-//! 1. sideways to beside R: to y = R's near side − w/2 (Π's near edge when R sticks out
+//! 1. sideways to beside R (just outside the shelf's front with `sideways_outside`, after
+//!    backing out to it): to y = R's near side − w/2 (Π's near edge when R sticks out
 //!    beyond it), w/2 being the path region's half width, so the finger passes clear of
 //!    the cluster's cans on the way in;
 //! 2. forward alongside R to its far edge: one obstacle radius past R's last centre, or
@@ -56,8 +57,9 @@ pub fn stick_half_width_inside(pusher: &world::config::PusherConfig, tip_x: f64,
 /// The shortest sweep across Π worth simulating (m).
 const MIN_SWEEP: f64 = 0.01;
 
-/// The tip's waypoints in the base frame: the start, then the ends of the three segments.
-pub type Waypoints = [Vec2; 4];
+/// The tip's waypoints in the base frame: the start, then the ends of the segments (a
+/// retreat out of the shelf first when the sideways move runs outside it).
+pub type Waypoints = Vec<Vec2>;
 
 /// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
 /// frame), or None when the cluster is not ahead of the tip.
@@ -83,8 +85,20 @@ pub fn sweep(
         Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0]),
         Direction::Line => return None,
     };
-    let local = [start, [start[0], side], [reach, side], [reach, end]];
-    let mut world = local.map(|q| region.to_world(q));
+    // The sideways move at the tip's depth, or just outside the shelf's front.
+    let depth = if p.sideways_outside {
+        let outside = region.to_local([shelf.interior_x[0] - p.wall_clearance, tip[1]])[0];
+        start[0].min(outside)
+    } else {
+        start[0]
+    };
+    let mut local = vec![start];
+    if depth < start[0] {
+        local.push([depth, start[1]]);
+    }
+    local.extend([[depth, side], [reach, side], [reach, end]]);
+    let mut world: Vec<Vec2> = local.iter().map(|&q| region.to_world(q)).collect();
+    let (last, before) = (world.len() - 1, world.len() - 2);
 
     // Keep the stick off the walls: its widest part inside the shelf at the sweep's depth,
     // plus the clearance. The sweep itself stops a can's diameter before the wall it
@@ -101,10 +115,10 @@ pub fn sweep(
         w[1] = w[1].clamp(right + margin, left - margin);
         w[0] = w[0].min(shelf.interior_x[1] - finger - p.wall_clearance);
     }
-    let toward_left = world[3][1] > world[2][1];
-    world[3][1] = if toward_left { world[3][1].min(left - room) } else { world[3][1].max(right + room) };
+    let toward_left = world[last][1] > world[before][1];
+    world[last][1] = if toward_left { world[last][1].min(left - room) } else { world[last][1].max(right + room) };
     // The walls may leave no room for the sweep (or turn it around): no action then.
-    let across = region.to_local(world[3])[1] - region.to_local(world[2])[1];
+    let across = region.to_local(world[last])[1] - region.to_local(world[before])[1];
     let wanted = if direction == Direction::Up { across } else { -across };
     if wanted < MIN_SWEEP {
         return None;

@@ -19,7 +19,8 @@ fn s2_raw(config: &Config) -> world::Scene {
 
 #[test]
 fn the_straight_region_spans_tip_to_target() {
-    let c = Config::default();
+    let mut c = Config::default();
+    c.planner.robust_margin = 0.0;
     let shelf = Shelf::from_config(&c.shelf);
     let r = PathRegion::new([1.1, -0.27], [0.72, -0.30], &shelf, &c);
     assert!(!r.rotated);
@@ -31,11 +32,19 @@ fn the_straight_region_spans_tip_to_target() {
     assert!(!r.holds(&can, PathMembership::Centre));
     let clear = Footprint::Circle { center: [0.9, -0.35 - 0.040], radius: 0.039 };
     assert!(!r.holds(&clear, PathMembership::Footprint));
+    // The robust margin widens it on both sides and toward the target, not toward the tip.
+    c.planner.robust_margin = 0.015;
+    let wide = PathRegion::new([1.1, -0.27], [0.72, -0.30], &shelf, &c);
+    let close = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12;
+    assert!(close(wide.x, [0.72, 1.1 - 1.1 * 0.039 + 0.015]), "{:?}", wide.x);
+    assert!(close(wide.y, [-0.27 - 0.095, -0.27 + 0.095]), "{:?}", wide.y);
+    assert!(wide.holds(&clear, PathMembership::Footprint));
 }
 
 #[test]
 fn a_target_3_cm_from_either_side_wall_turns_the_region_through_the_front() {
-    let c = Config::default();
+    let mut c = Config::default();
+    c.planner.robust_margin = 0.0;
     let shelf = Shelf::from_config(&c.shelf);
     let [right, left] = shelf.interior_y;
     let front = shelf.interior_x[0];
@@ -91,6 +100,8 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
     let mut c = Config::default();
     c.planner.path_membership = PathMembership::Centre;
     c.planner.gripper_width_h = 0.08;
+    c.planner.robust_margin = 0.0;
+    c.planner.sideways_outside = false;
     let s = s2_raw(&c);
     let tip = [0.72, -0.30];
     let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
@@ -107,7 +118,7 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
     }
     // And the sweep alone, from a rectangle and region, reproduces the same numbers.
     let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap();
-    assert_eq!(again.to_vec(), up.waypoints);
+    assert_eq!(again, up.waypoints);
 }
 
 #[test]

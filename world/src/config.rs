@@ -233,6 +233,16 @@ pub struct PlannerConfig {
     pub sweep_reach: f64,
     /// Gap kept between the pusher's finger and the shelf's walls (m).
     pub wall_clearance: f64,
+    /// Planning widens Π by this much on every side but the gripper's (m), so that a plan
+    /// still clears the true Π when the objects, the target among them, are not quite where
+    /// perception put them. Success is always judged on the true Π; 0 plans on the nominal
+    /// Π alone. 1.5 cm measured best under the paper's 3 cm noise (docs/BENCHMARKS.md):
+    /// a wider margin makes plans longer and some scenes unplannable.
+    pub robust_margin: f64,
+    /// Run each sweep's first, sideways segment just outside the shelf's open front
+    /// (`wall_clearance` in front of it) rather than at the tip's start depth, so that it
+    /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
+    pub sideways_outside: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
     /// Simulated pushes (expansions) the search may spend at most.
@@ -258,6 +268,8 @@ impl Default for PlannerConfig {
             target_clearance_radii: 1.1,
             sweep_reach: 0.2,
             wall_clearance: 0.005,
+            robust_margin: 0.015,
+            sideways_outside: true,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
             time_limit: 500.0,
@@ -373,6 +385,8 @@ impl Config {
         non_negative("planner.target_clearance_radii", pl.target_clearance_radii)?;
         positive("planner.sweep_reach", pl.sweep_reach)?;
         non_negative("planner.wall_clearance", pl.wall_clearance)?;
+        non_negative("planner.robust_margin", pl.robust_margin)?;
+        below("planner.robust_margin", pl.robust_margin, 0.2)?;
         positive("planner.time_limit", pl.time_limit)?;
         if pl.iterations == 0 || pl.max_actions == 0 || pl.threads == 0 || pl.threads > 64 {
             return Err(format!(

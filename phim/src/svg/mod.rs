@@ -4,6 +4,7 @@
 //! In a top view the robot stands at the bottom of the picture looking up into the shelf:
 //! +x (into the shelf) points up the page, +y (the robot's left) to the left.
 
+pub mod chart;
 pub mod diagram;
 
 use world::config::PusherConfig;

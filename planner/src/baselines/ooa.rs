@@ -42,7 +42,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 direction,
                 rectangle: rect,
                 cluster: vec![id],
-                waypoints: waypoints.to_vec(),
+                waypoints,
                 yaw: r.view.region.angle,
             };
             let trial = r.try_action(&action)?;

@@ -1,0 +1,143 @@
+//! The paper's experiment as a function: every scene × method planned once on the nominal
+//! scene, then each plan executed open-loop in `trials` noisy worlds. Parallel over scenes,
+//! and deterministic whatever the number of jobs: seeds depend only on the experiment's
+//! seed, the scene's index and the trial, and rows come back in (scene, method, trial) order.
+//! Every method meets the same displaced worlds.
+
+use crate::baselines::{self, Method};
+use crate::execute::{self, Noise};
+use crate::mcts::PlanError;
+use serde::Serialize;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use world::config::Config;
+use world::Scene;
+
+pub struct Spec {
+    pub scenes: Vec<Scene>,
+    pub methods: Vec<Method>,
+    pub trials: usize,
+    pub noise: Noise,
+    pub seed: u64,
+    pub jobs: usize,
+    pub config: Config,
+}
+
+/// One trial of one method on one scene.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    pub scene: String,
+    pub method: String,
+    pub trial: usize,
+    pub plan_seed: u64,
+    pub trial_seed: u64,
+    pub planning_time_s: f64,
+    /// Actions of the plan (0 when planning failed).
+    pub actions: usize,
+    pub planning_success: bool,
+    pub execution_success: bool,
+    /// Why the execution failed: the first infeasibility, obstacles left in Π, or no plan.
+    pub failure: String,
+}
+
+/// A scene the experiment could not run.
+#[derive(Debug, thiserror::Error)]
+#[error("{scene}, {method}: {source}")]
+pub struct ExperimentError {
+    pub scene: String,
+    pub method: String,
+    pub source: Box<PlanError>,
+}
+
+type SceneRows = Result<Vec<Row>, ExperimentError>;
+
+/// SplitMix64's finaliser over the inputs: independent seeds from small integers.
+pub fn mix(parts: &[u64]) -> u64 {
+    parts.iter().fold(0x243F_6A88_85A3_08D3u64, |h, &p| {
+        let mut z = (h ^ p).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    })
+}
+
+/// Runs one scene's methods and trials.
+fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + Sync)) -> SceneRows {
+    let scene = &spec.scenes[index];
+    let plan_seed = mix(&[spec.seed, index as u64]);
+    // The displaced worlds, shared by every method.
+    let worlds: Vec<(u64, Scene)> = (0..spec.trials)
+        .map(|trial| {
+            let seed = mix(&[spec.seed, index as u64, trial as u64 + 1]);
+            (seed, execute::displace(scene, config, &spec.noise, seed))
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for &method in &spec.methods {
+        let fail = |source| ExperimentError { scene: scene.name.clone(), method: method.name().into(), source: Box::new(source) };
+        let plan = baselines::plan(method, scene, config, plan_seed).map_err(fail)?;
+        for (trial, (trial_seed, actual)) in worlds.iter().enumerate() {
+            let (execution_success, failure) = if plan.success {
+                let e = execute::open_loop(actual, config, &plan.actions, &spec.noise, *trial_seed).map_err(fail)?;
+                let why = match (&e.infeasibility, e.left_in_region) {
+                    (Some(i), _) => i.to_string(),
+                    (None, 0) => String::new(),
+                    (None, n) => format!("{n} obstacle(s) left in the path region"),
+                };
+                (e.success, why)
+            } else {
+                (false, format!("no plan ({:?})", plan.stop))
+            };
+            rows.push(Row {
+                scene: scene.name.clone(),
+                method: method.name().into(),
+                trial,
+                plan_seed,
+                trial_seed: *trial_seed,
+                planning_time_s: plan.planning_time_s,
+                actions: plan.actions.len(),
+                planning_success: plan.success,
+                execution_success,
+                failure,
+            });
+        }
+        progress();
+    }
+    Ok(rows)
+}
+
+/// Runs the experiment on `spec.jobs` threads; `progress` is called once per scene ×
+/// method finished.
+pub fn run(spec: &Spec, progress: &(dyn Fn() + Sync)) -> SceneRows {
+    let jobs = spec.jobs.clamp(1, spec.scenes.len().max(1));
+    let mut config = spec.config.clone();
+    // Jobs already use the cores; each plan then runs on one.
+    if jobs > 1 {
+        config.planner.threads = 1;
+    }
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<(usize, SceneRows)>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let index = next.fetch_add(1, Ordering::Relaxed);
+                if index >= spec.scenes.len() {
+                    break;
+                }
+                let rows = run_scene(spec, index, &config, progress);
+                let failed = rows.is_err();
+                results.lock().unwrap_or_else(|e| e.into_inner()).push((index, rows));
+                if failed {
+                    next.store(spec.scenes.len(), Ordering::Relaxed);
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    results.sort_by_key(|(index, _)| *index);
+    let mut rows = Vec::new();
+    for (_, r) in results {
+        rows.extend(r?);
+    }
+    Ok(rows)
+}
