@@ -24,14 +24,15 @@ fn the_same_scene_and_seed_give_the_same_plan_whatever_the_threads() {
     let mut config = Config::default();
     config.planner.prune_longer = false;
     config.planner.iterations = 40;
-    let s = load("S1.txt", &config);
+    let s = load("M1.txt", &config);
     let a = mcts::plan(&s, &config, 5).unwrap();
     let b = mcts::plan(&s, &config, 5).unwrap();
     assert_eq!(bytes(&a), bytes(&b));
     config.planner.threads = 1;
     let single = mcts::plan(&s, &config, 5).unwrap();
     assert_eq!(bytes(&a), bytes(&single), "1 thread and 2 threads agree");
-    assert!(a.iterations >= 40 && a.success);
+    assert!(a.success, "{:?}", a.stop);
+    assert!(a.iterations >= 40 && a.stop == Stop::Iterations, "{} iterations, {:?}", a.iterations, a.stop);
 }
 
 #[test]
@@ -57,9 +58,9 @@ fn rewards_follow_the_definition() {
     assert!(plan.success);
     let mut before = plan.initial_in_region as i64;
     for a in &plan.actions {
-        let after =
-            mcts::in_region_after(&s, &config, &a.objects.iter().map(|o| (o.position, o.yaw)).collect::<Vec<_>>())
-                as i64;
+        // Rewards count the planning region (Π widened by the robust margin).
+        let poses: Vec<_> = a.objects.iter().map(|o| (o.position, o.yaw)).collect();
+        let after = planner::actions::view(&s, &poses, s.pusher.tip, &config).in_region.len() as i64;
         assert_eq!(a.removed, before - after);
         let t = if a.removed > 0 { 1.0 } else { 0.0 };
         assert_eq!(a.reward, a.removed as f64 + t * a.clusters_created as f64);
