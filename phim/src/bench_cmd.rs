@@ -17,9 +17,11 @@ use world::scene::{self, GeneratorOptions};
 use world::{Config, Scene};
 
 #[derive(Args)]
-#[command(after_help = "Examples:\n  phim bench                                   # S1–S5 and M1–M10, all methods, 20 trials\n  \
+#[command(
+    after_help = "Examples:\n  phim bench                                   # S1–S5 and M1–M10, all methods, 20 trials\n  \
     phim bench --random 100 --obstacles 7 --seed 1 --out target/bench/random7\n  \
-    phim bench --scenes scenes/paper/S1.txt scenes/paper/S2.txt --methods phim,ooa --trials 2")]
+    phim bench --scenes scenes/paper/S1.txt scenes/paper/S2.txt --methods phim,ooa --trials 2"
+)]
 pub struct BenchArgs {
     /// Scene files, or directories whose .txt and .toml files are all used. Default:
     /// scenes/paper (unless --random is given alone).
@@ -41,14 +43,14 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 20, value_name = "T")]
     pub trials: usize,
     /// Object displacement of the executions (m).
-    #[arg(long, default_value_t = 0.03, value_name = "M")]
+    #[arg(long, default_value_t = 0.03, value_name = "M", allow_negative_numbers = true)]
     pub noise: f64,
     /// How displacements are drawn: exactly --noise in a random direction (ring), uniform
     /// in the disk (disk), or normal with σ = --noise per axis (gaussian).
     #[arg(long, value_enum, default_value_t = DistributionArg::Ring)]
     pub noise_distribution: DistributionArg,
     /// Standard deviation of the pusher's waypoints during execution (m), e.g. 0.005.
-    #[arg(long, default_value_t = 0.0, value_name = "SIGMA")]
+    #[arg(long, default_value_t = 0.0, value_name = "SIGMA", allow_negative_numbers = true)]
     pub path_noise: f64,
     /// Parallel jobs (scenes at a time); results do not depend on it.
     #[arg(long, default_value_t = 2, value_name = "J")]
@@ -70,13 +72,20 @@ pub enum DistributionArg {
 
 fn collect_scenes(args: &BenchArgs, config: &Config) -> Result<Vec<Scene>, Failure> {
     let mut paths = Vec::new();
-    let sources: Vec<PathBuf> = if args.scenes.is_empty() && args.random.is_none() { vec![PathBuf::from("scenes/paper")] } else { args.scenes.clone() };
+    let sources: Vec<PathBuf> = if args.scenes.is_empty() && args.random.is_none() {
+        vec![PathBuf::from("scenes/paper")]
+    } else {
+        args.scenes.clone()
+    };
     for source in &sources {
         if source.is_dir() {
             let mut found: Vec<PathBuf> = std::fs::read_dir(source)
                 .map_err(|e| Failure(format!("--scenes {}: {e}", source.display())))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|x| x == "txt" || x == "toml") && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("results")))
+                .filter(|p| {
+                    p.extension().is_some_and(|x| x == "txt" || x == "toml")
+                        && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("results"))
+                })
                 .collect();
             // S1..S5, M1..M10 in their natural order.
             found.sort_by_key(|p| natural_key(&p.file_stem().unwrap_or_default().to_string_lossy()));
@@ -93,7 +102,12 @@ fn collect_scenes(args: &BenchArgs, config: &Config) -> Result<Vec<Scene>, Failu
     }
     if let Some(n) = args.random {
         for i in 0..n {
-            let o = GeneratorOptions { seed: experiment::mix(&[args.seed, 0x5ce9e, i as u64]), obstacles: args.obstacles, min_in_path: 2.min(args.obstacles), ..Default::default() };
+            let o = GeneratorOptions {
+                seed: experiment::mix(&[args.seed, 0x5ce9e, i as u64]),
+                obstacles: args.obstacles,
+                min_in_path: 2.min(args.obstacles),
+                ..Default::default()
+            };
             let mut s = scene::generate(&o, config)?;
             s.name = format!("random{}-{i:03}", args.obstacles);
             scenes.push(s);
@@ -122,7 +136,11 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         .methods
         .split(',')
         .filter(|m| !m.trim().is_empty())
-        .map(|m| Method::parse(m).ok_or_else(|| Failure(format!("--methods: unknown method `{}` (known: phim, phis, phia, ooa, grtc-h)", m.trim()))))
+        .map(|m| {
+            Method::parse(m).ok_or_else(|| {
+                Failure(format!("--methods: unknown method `{}` (known: phim, phis, phia, ooa, grtc-h)", m.trim()))
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     if methods.is_empty() {
         return Err(Failure("--methods: no method given".into()));
@@ -149,10 +167,13 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         },
         path_sigma: args.path_noise,
     };
-    let spec = Spec { scenes, methods, trials: args.trials, noise, seed: args.seed, jobs: args.jobs, config: config.clone() };
+    let spec =
+        Spec { scenes, methods, trials: args.trials, noise, seed: args.seed, jobs: args.jobs, config: config.clone() };
     let bar = ProgressBar::new((spec.scenes.len() * spec.methods.len()) as u64);
     bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} scene×method, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| ProgressStyle::default_bar()).progress_chars("=> "),
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} scene×method, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
     );
     bar.set_message("planning and executing");
     let started = std::time::Instant::now();
@@ -167,7 +188,12 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     for (name, svg) in figures(&spec, &rows) {
         write(&args.out.join(name), &svg)?;
     }
-    eprintln!("{} rows in {:.0} s; wrote results.csv, summary.md and figures to {}", rows.len(), elapsed, args.out.display());
+    eprintln!(
+        "{} rows in {:.0} s; wrote results.csv, summary.md and figures to {}",
+        rows.len(),
+        elapsed,
+        args.out.display()
+    );
     print!("{}", method_table(&spec, &rows));
     Ok(())
 }
@@ -178,11 +204,13 @@ fn write(path: &Path, text: &str) -> Result<(), Failure> {
 
 /// One row per scene × method × trial.
 pub fn csv(rows: &[Row]) -> String {
-    let mut out = String::from("scene,method,trial,plan_seed,trial_seed,planning_time_s,actions,planning_success,execution_success,failure\n");
+    let mut out = String::from(
+        "scene,method,trial,plan_seed,trial_seed,planning_time_s,actions,planning_success,execution_success,failure_kind,failure\n",
+    );
     for r in rows {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{:.6},{},{},{},\"{}\"",
+            "{},{},{},{},{},{:.6},{},{},{},{},\"{}\"",
             r.scene,
             r.method,
             r.trial,
@@ -192,6 +220,7 @@ pub fn csv(rows: &[Row]) -> String {
             r.actions,
             r.planning_success,
             r.execution_success,
+            r.failure_kind,
             r.failure.replace('"', "'")
         );
     }
@@ -295,14 +324,19 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
         for m in &spec.methods {
             let t = tally(rows.iter().filter(|r| r.scene == s.name && r.method == m.name()));
             let actions = t.actions.first().map_or("fail".to_string(), |a| format!("{a:.0}"));
-            let _ = write!(out, " {actions} / {:.3} / {}/{} |", t.times.first().copied().unwrap_or(0.0), t.executed, t.trials);
+            let _ = write!(
+                out,
+                " {actions} / {:.3} / {}/{} |",
+                t.times.first().copied().unwrap_or(0.0),
+                t.executed,
+                t.trials
+            );
         }
         out += "\n";
     }
     let mut reasons: BTreeMap<(String, String), usize> = BTreeMap::new();
     for r in rows.iter().filter(|r| !r.execution_success) {
-        let kind = r.failure.split(|c: char| c.is_ascii_digit() || c == '(').next().unwrap_or("").trim().to_string();
-        *reasons.entry((r.method.clone(), kind)).or_default() += 1;
+        *reasons.entry((r.method.clone(), r.failure_kind.clone())).or_default() += 1;
     }
     out += "\n## Why executions failed\n\n| method | reason | trials |\n|---|---|---|\n";
     for ((m, why), n) in reasons {
@@ -314,7 +348,8 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
 fn figures(spec: &Spec, rows: &[Row]) -> Vec<(&'static str, String)> {
     let series: Vec<String> = spec.methods.iter().map(|m| m.name().to_uppercase()).collect();
     let mut figs = Vec::new();
-    let per_method: Vec<Tally> = spec.methods.iter().map(|m| tally(rows.iter().filter(|r| r.method == m.name()))).collect();
+    let per_method: Vec<Tally> =
+        spec.methods.iter().map(|m| tally(rows.iter().filter(|r| r.method == m.name()))).collect();
     let groups = vec!["planning success".to_string(), "execution success".to_string()];
     let values = vec![
         per_method.iter().map(|t| Some(100.0 * t.planned as f64 / t.plans.max(1) as f64)).collect(),
@@ -326,14 +361,27 @@ fn figures(spec: &Spec, rows: &[Row]) -> Vec<(&'static str, String)> {
     let (groups, per): (Vec<String>, Vec<Vec<Tally>>) = if scenes.len() <= 40 {
         (
             scenes.iter().map(|s| s.name.clone()).collect(),
-            scenes.iter().map(|s| spec.methods.iter().map(|m| tally(rows.iter().filter(|r| r.scene == s.name && r.method == m.name()))).collect()).collect(),
+            scenes
+                .iter()
+                .map(|s| {
+                    spec.methods
+                        .iter()
+                        .map(|m| tally(rows.iter().filter(|r| r.scene == s.name && r.method == m.name())))
+                        .collect()
+                })
+                .collect(),
         )
     } else {
         (vec![format!("all {} scenes", scenes.len())], vec![per_method])
     };
-    let actions: Vec<Vec<Option<f64>>> = per.iter().map(|ts| ts.iter().map(|t| mean_sd(&t.actions).map(|(m, _)| m)).collect()).collect();
-    let times: Vec<Vec<Option<f64>>> = per.iter().map(|ts| ts.iter().map(|t| mean_sd(&t.times).map(|(m, _)| m)).collect()).collect();
-    figs.push(("actions.svg", grouped_bars("Actions per plan (no bar: no plan)", "actions", &groups, &series, &actions, false)));
+    let actions: Vec<Vec<Option<f64>>> =
+        per.iter().map(|ts| ts.iter().map(|t| mean_sd(&t.actions).map(|(m, _)| m)).collect()).collect();
+    let times: Vec<Vec<Option<f64>>> =
+        per.iter().map(|ts| ts.iter().map(|t| mean_sd(&t.times).map(|(m, _)| m)).collect()).collect();
+    figs.push((
+        "actions.svg",
+        grouped_bars("Actions per plan (no bar: no plan)", "actions", &groups, &series, &actions, false),
+    ));
     figs.push(("planning_time.svg", grouped_bars("Planning time", "seconds (log)", &groups, &series, &times, true)));
     figs
 }

@@ -189,3 +189,70 @@ fn plan_exits_1_without_a_plan_and_2_on_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("planner.iterations"), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_writes_results_summary_and_figures_and_jobs_do_not_change_them() {
+    let dir = std::env::temp_dir().join(format!("phim-bench-{}", std::process::id()));
+    let run = |jobs: &str, out: &std::path::Path| {
+        phim(&[
+            "bench",
+            "--scenes",
+            "scenes/paper/S1.txt",
+            "scenes/paper/S2.txt",
+            "--methods",
+            "phim,ooa",
+            "--trials",
+            "2",
+            "--jobs",
+            jobs,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    let o = run("1", &one);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(one.join("results.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 2 * 2 * 2, "header + scenes × methods × trials:\n{csv}");
+    assert!(lines[0].starts_with(
+        "scene,method,trial,plan_seed,trial_seed,planning_time_s,actions,planning_success,execution_success"
+    ));
+    let summary = std::fs::read_to_string(one.join("summary.md")).unwrap();
+    assert!(summary.contains("| PHIM |") && summary.contains("| OOA |"), "{summary}");
+    assert_eq!(summary.lines().filter(|l| l.starts_with("| S1 |") || l.starts_with("| S2 |")).count(), 2, "{summary}");
+    for figure in ["success.svg", "actions.svg", "planning_time.svg"] {
+        let svg = std::fs::read_to_string(one.join(figure)).unwrap();
+        assert!(svg.starts_with("<svg") && svg.contains("<rect x="), "{figure}");
+    }
+    // Two jobs: the same rows but for the wall-clock planning times.
+    assert!(run("2", &two).status.success());
+    let strip = |text: &str| {
+        text.lines()
+            .map(|l| l.split(',').enumerate().filter(|(i, _)| *i != 5).map(|(_, f)| f).collect::<Vec<_>>().join(","))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(strip(&csv), strip(&std::fs::read_to_string(two.join("results.csv")).unwrap()));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bench_refuses_bad_arguments_clearly() {
+    let cases: [(&[&str], &str); 4] = [
+        (&["bench", "--methods", "phim,rrt", "--trials", "1"], "unknown method `rrt`"),
+        (&["bench", "--scenes", "no/such/dir"], "no/such/dir: no such file or directory"),
+        (&["bench", "--trials", "0"], "--trials must be at least 1"),
+        (&["bench", "--scenes", "scenes/paper/S1.txt", "--noise", "-1"], "--noise -1 must be 0 to 0.2 m"),
+    ];
+    for (args, message) in cases {
+        let o = phim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+    }
+    let empty = std::env::temp_dir().join(format!("phim-empty-{}", std::process::id()));
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = phim(&["bench", "--scenes", empty.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no scenes"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&empty).unwrap();
+}

@@ -125,7 +125,12 @@ pub fn true_clearance(scene: &Scene, poses: &[(Vec2, f64)], config: &Config) -> 
     let mut exact = config.clone();
     exact.planner.robust_margin = 0.0;
     let region = PathRegion::new(poses[0].0, scene.pusher.tip, &scene.shelf, &exact).footprint();
-    scene.obstacles.iter().enumerate().map(|(i, o)| region.distance(&footprint_at(o, poses[i + 1]))).fold(f64::INFINITY, f64::min)
+    scene
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| region.distance(&footprint_at(o, poses[i + 1])))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The paper's reward of an action from the state seen in `before` to the one in `after`:

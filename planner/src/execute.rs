@@ -74,7 +74,11 @@ fn offset(noise: &Noise, rng: &mut Rng) -> [f64; 2] {
     match noise.distribution {
         Distribution::Ring | Distribution::Disk => {
             let angle = rng.range(0.0, 2.0 * std::f64::consts::PI);
-            let r = if noise.distribution == Distribution::Ring { noise.magnitude } else { noise.magnitude * rng.unit().sqrt() };
+            let r = if noise.distribution == Distribution::Ring {
+                noise.magnitude
+            } else {
+                noise.magnitude * rng.unit().sqrt()
+            };
             [r * libm::cos(angle), r * libm::sin(angle)]
         }
         Distribution::Gaussian => [noise.magnitude * gaussian(rng), noise.magnitude * gaussian(rng)],
@@ -109,7 +113,13 @@ fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 
 /// Runs the plan's pushes open-loop in `actual`, the world as it really is, with the
 /// pusher's waypoints perturbed by `noise.path_sigma` (seeded).
-pub fn open_loop(actual: &Scene, config: &Config, plan: &[PlannedAction], noise: &Noise, seed: u64) -> Result<Execution, PlanError> {
+pub fn open_loop(
+    actual: &Scene,
+    config: &Config,
+    plan: &[PlannedAction],
+    noise: &Noise,
+    seed: u64,
+) -> Result<Execution, PlanError> {
     let mut world = ShelfWorld::new(actual, config)?;
     let mut rng = Rng::new(seed ^ 0x7061_7468);
     let mut poses = actions::scene_poses(actual);
@@ -121,7 +131,8 @@ pub fn open_loop(actual: &Scene, config: &Config, plan: &[PlannedAction], noise:
             }
         }
         world.place_pusher(waypoints[0], a.action.yaw);
-        let outcome = world.push(&waypoints[1..], config.pusher.speed).map_err(|source| PlanError::Push { action: k, source })?;
+        let outcome =
+            world.push(&waypoints[1..], config.pusher.speed).map_err(|source| PlanError::Push { action: k, source })?;
         poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
         if !outcome.feasible {
             let left = actions::in_true_region(actual, &poses, config);

@@ -36,8 +36,11 @@ pub struct Row {
     pub actions: usize,
     pub planning_success: bool,
     pub execution_success: bool,
-    /// Why the execution failed: the first infeasibility, obstacles left in Π, or no plan.
+    /// Why the execution failed, in words: the first infeasibility, obstacles left in Π,
+    /// or no plan; empty on success.
     pub failure: String,
+    /// The same as a name: an infeasibility's kind, `left_in_region` or `no_plan`.
+    pub failure_kind: String,
 }
 
 /// A scene the experiment could not run.
@@ -74,19 +77,24 @@ fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + 
         .collect();
     let mut rows = Vec::new();
     for &method in &spec.methods {
-        let fail = |source| ExperimentError { scene: scene.name.clone(), method: method.name().into(), source: Box::new(source) };
+        let fail = |source| ExperimentError {
+            scene: scene.name.clone(),
+            method: method.name().into(),
+            source: Box::new(source),
+        };
         let plan = baselines::plan(method, scene, config, plan_seed).map_err(fail)?;
         for (trial, (trial_seed, actual)) in worlds.iter().enumerate() {
-            let (execution_success, failure) = if plan.success {
+            let (execution_success, failure, failure_kind) = if plan.success {
                 let e = execute::open_loop(actual, config, &plan.actions, &spec.noise, *trial_seed).map_err(fail)?;
-                let why = match (&e.infeasibility, e.left_in_region) {
-                    (Some(i), _) => i.to_string(),
-                    (None, 0) => String::new(),
-                    (None, n) => format!("{n} obstacle(s) left in the path region"),
-                };
-                (e.success, why)
+                match (&e.infeasibility, e.left_in_region) {
+                    (Some(i), _) => (false, i.to_string(), i.kind().to_string()),
+                    (None, 0) => (true, String::new(), String::new()),
+                    (None, n) => {
+                        (false, format!("{n} obstacle(s) left in the path region"), "left_in_region".to_string())
+                    }
+                }
             } else {
-                (false, format!("no plan ({:?})", plan.stop))
+                (false, format!("no plan ({:?})", plan.stop), "no_plan".to_string())
             };
             rows.push(Row {
                 scene: scene.name.clone(),
@@ -99,6 +107,7 @@ fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + 
                 planning_success: plan.success,
                 execution_success,
                 failure,
+                failure_kind,
             });
         }
         progress();

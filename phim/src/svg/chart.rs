@@ -6,7 +6,14 @@ const COLOURS: [&str; 6] = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd
 
 /// Bars of `values[group][series]` (None: no bar), groups along x, a legend of `series`.
 /// `log` draws the value axis logarithmically (for times).
-pub fn grouped_bars(title: &str, unit: &str, groups: &[String], series: &[String], values: &[Vec<Option<f64>>], log: bool) -> String {
+pub fn grouped_bars(
+    title: &str,
+    unit: &str,
+    groups: &[String],
+    series: &[String],
+    values: &[Vec<Option<f64>>],
+    log: bool,
+) -> String {
     let (left, top, plot_h) = (70.0, 50.0, 300.0);
     let group_w = (series.len() as f64 * 12.0 + 14.0).max(34.0);
     let plot_w = groups.len() as f64 * group_w;
@@ -15,7 +22,11 @@ pub fn grouped_bars(title: &str, unit: &str, groups: &[String], series: &[String
     let finite: Vec<f64> = values.iter().flatten().flatten().copied().filter(|v| v.is_finite()).collect();
     let max = finite.iter().copied().fold(0.0, f64::max).max(1e-9);
     let min_pos = finite.iter().copied().filter(|&v| v > 0.0).fold(f64::INFINITY, f64::min);
-    let (lo, hi) = if log { ((min_pos.min(max)).log10().floor(), max.log10().ceil().max(min_pos.log10().floor() + 1.0)) } else { (0.0, max * 1.1) };
+    let (lo, hi) = if log {
+        ((min_pos.min(max)).log10().floor(), max.log10().ceil().max(min_pos.log10().floor() + 1.0))
+    } else {
+        (0.0, max * 1.1)
+    };
     let scale = |v: f64| -> f64 {
         let t = if log { (v.max(10f64.powf(lo)).log10() - lo) / (hi - lo) } else { v / hi };
         top + plot_h - t.clamp(0.0, 1.0) * plot_h
@@ -25,10 +36,17 @@ pub fn grouped_bars(title: &str, unit: &str, groups: &[String], series: &[String
     );
     out += &format!("<text x=\"{left}\" y=\"24\" font-size=\"15\">{}</text>\n", escape(title));
     // Value axis and grid.
-    let ticks: Vec<f64> = if log { (lo as i32..=hi as i32).map(|e| 10f64.powi(e)).collect() } else { (0..=5).map(|k| hi * k as f64 / 5.0).collect() };
+    let ticks: Vec<f64> = if log {
+        (lo as i32..=hi as i32).map(|e| 10f64.powi(e)).collect()
+    } else {
+        (0..=5).map(|k| hi * k as f64 / 5.0).collect()
+    };
     for t in ticks {
         let y = scale(t);
-        out += &format!("<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#e5e5e5\"/>\n", left + plot_w);
+        out += &format!(
+            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#e5e5e5\"/>\n",
+            left + plot_w
+        );
         out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>\n", left - 6.0, y + 4.0, short(t));
     }
     out += &format!(
@@ -61,10 +79,20 @@ pub fn grouped_bars(title: &str, unit: &str, groups: &[String], series: &[String
             escape(name)
         );
     }
-    out += &format!("<line x1=\"{left}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\n", top + plot_h, left + plot_w, top + plot_h);
+    out += &format!(
+        "<line x1=\"{left}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\n",
+        top + plot_h,
+        left + plot_w,
+        top + plot_h
+    );
     for (s, name) in series.iter().enumerate() {
         let y = top + 10.0 + s as f64 * 20.0;
-        out += &format!("<rect x=\"{:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n", left + plot_w + 20.0, y - 10.0, COLOURS[s % COLOURS.len()]);
+        out += &format!(
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n",
+            left + plot_w + 20.0,
+            y - 10.0,
+            COLOURS[s % COLOURS.len()]
+        );
         out += &format!("<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>\n", left + plot_w + 38.0, escape(name));
     }
     out += "</svg>\n";

@@ -20,6 +20,19 @@ pub enum Infeasibility {
     NotSettled { after: f64 },
 }
 
+impl Infeasibility {
+    /// The reason's name, as in JSON: wall_moved, object_fell, object_toppled, pusher_blocked, not_settled.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Infeasibility::WallMoved { .. } => "wall_moved",
+            Infeasibility::ObjectFell { .. } => "object_fell",
+            Infeasibility::ObjectToppled { .. } => "object_toppled",
+            Infeasibility::PusherBlocked { .. } => "pusher_blocked",
+            Infeasibility::NotSettled { .. } => "not_settled",
+        }
+    }
+}
+
 impl std::fmt::Display for Infeasibility {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
