@@ -3,7 +3,6 @@
 use crate::scene_cmd::ShapesArg;
 use crate::Failure;
 use clap::{Args, ValueEnum};
-use planner::mcts;
 use std::path::PathBuf;
 use world::{scene, Config};
 
@@ -46,6 +45,28 @@ pub struct PlanArgs {
 pub enum Method {
     /// Persistent homology informed actions and rewards, MCTS (the paper's method).
     Phim,
+    /// The PHIM tree without rewards, breadth first: the shortest successful sequence.
+    Phis,
+    /// Greedy: the smallest persistent radius, the closest cluster, one sweep, repeat.
+    Phia,
+    /// One obstacle at a time, closest first, each swept out of Π.
+    Ooa,
+    /// Papallas et al.'s heuristic: straight-line pushes to random free goals outside Π.
+    #[value(name = "grtc-h")]
+    GrtcH,
+}
+
+impl Method {
+    fn planner(self) -> planner::baselines::Method {
+        use planner::baselines::Method as M;
+        match self {
+            Method::Phim => M::Phim,
+            Method::Phis => M::Phis,
+            Method::Phia => M::Phia,
+            Method::Ooa => M::Ooa,
+            Method::GrtcH => M::GrtcH,
+        }
+    }
 }
 
 /// Ok(true) when a plan was found.
@@ -66,9 +87,7 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
         eprintln!("note: {note}");
     }
     let scene = loaded.scene;
-    let plan = match args.method {
-        Method::Phim => mcts::plan(&scene, &config, args.seed)?,
-    };
+    let plan = planner::baselines::plan(args.method.planner(), &scene, &config, args.seed)?;
     let json = serde_json::to_string_pretty(&plan)?;
     if let Some(path) = &args.out {
         crate::write_file(path, &(json.clone() + "\n"))?;
