@@ -191,11 +191,14 @@ pub fn push_picture(scene: &Scene, pusher: &PusherConfig, path: &[Vec2], after: 
 /// action's cluster rectangle and sweep, numbered in order.
 pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan::Plan) -> String {
     let mut v = TopView::new(scene, 0.05);
-    let start = planner::actions::view(scene, &planner::actions::scene_poses(scene), scene.pusher.tip, config);
-    v.shape(
-        &start.region.footprint(),
-        "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"#c9a100\" stroke-dasharray=\"6 3\"",
-    );
+    // The true Π filled, and the widened Π the planner works on outlined.
+    let poses = planner::actions::scene_poses(scene);
+    let mut exact = config.clone();
+    exact.planner.robust_margin = 0.0;
+    let truth = planner::actions::view(scene, &poses, scene.pusher.tip, &exact);
+    let widened = planner::actions::view(scene, &poses, scene.pusher.tip, config);
+    v.shape(&truth.region.footprint(), "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"none\"");
+    v.shape(&widened.region.footprint(), "fill=\"none\" stroke=\"#c9a100\" stroke-dasharray=\"6 3\"");
     v.objects(scene, None, true);
     if let Some(last) = plan.actions.last() {
         v.objects(scene, Some(&last.objects), false);
@@ -208,8 +211,8 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
             plan.actions.len(),
             if plan.success { "clears Π" } else { "no plan found" }
         ),
-        "yellow: the path region Π at the start; filled: objects at the start; dashed circles: where they end;"
-            .to_string(),
+        "yellow: the path region Π at the start (dashed: widened by the robust margin for planning);".to_string(),
+        "filled: the objects at the start; dashed circles: where they end;".to_string(),
         "dashed boxes: the cluster each action sweeps; arrows: the tip's path, numbered in order".to_string(),
     ];
     for (k, a) in plan.actions.iter().enumerate() {
