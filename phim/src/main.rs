@@ -4,6 +4,7 @@
 mod bench_cmd;
 mod demo_cmd;
 mod h0_cmd;
+mod kinematics_cmd;
 mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
@@ -46,6 +47,10 @@ enum Command {
     Plan(plan_cmd::PlanArgs),
     /// The paper's experiment: methods × scenes, plans executed under noise; CSV, summary, figures.
     Bench(bench_cmd::BenchArgs),
+    /// Forward kinematics: the tip pose of a 7-joint arm for given joints.
+    Fk(kinematics_cmd::FkArgs),
+    /// Inverse kinematics: joints that put the tip at a pose (in-house solver).
+    Ik(kinematics_cmd::IkArgs),
     /// H0 persistence of a file of planar points, timed (benchmarks).
     H0(h0_cmd::H0Args),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
@@ -86,6 +91,8 @@ fn main() -> ExitCode {
             Command::Plan(args) => plan_cmd::run(args, &config),
             Command::Demo(args) => demo_cmd::run(args, &config).map(|()| true),
             Command::H0(args) => h0_cmd::run(args).map(|()| true),
+            Command::Fk(args) => kinematics_cmd::fk(args).map(|()| true),
+            Command::Ik(args) => kinematics_cmd::ik(args),
             Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
         }
     };

@@ -18,6 +18,12 @@ use crate::chain::Chain;
 use nalgebra::{Isometry3, Matrix6, SVector, Vector6};
 use std::time::{Duration, Instant};
 
+/// A descent whose squared error has not fallen below `STALL_RATIO` of what it was
+/// `STALL_WINDOW` iterations ago, while still above `STALL_COST`, is abandoned.
+const STALL_WINDOW: usize = 3;
+const STALL_RATIO: f64 = 0.5;
+const STALL_COST: f64 = 1e-8;
+
 /// Tolerances and budgets of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkOptions {
@@ -173,54 +179,58 @@ impl<const N: usize> Chain<N> {
         options: &IkOptions,
         clamp: &impl Fn(SVector<f64, N>) -> SVector<f64, N>,
     ) -> (SVector<f64, N>, Vector6<f64>, usize) {
+        let (lower, upper) = self.limits();
         let mut lambda = 1e-4;
         let (pose, mut jac) = self.pose_and_jacobian(&q);
         let mut e = pose_error(&pose, target, options.free_yaw);
         let mut cost = e.norm_squared();
-        let mut fresh = true;
+        let mut last_costs = [f64::INFINITY; STALL_WINDOW];
         for it in 1..=options.max_iterations {
             let (ep, er) = norms(&e);
             if ep <= options.position_tolerance && er <= options.rotation_tolerance {
                 return (q, e, it - 1);
             }
-            if !fresh {
-                jac = self.pose_and_jacobian(&q).1;
+            // A descent that has stopped improving is stuck in a local minimum (often
+            // against the limits): give way to a restart rather than spend the budget.
+            let before = last_costs[it % STALL_WINDOW];
+            if cost > STALL_COST && cost > before * STALL_RATIO {
+                return (q, e, it - 1);
             }
+            last_costs[it % STALL_WINDOW] = cost;
             if options.free_yaw {
                 jac.fixed_view_mut::<1, N>(5, 0).fill(0.0);
             }
-            // Joints resting on a limit that the step would push further are taken out of
-            // the Jacobian (an active set), so the others do the work instead of the clamp
-            // eating the step.
-            let (lower, upper) = self.limits();
-            let free = |q: &SVector<f64, N>, jac: &mut nalgebra::SMatrix<f64, 6, N>, step: &SVector<f64, N>| {
-                let mut changed = false;
-                for k in 0..N {
-                    let pinned = (q[k] <= lower[k] && step[k] < 0.0) || (q[k] >= upper[k] && step[k] > 0.0);
-                    if pinned && jac.column(k).iter().any(|&v| v != 0.0) {
-                        jac.column_mut(k).fill(0.0);
-                        changed = true;
-                    }
-                }
-                changed
-            };
             let mut taken = false;
             while lambda < 1e3 {
+                // Joints resting on a limit that the step would push further are taken out
+                // of the Jacobian (an active set), so the others do the work instead of
+                // the clamp eating the step.
                 let mut active = jac;
                 let mut step = SVector::<f64, N>::zeros();
                 for _ in 0..2 {
                     let a: Matrix6<f64> = active * active.transpose() + Matrix6::identity() * lambda;
                     let Some(chol) = a.cholesky() else { break };
                     step = active.transpose() * chol.solve(&e);
-                    if !free(&q, &mut active, &step) {
+                    let mut pinned_any = false;
+                    for k in 0..N {
+                        let pinned = (q[k] <= lower[k] && step[k] < 0.0) || (q[k] >= upper[k] && step[k] > 0.0);
+                        if pinned && active.column(k).iter().any(|&v| v != 0.0) {
+                            active.column_mut(k).fill(0.0);
+                            pinned_any = true;
+                        }
+                    }
+                    if !pinned_any {
                         break;
                     }
                 }
                 let trial = clamp(q + step);
-                let trial_e = pose_error(&self.pose(&trial), target, options.free_yaw);
+                // The trial's Jacobian comes with its pose: if the step is taken, the next
+                // iteration needs no kinematics of its own.
+                let (trial_pose, trial_jac) = self.pose_and_jacobian(&trial);
+                let trial_e = pose_error(&trial_pose, target, options.free_yaw);
                 let trial_cost = trial_e.norm_squared();
                 if trial_cost < cost {
-                    (q, e, cost) = (trial, trial_e, trial_cost);
+                    (q, e, cost, jac) = (trial, trial_e, trial_cost, trial_jac);
                     lambda = (lambda / 3.0).max(1e-9);
                     taken = true;
                     break;
@@ -230,7 +240,6 @@ impl<const N: usize> Chain<N> {
             if !taken {
                 return (q, e, it);
             }
-            fresh = false;
         }
         (q, e, options.max_iterations)
     }

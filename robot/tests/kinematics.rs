@@ -1,8 +1,8 @@
 //! The Baxter arms: forward kinematics against an independent hand computation, IK round
+//! trips, limits, unreachable poses, Cartesian segments.
 
 // The URDF writes its angles as literals (1.57079632679, -0.7854): kept as written.
 #![allow(clippy::approx_constant)]
-//! trips, limits, unreachable poses, Cartesian segments.
 
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 use robot::baxter::{self, Side};
