@@ -22,10 +22,9 @@ fn main() {
         let chain = k::Chain::<f64>::from_urdf_file(urdf).expect("the Baxter URDF");
         let hand = chain.find(&format!("{side}_hand")).expect("the hand link");
         let arm = SerialChain::from_end(hand);
-        let jacobian = k::JacobianIkSolver::new(1e-5, 1e-4, 0.5, 100);
-        // k's own restarts: up to 10 tries from random joints when the seed's fails.
-        let random = k::RandomInitializeIkSolver::new(k::JacobianIkSolver::new(1e-5, 1e-4, 0.5, 100), 10);
-        let solver: &dyn InverseKinematicsSolver<f64> = if restarts { &random } else { &jacobian };
+        let solver = k::JacobianIkSolver::new(1e-5, 1e-4, 0.5, 100);
+        let limits: Vec<(f64, f64)> = arm.iter_joints().filter_map(|j| j.limits.map(|l| (l.min, l.max))).collect();
+        let mut state = 0x6b_u64;
         let (mut times, mut solved, mut n) = (Vec::new(), 0, 0);
         for line in problems.lines() {
             let v: Vec<f64> = line.split_whitespace().map(|w| w.parse().unwrap()).collect();
@@ -33,14 +32,30 @@ fn main() {
             let target = goal * tool.inverse();
             arm.set_joint_positions_clamped(&v[7..14]);
             let t = Instant::now();
-            let ok = solver.solve(&arm, &target).is_ok();
+            let mut ok = solver.solve(&arm, &target).is_ok();
+            // With restarts: up to 9 more tries from random joints within the limits, as
+            // phim's solver does (k 0.32 has no restart wrapper of its own).
+            for _ in 0..if restarts { 9 } else { 0 } {
+                if ok {
+                    break;
+                }
+                let q: Vec<f64> = limits
+                    .iter()
+                    .map(|&(lo, hi)| {
+                        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+                    })
+                    .collect();
+                arm.set_joint_positions_clamped(&q);
+                ok = solver.solve(&arm, &target).is_ok();
+            }
             times.push(t.elapsed().as_secs_f64() * 1e6);
             solved += ok as usize;
             n += 1;
         }
         let mean = times.iter().sum::<f64>() / n as f64;
         times.sort_by(f64::total_cmp);
-        let name = if restarts { "k JacobianIkSolver + RandomInitializeIkSolver(10)" } else { "k JacobianIkSolver" };
+        let name = if restarts { "k JacobianIkSolver, 10 tries" } else { "k JacobianIkSolver" };
         println!("| {name} | {side} | {n} | {solved} | {:.2} % | {:.1} | {:.1} | {mean:.1} |", 100.0 * solved as f64 / n as f64, times[n / 2], times[n * 99 / 100]);
     }
 }
