@@ -92,7 +92,10 @@ pub fn fk(args: &FkArgs) -> Result<(), Failure> {
     if args.json {
         println!("{}", serde_json::json!({ "position": [p.x, p.y, p.z], "quaternion": [r.i, r.j, r.k, r.w] }));
     } else {
-        println!("{} in {}: position ({:.6}, {:.6}, {:.6}) m, quaternion (x {:.6}, y {:.6}, z {:.6}, w {:.6})", chain.tip, chain.base, p.x, p.y, p.z, r.i, r.j, r.k, r.w);
+        println!(
+            "{} in {}: position ({:.6}, {:.6}, {:.6}) m, quaternion (x {:.6}, y {:.6}, z {:.6}, w {:.6})",
+            chain.tip, chain.base, p.x, p.y, p.z, r.i, r.j, r.k, r.w
+        );
     }
     Ok(())
 }
@@ -110,13 +113,21 @@ pub fn ik(args: &IkArgs) -> Result<bool, Failure> {
         Some(s) => SVector::from(numbers::<7>(s, "--seed")?),
         None => SVector::from_fn(|i, _| {
             let j = &chain.joints[i];
-            if j.lower.is_finite() && j.upper.is_finite() { (j.lower + j.upper) / 2.0 } else { 0.0 }
+            if j.lower.is_finite() && j.upper.is_finite() {
+                (j.lower + j.upper) / 2.0
+            } else {
+                0.0
+            }
         }),
     };
     if !(args.budget.is_finite() && args.budget > 0.0) {
         return Err(Failure(format!("--budget {} must be a positive number of ms", args.budget)));
     }
-    let options = IkOptions { free_yaw: args.free_yaw, time_budget: Duration::from_secs_f64(args.budget / 1e3), ..IkOptions::default() };
+    let options = IkOptions {
+        free_yaw: args.free_yaw,
+        time_budget: Duration::from_secs_f64(args.budget / 1e3),
+        ..IkOptions::default()
+    };
     match chain.inverse(&target, &chain.clamp_to_limits(seed), &options) {
         Ok(s) => {
             if args.json {
@@ -128,7 +139,8 @@ pub fn ik(args: &IkArgs) -> Result<bool, Failure> {
                     })
                 );
             } else {
-                let names: Vec<String> = chain.joints.iter().zip(s.joints.iter()).map(|(j, v)| format!("{} {v:.6}", j.name)).collect();
+                let names: Vec<String> =
+                    chain.joints.iter().zip(s.joints.iter()).map(|(j, v)| format!("{} {v:.6}", j.name)).collect();
                 println!("{}", names.join(", "));
                 println!(
                     "residual {:.2e} m, {:.2e} rad; {} iterations, {} attempt(s), {:.1} µs",

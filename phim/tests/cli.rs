@@ -256,3 +256,58 @@ fn bench_refuses_bad_arguments_clearly() {
     assert!(stderr(&o).contains("no scenes"), "{}", stderr(&o));
     std::fs::remove_dir_all(&empty).unwrap();
 }
+
+#[test]
+fn fk_and_ik_round_trip_through_the_command_line() {
+    let o =
+        phim(&["fk", "--tip", "right_hand", "--tool", "0.1577", "--joints", "0.2,-0.5,0.1,1.2,-0.1,0.9,0.3", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p: Vec<f64> = v["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let q: Vec<f64> = v["quaternion"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!((p.len(), q.len()), (3, 4));
+    assert!((q.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-9);
+    let pose = p.iter().chain(&q).map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+    let o = phim(&[
+        "ik",
+        "--tip",
+        "right_hand",
+        "--tool",
+        "0.1577",
+        "--pose",
+        &pose,
+        "--seed",
+        "0,-0.5,0,1,0,1,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["joints"].as_array().unwrap().len(), 7);
+    assert!(s["position_error"].as_f64().unwrap() <= 1e-5);
+    // The joints found give the same pose again.
+    let joints =
+        s["joints"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap().to_string()).collect::<Vec<_>>().join(",");
+    let again = phim(&["fk", "--tip", "right_hand", "--tool", "0.1577", "--joints", &joints, "--json"]);
+    let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    for k in 0..3 {
+        assert!((w["position"][k].as_f64().unwrap() - p[k]).abs() < 2e-5);
+    }
+}
+
+#[test]
+fn ik_exits_1_when_unreachable_and_2_on_bad_input() {
+    let o = phim(&["ik", "--tip", "left_gripper", "--pose", "3,0,0.5,0,0,0,1", "--budget", "2"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unreachable"), "{}", stderr(&o));
+    let cases: [(&[&str], &str); 4] = [
+        (&["ik", "--tip", "left_gripper", "--pose", "1,2,3"], "--pose: 3 numbers given, 7 expected"),
+        (&["fk", "--tip", "left_gripper", "--joints", "0,0,nan,0,0,0,0"], "--joints"),
+        (&["fk", "--tip", "no_such_link", "--joints", "0,0,0,0,0,0,0"], "no link named `no_such_link`"),
+        (&["fk", "--urdf", "scenes/paper/S1.txt", "--tip", "x", "--joints", "0,0,0,0,0,0,0"], "not a URDF"),
+    ];
+    for (args, message) in cases {
+        let o = phim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+    }
+}

@@ -22,7 +22,11 @@ fn main() {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let mut random_q = || SVector::<f64, 7>::from_fn(|i, _| chain.joints[i].lower + (chain.joints[i].upper - chain.joints[i].lower) * unit());
+        let mut random_q = || {
+            SVector::<f64, 7>::from_fn(|i, _| {
+                chain.joints[i].lower + (chain.joints[i].upper - chain.joints[i].lower) * unit()
+            })
+        };
         let problems: Vec<_> = (0..n).map(|_| (random_q(), random_q())).collect();
         let mut file = String::new();
         let options = IkOptions::default();
@@ -37,7 +41,18 @@ fn main() {
                 iterations += s.iterations;
             }
             let (p, q) = (goal.translation.vector, goal.rotation);
-            let _ = writeln!(file, "{} {} {} {} {} {} {} {}", p.x, p.y, p.z, q.i, q.j, q.k, q.w, seed.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" "));
+            let _ = writeln!(
+                file,
+                "{} {} {} {} {} {} {} {}",
+                p.x,
+                p.y,
+                p.z,
+                q.i,
+                q.j,
+                q.k,
+                q.w,
+                seed.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" ")
+            );
         }
         let _ = std::fs::create_dir_all("../target");
         let _ = std::fs::write(format!("../target/ik_problems_{}.txt", side.name()), file);

@@ -37,20 +37,38 @@ fn each_malformed_model_gets_its_error() {
     let good = arm(LIMIT, "0 0 0.1");
     assert!(matches!(chain::<2>("this is not xml", "base", "tool"), Err(ModelError::NotUrdf { .. })));
     assert!(matches!(chain::<2>("<html><body/></html>", "base", "tool"), Err(ModelError::NotUrdf { .. })));
-    assert!(matches!(chain::<2>("<robot name=\"x\"><link name=\"a\"/><joint>", "base", "tool"), Err(ModelError::NotUrdf { .. })));
-    assert_eq!(chain::<2>(&good, "base", "hand"), Err(ModelError::MissingLink { file: "test.urdf".into(), link: "hand".into() }));
-    assert!(matches!(chain::<2>(&good, "side", "tool"), Err(ModelError::NoChain { .. })), "tool does not descend from side");
-    assert!(matches!(chain::<2>(&arm("", "0 0 0.1"), "base", "tool"), Err(ModelError::JointWithoutLimits { joint, .. }) if joint == "shoulder"));
-    assert!(matches!(chain::<2>(&arm(LIMIT, "0 NaN 0.1"), "base", "tool"), Err(ModelError::NotFinite { joint, field: "origin", .. }) if joint == "shoulder"));
+    assert!(matches!(
+        chain::<2>("<robot name=\"x\"><link name=\"a\"/><joint>", "base", "tool"),
+        Err(ModelError::NotUrdf { .. })
+    ));
+    assert_eq!(
+        chain::<2>(&good, "base", "hand"),
+        Err(ModelError::MissingLink { file: "test.urdf".into(), link: "hand".into() })
+    );
+    assert!(
+        matches!(chain::<2>(&good, "side", "tool"), Err(ModelError::NoChain { .. })),
+        "tool does not descend from side"
+    );
+    assert!(
+        matches!(chain::<2>(&arm("", "0 0 0.1"), "base", "tool"), Err(ModelError::JointWithoutLimits { joint, .. }) if joint == "shoulder")
+    );
+    assert!(
+        matches!(chain::<2>(&arm(LIMIT, "0 NaN 0.1"), "base", "tool"), Err(ModelError::NotFinite { joint, field: "origin", .. }) if joint == "shoulder")
+    );
     assert!(matches!(chain::<7>(&good, "base", "tool"), Err(ModelError::JointCount { expected: 7, found: 2, .. })));
     let floating = good.replace("type=\"revolute\"><parent link=\"upper\"", "type=\"floating\"><parent link=\"upper\"");
-    assert!(matches!(chain::<2>(&floating, "base", "tool"), Err(ModelError::UnsupportedJoint { joint, .. }) if joint == "elbow"));
+    assert!(
+        matches!(chain::<2>(&floating, "base", "tool"), Err(ModelError::UnsupportedJoint { joint, .. }) if joint == "elbow")
+    );
     let zero_axis = good.replace("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 0 0\"/>");
     assert!(matches!(chain::<2>(&zero_axis, "base", "tool"), Err(ModelError::ZeroAxis { .. })));
-    let missing = Chain::<7>::from_urdf_file(std::path::Path::new("no/such.urdf"), "base", "tool", Isometry3::identity());
+    let missing =
+        Chain::<7>::from_urdf_file(std::path::Path::new("no/such.urdf"), "base", "tool", Isometry3::identity());
     assert!(matches!(missing, Err(ModelError::Io { ref file, .. }) if file == "no/such.urdf"));
     // Every message names the file.
-    for e in [chain::<2>(&good, "base", "hand").unwrap_err(), chain::<2>(&arm("", "0 0 0"), "base", "tool").unwrap_err()] {
+    for e in
+        [chain::<2>(&good, "base", "hand").unwrap_err(), chain::<2>(&arm("", "0 0 0"), "base", "tool").unwrap_err()]
+    {
         assert!(e.to_string().starts_with("test.urdf: "), "{e}");
     }
 }
