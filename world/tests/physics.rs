@@ -208,3 +208,25 @@ fn a_world_is_not_built_from_a_bad_scene_or_config() {
         matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(m)) if m.contains("physics.dt"))
     );
 }
+
+#[test]
+fn a_move_through_free_space_is_not_simulated() {
+    let c = Config::default();
+    let s = scene_with(&c, [1.15, -0.05], &[[0.95, -0.45]]);
+    let mut world = ShelfWorld::new(&s, &c).unwrap();
+    let before = world.object_poses();
+    // Out in front of the shelf and back in beside nothing: 30 cm of free space.
+    let out = world.push(&[[0.60, -0.30], [0.60, -0.10], [0.75, -0.10]], 0.1).unwrap();
+    assert!(out.feasible);
+    assert!(out.steps <= 2, "{} steps for a free move", out.steps);
+    // Only the settling step ran: the cans sat down on the table by a fraction of a mm.
+    for (a, b) in out.objects.iter().zip(&before) {
+        assert!((a.position[0] - b.position[0]).hypot(a.position[1] - b.position[1]) < 5e-4, "{a:?} vs {b:?}");
+    }
+    assert_eq!(out.tip, [0.75, -0.10]);
+    // A move that touches the can is simulated step by step.
+    world.place_pusher([0.85, -0.45], 0.0);
+    let touch = world.push(&[[0.97, -0.45]], 0.1).unwrap();
+    assert!(touch.steps > 60, "{}", touch.steps);
+    assert!(touch.objects[1].position[0] > 0.96);
+}

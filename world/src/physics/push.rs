@@ -53,6 +53,9 @@ pub enum PushError {
     TooLong { length: f64, max: f64 },
 }
 
+/// How far from everything a move must stay to be made without simulation (m).
+const FREE_MARGIN: f64 = 0.01;
+
 /// Longest path a push may have: several times across any shelf.
 const MAX_PUSH_LENGTH: f64 = 10.0;
 
@@ -85,6 +88,13 @@ impl ShelfWorld {
         let mut failure = None;
         let mut from = self.tip;
         'segments: for &to in waypoints {
+            // A move through free space (nothing within reach of the stick's sweep, and
+            // nothing moving) cannot change anything: the stick goes there at once.
+            if self.sweep_is_clear(from, to) {
+                self.place_pusher(to, self.yaw);
+                from = to;
+                continue;
+            }
             let n = (dist(from, to) / step_len).ceil() as usize;
             for k in 1..=n {
                 let t = k as f64 / n as f64;
@@ -136,6 +146,39 @@ impl ShelfWorld {
             steps,
             simulated_seconds: steps as f64 * self.dt(),
         })
+    }
+
+    /// Whether the stick, moved in a straight line from tip `a` to tip `b`, stays at least
+    /// `FREE_MARGIN` clear of every object and wall while everything is at rest.
+    fn sweep_is_clear(&self, a: Vec2, b: Vec2) -> bool {
+        if !self.settled() {
+            return false;
+        }
+        // The swept area lies inside the bounding box of the stick at both ends.
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for tip in [a, b] {
+            for part in crate::scene::stick_footprints(&self.config.pusher, tip, self.yaw) {
+                let (l, h) = part.aabb();
+                lo = [lo[0].min(l[0]), lo[1].min(l[1])];
+                hi = [hi[0].max(h[0]), hi[1].max(h[1])];
+            }
+        }
+        let (lo, hi) = ([lo[0] - FREE_MARGIN, lo[1] - FREE_MARGIN], [hi[0] + FREE_MARGIN, hi[1] + FREE_MARGIN]);
+        let apart = |l: Vec2, h: Vec2| h[0] < lo[0] || l[0] > hi[0] || h[1] < lo[1] || l[1] > hi[1];
+        let objects_clear = self.objects.iter().all(|o| {
+            let body = &self.physics.bodies[o.handle];
+            let t = body.translation();
+            let (x, y) = (t.x as f64, t.y as f64);
+            // The object's footprint lies within its bounding radius of its centre.
+            apart([x - o.reach, y - o.reach], [x + o.reach, y + o.reach])
+        });
+        objects_clear
+            && self.walls.iter().all(|w| {
+                // Walls stand square (one that turned has already made the push infeasible).
+                let t = self.physics.bodies[w.handle].translation();
+                let (x, y) = (t.x as f64, t.y as f64);
+                apart([x - w.half[0], y - w.half[1]], [x + w.half[0], y + w.half[1]])
+            })
     }
 
     /// Every object's pose now, the target first.

@@ -22,6 +22,8 @@ pub(crate) struct Body {
     pub handle: RigidBodyHandle,
     /// The z of the centre when resting upright on the table.
     pub rest_z: f64,
+    /// The largest distance of its footprint from its centre (a bounding radius).
+    pub reach: f64,
 }
 
 /// A wall in the rapier world.
@@ -137,7 +139,11 @@ impl ShelfWorld {
                         .friction(o.friction as f32)
                         .friction_combine_rule(CoefficientCombineRule::Min),
                 );
-                Body { id: o.id, handle, rest_z }
+                let reach = match o.shape {
+                    Shape::Cylinder { radius, .. } => radius,
+                    Shape::Box { size } => (size[0] / 2.0).hypot(size[1] / 2.0),
+                };
+                Body { id: o.id, handle, rest_z, reach }
             })
             .collect();
 
