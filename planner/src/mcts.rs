@@ -101,8 +101,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     root.in_region = initial_in_region;
     root.terminal = initial_in_region == 0;
     let mut nodes = vec![root];
-    // (depth, total reward, clearance left, node)
-    let mut best: Option<(usize, f64, f64, usize)> = None;
+    // (depth, worlds cleared under sampled noise, total reward, clearance left, node)
+    let mut best: Option<(usize, usize, f64, f64, usize)> = None;
     let mut iterations = 0;
     let deadline = p.time_limit;
     let stop = loop {
@@ -168,34 +168,25 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             if terminal {
                 let total = path(&nodes, id).iter().map(|&n| nodes[n].reward).sum::<f64>();
                 let slack = actions::true_clearance(scene, &nodes[id].poses, config);
+                let robust = if p.robust_trials > 0 && best.is_none_or(|(d, ..)| depth <= d) {
+                    robustness(scene, config, &nodes, id, seed)?
+                } else {
+                    0
+                };
+                let key = (std::cmp::Reverse(depth), robust, total, slack);
                 let better = match best {
                     None => true,
-                    Some((d, r, c, _)) => depth < d || (depth == d && (total > r || (total == r && slack > c))),
+                    Some((d, w, r, c, _)) => key > (std::cmp::Reverse(d), w, r, c),
                 };
                 if better {
-                    best = Some((depth, total, slack, id));
+                    best = Some((depth, robust, total, slack, id));
                 }
             }
         }
     };
 
     let actions = match best {
-        Some((.., leaf)) => path(&nodes, leaf)
-            .into_iter()
-            .map(|n| {
-                let node = &nodes[n];
-                let parent = node.parent.expect("a path below the root");
-                let region = actions::view(scene, &nodes[parent].poses, tip, config).region;
-                PlannedAction {
-                    action: node.action.clone().expect("a child has an action"),
-                    region,
-                    removed: node.removed,
-                    clusters_created: node.clusters_created,
-                    reward: node.reward,
-                    objects: node.outcome.as_ref().map(|o| o.objects.clone()).unwrap_or_default(),
-                }
-            })
-            .collect(),
+        Some((.., leaf)) => planned(scene, config, &nodes, leaf),
         None => Vec::new(),
     };
     Ok(Plan {
@@ -210,6 +201,40 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         stop,
         planning_time_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The plan that leads from the root to `leaf`.
+fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<PlannedAction> {
+    path(nodes, leaf)
+        .into_iter()
+        .map(|n| {
+            let node = &nodes[n];
+            let parent = node.parent.expect("a path below the root");
+            let region = actions::view(scene, &nodes[parent].poses, scene.pusher.tip, config).region;
+            PlannedAction {
+                action: node.action.clone().expect("a child has an action"),
+                region,
+                removed: node.removed,
+                clusters_created: node.clusters_created,
+                reward: node.reward,
+                objects: node.outcome.as_ref().map(|o| o.objects.clone()).unwrap_or_default(),
+            }
+        })
+        .collect()
+}
+
+/// How many of `trials` noisy worlds (the config's `robust_noise`, seeded) the plan to
+/// `leaf` clears open-loop.
+fn robustness(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize, seed: u64) -> Result<usize, PlanError> {
+    let plan = planned(scene, config, nodes, leaf);
+    let noise = crate::execute::Noise { magnitude: config.planner.robust_noise, ..Default::default() };
+    let mut cleared = 0;
+    for trial in 0..config.planner.robust_trials {
+        let world_seed = crate::experiment::mix(&[seed, 0x7257, trial as u64]);
+        let actual = crate::execute::displace(scene, config, &noise, world_seed);
+        cleared += crate::execute::open_loop(&actual, config, &plan, &noise, world_seed)?.success as usize;
+    }
+    Ok(cleared)
 }
 
 /// The nodes from the root's child down to `leaf`.

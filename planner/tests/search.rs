@@ -91,3 +91,17 @@ fn a_clear_path_needs_no_action_and_generated_scenes_are_planned() {
     }
     assert!(planned >= 5, "{planned} of 6 generated scenes planned");
 }
+
+#[test]
+fn robust_selection_keeps_the_shortest_length_and_is_deterministic() {
+    let mut config = Config::default();
+    config.planner.prune_longer = false;
+    config.planner.iterations = 60;
+    let s = load("S2.txt", &config);
+    let plain = mcts::plan(&s, &config, 2).unwrap();
+    config.planner.robust_trials = 4;
+    let robust = mcts::plan(&s, &config, 2).unwrap();
+    assert!(robust.success);
+    assert_eq!(robust.actions.len(), plain.actions.len(), "robustness only breaks ties among the shortest");
+    assert_eq!(bytes(&robust), bytes(&mcts::plan(&s, &config, 2).unwrap()));
+}

@@ -239,6 +239,12 @@ pub struct PlannerConfig {
     /// Π alone. 1.5 cm measured best under the paper's 3 cm noise (docs/BENCHMARKS.md):
     /// a wider margin makes plans longer and some scenes unplannable.
     pub robust_margin: f64,
+    /// PHIM extension, off by default (0): score every plan found by executing it
+    /// open-loop in this many worlds perturbed by `robust_noise` (seeded from the search's
+    /// seed) and prefer, among the shortest, the one that clears Π in the most of them.
+    pub robust_trials: usize,
+    /// The perturbation of those worlds: each object moved this far (m).
+    pub robust_noise: f64,
     /// Run each sweep's first, sideways segment just outside the shelf's open front
     /// (`wall_clearance` in front of it) rather than at the tip's start depth, so that it
     /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
@@ -269,6 +275,8 @@ impl Default for PlannerConfig {
             sweep_reach: 0.2,
             wall_clearance: 0.005,
             robust_margin: 0.015,
+            robust_trials: 0,
+            robust_noise: 0.03,
             sideways_outside: true,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
@@ -387,6 +395,11 @@ impl Config {
         non_negative("planner.wall_clearance", pl.wall_clearance)?;
         non_negative("planner.robust_margin", pl.robust_margin)?;
         below("planner.robust_margin", pl.robust_margin, 0.2)?;
+        non_negative("planner.robust_noise", pl.robust_noise)?;
+        below("planner.robust_noise", pl.robust_noise, 0.2)?;
+        if pl.robust_trials > 1000 {
+            return Err(format!("planner.robust_trials = {} must be at most 1000", pl.robust_trials));
+        }
         positive("planner.time_limit", pl.time_limit)?;
         if pl.iterations == 0 || pl.max_actions == 0 || pl.threads == 0 || pl.threads > 64 {
             return Err(format!(
