@@ -101,7 +101,9 @@ fn prim(points: &[Vec2]) -> Vec<Edge> {
                 best[j] = d;
                 from[j] = current;
             }
-            if best[j] < next_d || (best[j] == next_d && j < next) {
+            // (The first candidate is taken whatever its distance, so a NaN cannot leave
+            // `next` unset.)
+            if next == usize::MAX || best[j] < next_d || (best[j] == next_d && j < next) {
                 next_d = best[j];
                 next = j;
             }

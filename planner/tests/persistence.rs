@@ -132,3 +132,10 @@ fn s2_obstacles_have_the_papers_deaths_and_persistent_radii() {
     assert_eq!(gripper_radii(&radii, 0.11, 0.16).len(), 2);
     assert_eq!(gripper_radii(&radii, 0.2, 0.16), vec![0.16], "falls back to the path width");
 }
+
+#[test]
+fn non_finite_points_do_not_panic() {
+    let p = Persistence::of(&[[0.0, 0.0], [f64::NAN, 1.0], [1.0, 0.0]]);
+    assert_eq!(p.deaths().len(), 2);
+    assert!(p.deaths().iter().any(|d| d.is_nan()), "the NaN point merges at a NaN death");
+}
