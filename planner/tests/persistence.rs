@@ -137,5 +137,6 @@ fn s2_obstacles_have_the_papers_deaths_and_persistent_radii() {
 fn non_finite_points_do_not_panic() {
     let p = Persistence::of(&[[0.0, 0.0], [f64::NAN, 1.0], [1.0, 0.0]]);
     assert_eq!(p.deaths().len(), 2);
-    assert!(p.deaths().iter().any(|d| d.is_nan()), "the NaN point merges at a NaN death");
+    // A NaN point is infinitely far from everything: it joins last, at an infinite death.
+    assert_eq!(p.deaths()[1], f64::INFINITY);
 }
