@@ -1,0 +1,197 @@
+//! The payloads.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Tags a `TagPoses` holds at most.
+pub const MAX_TAGS: usize = 64;
+/// Actions a `Plan` holds at most.
+pub const MAX_ACTIONS: usize = 32;
+/// Waypoints of one action at most (a start and up to seven segment ends).
+pub const MAX_WAYPOINTS: usize = 8;
+/// Objects a plan's expected state holds at most: the target and 64 obstacles.
+pub const MAX_OBJECTS: usize = 65;
+/// Joints of one arm.
+pub const ARM_JOINTS: usize = 7;
+
+/// `Tag::role` codes.
+pub mod role {
+    pub const TARGET: u32 = 0;
+    pub const OBSTACLE: u32 = 1;
+    pub const WALL: u32 = 2;
+}
+
+/// `JointCommand::arm` and `JointState::arm` codes.
+pub mod arm {
+    pub const LEFT: u32 = 0;
+    pub const RIGHT: u32 = 1;
+}
+
+/// `JointCommand::mode` codes.
+pub mod mode {
+    /// Follow the positions (velocities and accelerations are feed-forward).
+    pub const POSITION: u32 = 0;
+    /// Hold the current position.
+    pub const HOLD: u32 = 1;
+}
+
+/// `ExecutorStatus::state` codes.
+pub mod state {
+    pub const IDLE: u32 = 0;
+    pub const EXECUTING: u32 = 1;
+    pub const HOLDING: u32 = 2;
+    pub const DONE: u32 = 3;
+    pub const FAILED: u32 = 4;
+}
+
+/// `ReplanRequest::reason` codes.
+pub mod reason {
+    pub const DRIFT: u32 = 0;
+    pub const PATH_NOT_CLEAR: u32 = 1;
+    pub const OPERATOR: u32 = 2;
+}
+
+/// One detected tag: an object or a wall, in the robot's base frame (m, rad).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::Tag")]
+pub struct Tag {
+    pub id: u32,
+    /// A [`role`] code.
+    pub role: u32,
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub yaw: f64,
+    /// Detection quality in [0, 1].
+    pub quality: f64,
+}
+
+/// What perception sees, one frame.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("phim::TagPoses")]
+pub struct TagPoses {
+    /// Increases by one per frame published.
+    pub seq: u64,
+    /// Capture time (ns, the publisher's monotonic clock).
+    pub stamp_ns: u64,
+    /// Valid entries of `tags`.
+    pub count: u32,
+    pub _reserved: u32,
+    pub tags: [Tag; MAX_TAGS],
+}
+
+/// An object's planar pose.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::ObjectPose")]
+pub struct ObjectPose {
+    pub id: u32,
+    pub _reserved: u32,
+    pub x: f64,
+    pub y: f64,
+    pub yaw: f64,
+}
+
+/// One push of a plan: the tip's waypoints and the poses the simulation expects after it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("phim::PlanAction")]
+pub struct PlanAction {
+    /// Valid entries of `waypoints` (the start, then each segment's end).
+    pub waypoint_count: u32,
+    /// Valid entries of `expected`.
+    pub object_count: u32,
+    /// The stick's heading (rad).
+    pub yaw: f64,
+    pub waypoints: [[f64; 2]; MAX_WAYPOINTS],
+    pub expected: [ObjectPose; MAX_OBJECTS],
+}
+
+/// A plan.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("phim::Plan")]
+pub struct Plan {
+    /// Increases by one per plan published.
+    pub id: u64,
+    /// The `TagPoses::seq` it was made from.
+    pub perception_seq: u64,
+    /// Valid entries of `actions`.
+    pub count: u32,
+    /// 1 when the planner found a plan, 0 when it found none (then `count` is 0).
+    pub success: u32,
+    pub actions: [PlanAction; MAX_ACTIONS],
+}
+
+/// One control cycle's command to an arm.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::JointCommand")]
+pub struct JointCommand {
+    pub seq: u64,
+    pub stamp_ns: u64,
+    /// An [`arm`] code.
+    pub arm: u32,
+    /// A [`mode`] code.
+    pub mode: u32,
+    pub positions: [f64; ARM_JOINTS],
+    pub velocities: [f64; ARM_JOINTS],
+    pub accelerations: [f64; ARM_JOINTS],
+}
+
+/// An arm's measured joints.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::JointState")]
+pub struct JointState {
+    pub seq: u64,
+    pub stamp_ns: u64,
+    pub arm: u32,
+    pub _reserved: u32,
+    pub positions: [f64; ARM_JOINTS],
+    pub velocities: [f64; ARM_JOINTS],
+}
+
+/// What the executor is doing.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::ExecutorStatus")]
+pub struct ExecutorStatus {
+    pub stamp_ns: u64,
+    pub plan_id: u64,
+    /// A [`state`] code.
+    pub state: u32,
+    /// The action being executed (or next).
+    pub action_index: u32,
+    /// The largest distance of an object from where the plan expected it (m).
+    pub max_drift: f64,
+}
+
+/// The executor asks the planner for a new plan.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("phim::ReplanRequest")]
+pub struct ReplanRequest {
+    pub seq: u64,
+    pub stamp_ns: u64,
+    /// A [`reason`] code.
+    pub reason: u32,
+    pub _reserved: u32,
+    /// The drift that triggered it (m).
+    pub drift: f64,
+    /// The plan being executed.
+    pub plan_id: u64,
+}
+
+impl TagPoses {
+    /// An empty frame.
+    pub fn empty(seq: u64, stamp_ns: u64) -> TagPoses {
+        TagPoses { seq, stamp_ns, count: 0, _reserved: 0, tags: [Tag::default(); MAX_TAGS] }
+    }
+
+    /// The valid tags.
+    pub fn tags(&self) -> &[Tag] {
+        &self.tags[..(self.count as usize).min(MAX_TAGS)]
+    }
+}
