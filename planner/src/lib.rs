@@ -16,6 +16,7 @@ pub mod emst;
 pub mod execute;
 pub mod experiment;
 pub mod mcts;
+pub mod node;
 pub mod path_region;
 pub mod persistence;
 pub mod plan;

@@ -46,7 +46,13 @@ impl TagPoses {
             code(M, || format!("tags[{i}].role"), t.role, &[role::TARGET, role::OBSTACLE, role::WALL])?;
             finite(M, || format!("tags[{i}]"), &[t.x, t.y, t.z, t.yaw, t.quality])?;
             if !(0.0..=1.0).contains(&t.quality) {
-                return Err(WireError::OutOfRange { message: M, field: format!("tags[{i}].quality"), value: t.quality, min: 0.0, max: 1.0 });
+                return Err(WireError::OutOfRange {
+                    message: M,
+                    field: format!("tags[{i}].quality"),
+                    value: t.quality,
+                    min: 0.0,
+                    max: 1.0,
+                });
             }
         }
         Ok(())
@@ -96,7 +102,12 @@ impl JointState {
 impl ExecutorStatus {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "ExecutorStatus";
-        code(M, || "state".into(), self.state, &[state::IDLE, state::EXECUTING, state::HOLDING, state::DONE, state::FAILED])?;
+        code(
+            M,
+            || "state".into(),
+            self.state,
+            &[state::IDLE, state::EXECUTING, state::HOLDING, state::DONE, state::FAILED],
+        )?;
         count(M, "action_index", self.action_index, MAX_ACTIONS)?;
         finite(M, || "max_drift".into(), &[self.max_drift])
     }

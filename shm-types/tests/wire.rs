@@ -9,7 +9,15 @@ fn frame(seq: u64) -> TagPoses {
     let mut f = TagPoses::empty(seq, 1_000 * seq);
     f.count = 3;
     for i in 0..3 {
-        f.tags[i] = Tag { id: i as u32, role: if i == 0 { role::TARGET } else { role::OBSTACLE }, x: 0.8 + 0.01 * seq as f64, y: -0.3 + 0.1 * i as f64, z: 0.117, yaw: 0.0, quality: 1.0 };
+        f.tags[i] = Tag {
+            id: i as u32,
+            role: if i == 0 { role::TARGET } else { role::OBSTACLE },
+            x: 0.8 + 0.01 * seq as f64,
+            y: -0.3 + 0.1 * i as f64,
+            z: 0.117,
+            yaw: 0.0,
+            quality: 1.0,
+        };
     }
     f
 }
@@ -19,7 +27,11 @@ fn validation_accepts_good_messages_and_names_what_is_wrong() {
     assert_eq!(frame(1).validate(), Ok(()));
     let mut f = frame(1);
     f.tags[2].y = f64::NAN;
-    assert!(matches!(f.validate(), Err(WireError::NotFinite { ref field, .. }) if field == "tags[2]"), "{:?}", f.validate());
+    assert!(
+        matches!(f.validate(), Err(WireError::NotFinite { ref field, .. }) if field == "tags[2]"),
+        "{:?}",
+        f.validate()
+    );
     let mut f = frame(1);
     f.count = 65;
     assert!(matches!(f.validate(), Err(WireError::TooMany { count: 65, max: 64, .. })));
@@ -52,7 +64,13 @@ fn validation_accepts_good_messages_and_names_what_is_wrong() {
 
 #[test]
 fn plans_validate_their_actions_and_expected_poses() {
-    let action = PlanAction { waypoint_count: 4, object_count: 2, yaw: 0.0, waypoints: [[0.7, -0.3]; MAX_WAYPOINTS], expected: [ObjectPose::default(); MAX_OBJECTS] };
+    let action = PlanAction {
+        waypoint_count: 4,
+        object_count: 2,
+        yaw: 0.0,
+        waypoints: [[0.7, -0.3]; MAX_WAYPOINTS],
+        expected: [ObjectPose::default(); MAX_OBJECTS],
+    };
     let mut p = Plan { id: 1, perception_seq: 4, count: 2, success: 1, actions: [action; MAX_ACTIONS] };
     assert_eq!(p.validate(), Ok(()));
     p.actions[1].waypoints[3][0] = f64::NAN;
@@ -76,7 +94,8 @@ const FRAMES: u64 = 20;
 /// The child process: publish `FRAMES` frames on the service named in `CHILD`.
 fn publish(name: &str) {
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let service = node.service_builder(&name.try_into().unwrap()).publish_subscribe::<TagPoses>().open_or_create().unwrap();
+    let service =
+        node.service_builder(&name.try_into().unwrap()).publish_subscribe::<TagPoses>().open_or_create().unwrap();
     let publisher = service.publisher_builder().create().unwrap();
     for seq in 1..=FRAMES {
         let sample = publisher.loan_uninit().unwrap();
@@ -95,7 +114,11 @@ fn tag_poses_cross_processes_intact() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let name = format!("phim-test-{}-{nanos}/tag_poses", std::process::id());
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let service = node.service_builder(&name.as_str().try_into().unwrap()).publish_subscribe::<TagPoses>().open_or_create().unwrap();
+    let service = node
+        .service_builder(&name.as_str().try_into().unwrap())
+        .publish_subscribe::<TagPoses>()
+        .open_or_create()
+        .unwrap();
     let subscriber = service.subscriber_builder().create().unwrap();
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
         .args(["--exact", "tag_poses_cross_processes_intact", "--nocapture"])

@@ -1,0 +1,191 @@
+//! The planner process's logic, free of any transport: perception frames and replan
+//! requests in, wire plans out. `src/main.rs` feeds it from iceoryx2; tests feed it
+//! directly.
+//!
+//! It plans once a valid frame with a target has arrived, then again only when asked (a
+//! replan request), always from the latest frame. Every incoming message is validated
+//! first; one that fails is counted and dropped, never partly used.
+
+use crate::baselines::{self, Method};
+use crate::plan::Plan;
+use shm_types::{
+    role, ObjectPose, PlanAction, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS,
+};
+use world::config::Config;
+use world::scene::{reconcile, validate, Object, Scene, Shape};
+
+/// Why a frame could not become a scene.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Wire(#[from] WireError),
+    #[error("frame {seq}: {targets} targets, exactly one expected")]
+    Targets { seq: u64, targets: usize },
+    #[error("frame {seq}: {why}")]
+    Scene { seq: u64, why: String },
+}
+
+/// The scene a frame shows: the template's shelf, pusher and shapes (by tag id; unknown
+/// ids get the default cylinder), at the tagged poses, overlaps from perception noise
+/// separated the least distance.
+pub fn scene_from_tags(template: &Scene, tags: &TagPoses, config: &Config) -> Result<Scene, FrameError> {
+    tags.validate()?;
+    let seq = tags.seq;
+    let targets: Vec<_> = tags.tags().iter().filter(|t| t.role == role::TARGET).collect();
+    if targets.len() != 1 {
+        return Err(FrameError::Targets { seq, targets: targets.len() });
+    }
+    let known = |id: u32| template.objects().find(|o| o.id == id);
+    let object = |t: &shm_types::Tag, friction: f64| {
+        let shape = known(t.id).map_or(Shape::default_cylinder(&config.objects), |o| o.shape);
+        let mass = known(t.id).map_or(config.objects.mass, |o| o.mass);
+        let friction = known(t.id).map_or(friction, |o| o.friction);
+        Object { id: t.id, shape, position: [t.x, t.y], yaw: t.yaw, mass, friction }
+    };
+    let mut scene = Scene {
+        name: format!("{}@{seq}", template.name),
+        shelf: template.shelf.clone(),
+        pusher: template.pusher.clone(),
+        target: object(targets[0], config.objects.target_friction),
+        obstacles: tags
+            .tags()
+            .iter()
+            .filter(|t| t.role == role::OBSTACLE)
+            .map(|t| object(t, config.objects.obstacle_friction))
+            .collect(),
+    };
+    reconcile::separate(&mut scene).map_err(|(i, shift)| FrameError::Scene {
+        seq,
+        why: format!("object {i} would need a {:.1} cm correction", shift * 100.0),
+    })?;
+    validate(&scene, config, &scene.name).map_err(|e| FrameError::Scene { seq, why: e.to_string() })?;
+    Ok(scene)
+}
+
+/// The wire form of a plan: at most 32 actions of 8 waypoints and 65 expected poses.
+pub fn to_wire(plan: &Plan, id: u64, perception_seq: u64) -> Box<shm_types::Plan> {
+    let empty = PlanAction {
+        waypoint_count: 0,
+        object_count: 0,
+        yaw: 0.0,
+        waypoints: [[0.0; 2]; MAX_WAYPOINTS],
+        expected: [ObjectPose::default(); MAX_OBJECTS],
+    };
+    let mut wire = Box::new(shm_types::Plan {
+        id,
+        perception_seq,
+        count: 0,
+        success: plan.success as u32,
+        actions: [empty; MAX_ACTIONS],
+    });
+    let fits = plan.actions.len() <= MAX_ACTIONS
+        && plan.actions.iter().all(|a| a.action.waypoints.len() <= MAX_WAYPOINTS && a.objects.len() <= MAX_OBJECTS);
+    if !fits {
+        wire.success = 0;
+        return wire;
+    }
+    wire.count = plan.actions.len() as u32;
+    for (slot, a) in wire.actions.iter_mut().zip(&plan.actions) {
+        slot.waypoint_count = a.action.waypoints.len() as u32;
+        slot.object_count = a.objects.len() as u32;
+        slot.yaw = a.action.yaw;
+        for (w, p) in slot.waypoints.iter_mut().zip(&a.action.waypoints) {
+            *w = *p;
+        }
+        for (e, o) in slot.expected.iter_mut().zip(&a.objects) {
+            *e = ObjectPose { id: o.id, _reserved: 0, x: o.position[0], y: o.position[1], yaw: o.yaw };
+        }
+    }
+    wire
+}
+
+/// The planner's state between messages.
+pub struct PlannerNode {
+    pub config: Config,
+    pub method: Method,
+    pub seed: u64,
+    template: Scene,
+    latest: Option<TagPoses>,
+    planned: bool,
+    replan: bool,
+    next_id: u64,
+    /// Messages dropped because they failed validation.
+    pub rejected: usize,
+}
+
+impl PlannerNode {
+    pub fn new(template: Scene, config: Config, method: Method, seed: u64) -> PlannerNode {
+        PlannerNode {
+            config,
+            method,
+            seed,
+            template,
+            latest: None,
+            planned: false,
+            replan: false,
+            next_id: 1,
+            rejected: 0,
+        }
+    }
+
+    /// A perception frame arrived.
+    pub fn on_tags(&mut self, tags: &TagPoses) -> Result<(), WireError> {
+        tags.validate().inspect_err(|_| self.rejected += 1)?;
+        if self.latest.is_none_or(|l| tags.seq >= l.seq) {
+            self.latest = Some(*tags);
+        }
+        Ok(())
+    }
+
+    /// The executor asks for a new plan.
+    pub fn on_replan(&mut self, request: &ReplanRequest) -> Result<(), WireError> {
+        request.validate().inspect_err(|_| self.rejected += 1)?;
+        self.replan = true;
+        Ok(())
+    }
+
+    /// Plans when it is time to: the first valid frame, or a replan request. Returns the
+    /// wire plan (possibly one saying no plan was found), or the frame's problem.
+    pub fn poll(&mut self) -> Option<Result<Box<shm_types::Plan>, FrameError>> {
+        if self.planned && !self.replan {
+            return None;
+        }
+        let tags = self.latest?;
+        self.replan = false;
+        let scene = match scene_from_tags(&self.template, &tags, &self.config) {
+            Ok(s) => s,
+            Err(e) => {
+                // This frame cannot be planned on; wait for the next one.
+                self.latest = None;
+                return Some(Err(e));
+            }
+        };
+        self.planned = true;
+        let plan = match baselines::plan(self.method, &scene, &self.config, self.seed) {
+            Ok(p) => p,
+            Err(e) => return Some(Err(FrameError::Scene { seq: tags.seq, why: e.to_string() })),
+        };
+        let id = self.next_id;
+        self.next_id += 1;
+        Some(Ok(to_wire(&plan, id, tags.seq)))
+    }
+}
+
+/// A perception frame of a scene (tests, the simulated source): one tag per object.
+pub fn tags_of(scene: &Scene, seq: u64, stamp_ns: u64) -> TagPoses {
+    let mut f = TagPoses::empty(seq, stamp_ns);
+    let z = scene.shelf.table_top_z;
+    for (k, o) in scene.objects().take(shm_types::MAX_TAGS).enumerate() {
+        f.tags[k] = shm_types::Tag {
+            id: o.id,
+            role: if k == 0 { role::TARGET } else { role::OBSTACLE },
+            x: o.position[0],
+            y: o.position[1],
+            z: z + o.shape.height() / 2.0,
+            yaw: o.yaw,
+            quality: 1.0,
+        };
+        f.count = k as u32 + 1;
+    }
+    f
+}

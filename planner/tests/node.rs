@@ -1,0 +1,112 @@
+//! The planner process: its logic fed directly, then the real binary over real iceoryx2.
+
+use iceoryx2::prelude::*;
+use planner::baselines::Method;
+use planner::mcts;
+use planner::node::{tags_of, PlannerNode};
+use shm_types::services::Services;
+use shm_types::{Plan, ReplanRequest, TagPoses};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use world::scene::{self, LoadOptions};
+use world::Config;
+
+fn s2(config: &Config) -> world::Scene {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    scene::load(&path, config, LoadOptions::default()).unwrap().scene
+}
+
+fn assert_same_plan(wire: &Plan, scene: &world::Scene, config: &Config) {
+    let direct = mcts::plan(scene, config, 0).unwrap();
+    assert_eq!(wire.success, 1);
+    assert_eq!(wire.count as usize, direct.actions.len());
+    for (w, d) in wire.actions.iter().zip(&direct.actions) {
+        assert_eq!(&w.waypoints[..w.waypoint_count as usize], &d.action.waypoints[..]);
+        assert_eq!(w.object_count as usize, d.objects.len());
+        assert_eq!(w.expected[1].x, d.objects[1].position[0]);
+    }
+}
+
+#[test]
+fn the_node_plans_once_then_on_request_and_drops_bad_frames() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
+    assert!(node.poll().is_none(), "nothing to plan on yet");
+    let mut bad = tags_of(&scene, 1, 10);
+    bad.tags[3].x = f64::NAN;
+    assert!(node.on_tags(&bad).is_err());
+    assert_eq!(node.rejected, 1);
+    assert!(node.poll().is_none(), "a rejected frame is not used");
+
+    node.on_tags(&tags_of(&scene, 2, 20)).unwrap();
+    let plan = node.poll().unwrap().unwrap();
+    assert_eq!((plan.id, plan.perception_seq), (1, 2));
+    plan.validate().unwrap();
+    assert_same_plan(&plan, &scene, &config);
+    node.on_tags(&tags_of(&scene, 3, 30)).unwrap();
+    assert!(node.poll().is_none(), "no replanning unless asked");
+
+    assert!(node.on_replan(&ReplanRequest { drift: f64::NAN, ..Default::default() }).is_err());
+    assert!(node.poll().is_none());
+    node.on_replan(&ReplanRequest { drift: 0.03, plan_id: 1, ..Default::default() }).unwrap();
+    let again = node.poll().unwrap().unwrap();
+    assert_eq!((again.id, again.perception_seq), (2, 3), "a new id, from the latest frame");
+    assert_eq!(node.rejected, 2);
+
+    // A frame without a target is refused with a reason, and the next good one is used.
+    let mut no_target = tags_of(&scene, 4, 40);
+    no_target.tags[0].role = shm_types::role::OBSTACLE;
+    node.on_tags(&no_target).unwrap();
+    node.on_replan(&ReplanRequest::default()).unwrap();
+    assert!(matches!(node.poll(), Some(Err(planner::node::FrameError::Targets { targets: 0, .. }))));
+}
+
+#[test]
+fn the_planner_process_answers_a_frame_with_a_plan_over_iceoryx2() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    let prefix = format!("phim-test-planner-{}-{nanos}", std::process::id());
+    let services = Services::with_prefix(&prefix);
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let tags = node
+        .service_builder(&services.tag_poses.as_str().try_into().unwrap())
+        .publish_subscribe::<TagPoses>()
+        .subscriber_max_buffer_size(16)
+        .open_or_create()
+        .unwrap();
+    let plans = node
+        .service_builder(&services.plan.as_str().try_into().unwrap())
+        .publish_subscribe::<Plan>()
+        .open_or_create()
+        .unwrap();
+    let publisher = tags.publisher_builder().create().unwrap();
+    let subscriber = plans.subscriber_builder().create().unwrap();
+
+    let s2_path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-planner"))
+        .args(["--prefix", &prefix, "--scene", s2_path.to_str().unwrap(), "--max-seconds", "30", "--exit-after", "1"])
+        .env("IOX2_LOG_LEVEL", "Error")
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut seq = 0;
+    let mut received = None;
+    while Instant::now() < deadline && received.is_none() {
+        // Perception at 30 Hz until the plan comes.
+        seq += 1;
+        publisher.loan_uninit().unwrap().write_payload(tags_of(&scene, seq, seq * 33_000_000)).send().unwrap();
+        if let Some(sample) = subscriber.receive().unwrap() {
+            received = Some(*sample);
+        }
+        std::thread::sleep(Duration::from_millis(33));
+    }
+    let status = child.wait().unwrap();
+    let plan = received.expect("a plan within 30 s");
+    assert!(status.success(), "the planner process exited with {status:?}");
+    plan.validate().unwrap();
+    assert_eq!(plan.id, 1);
+    assert!(plan.perception_seq >= 1 && plan.perception_seq <= seq);
+    assert_same_plan(&plan, &scene, &config);
+}
