@@ -1,0 +1,144 @@
+//! `phim-perception`: the perception bridge process. Publishes `TagPoses` at a fixed rate
+//! from a source — a scene file (a static world) or a recorded log — as imperfect as
+//! asked, and optionally records what it published.
+
+use clap::Parser;
+use iceoryx2::prelude::*;
+use perception_bridge::{log, Degrade, Imperfection};
+use shm_types::services::Services;
+use shm_types::TagPoses;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+use world::scene::{self, LoadOptions};
+use world::Config;
+
+#[derive(Parser)]
+#[command(name = "phim-perception", about = "The perception bridge: TagPoses at a fixed rate over iceoryx2.")]
+struct Args {
+    /// Service name prefix (one pipeline per prefix).
+    #[arg(long, default_value = "phim")]
+    prefix: String,
+    /// The source: `scene FILE` (a static world from a scene file) or `replay FILE` (a tag
+    /// log written by --record).
+    #[arg(long, num_args = 2, value_names = ["KIND", "FILE"], required = true)]
+    source: Vec<String>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    rate: f64,
+    /// Noise σ on x and y (m).
+    #[arg(long, default_value_t = 0.0)]
+    sigma: f64,
+    /// Noise σ on yaw (rad).
+    #[arg(long, default_value_t = 0.0)]
+    sigma_yaw: f64,
+    /// Probability that a frame is dropped.
+    #[arg(long, default_value_t = 0.0)]
+    dropout: f64,
+    /// Latency between capture and publication (s).
+    #[arg(long, default_value_t = 0.0)]
+    latency: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Write every published frame to this tag log.
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    /// Stop after this long (s); default: run until signalled (a replay stops at its end).
+    #[arg(long)]
+    max_seconds: Option<f64>,
+}
+
+enum Source {
+    Scene(Box<world::Scene>),
+    Replay(Vec<TagPoses>),
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let bad = |what: &str| Err(what.to_string());
+    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 1000.0) {
+        return bad("--rate must be 0 to 1000 frames per second");
+    }
+    let ok = |v: f64| v.is_finite() && v >= 0.0;
+    if !(ok(args.sigma) && ok(args.sigma_yaw) && ok(args.latency) && (0.0..=1.0).contains(&args.dropout)) {
+        return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
+    }
+    let config = Config::default();
+    let source = match (args.source[0].as_str(), PathBuf::from(&args.source[1])) {
+        ("scene", path) => Source::Scene(Box::new(
+            scene::load(&path, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
+        )),
+        ("replay", path) => {
+            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?)
+        }
+        (kind, _) => return Err(format!("--source {kind}: unknown source (scene FILE or replay FILE)")),
+    };
+    let mut record = match &args.record {
+        Some(p) => {
+            let mut f = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            writeln!(f, "{}", log::HEADER).map_err(|e| e.to_string())?;
+            Some(f)
+        }
+        None => None,
+    };
+    let imperfection = Imperfection {
+        sigma: [args.sigma, args.sigma, 0.0, args.sigma_yaw],
+        dropout: args.dropout,
+        latency: args.latency,
+    };
+    let mut degrade = Degrade::new(imperfection, args.seed);
+
+    let err = |e: &dyn std::fmt::Debug| format!("iceoryx2: {e:?}");
+    let node = NodeBuilder::new().create::<ipc::Service>().map_err(|e| err(&e))?;
+    let name: ServiceName = Services::with_prefix(&args.prefix).tag_poses.as_str().try_into().map_err(|e| err(&e))?;
+    let service = node
+        .service_builder(&name)
+        .publish_subscribe::<TagPoses>()
+        .subscriber_max_buffer_size(16)
+        .open_or_create()
+        .map_err(|e| err(&e))?;
+    let publisher = service.publisher_builder().create().map_err(|e| err(&e))?;
+
+    let period = Duration::from_secs_f64(1.0 / args.rate);
+    let started = Instant::now();
+    let mut tick: u32 = 0;
+    loop {
+        let now = started.elapsed();
+        if args.max_seconds.is_some_and(|m| now.as_secs_f64() >= m) {
+            break;
+        }
+        let seq = tick as u64 + 1;
+        let truth = match &source {
+            Source::Scene(s) => planner::node::tags_of(s, seq, now.as_nanos() as u64),
+            Source::Replay(frames) => match frames.get(tick as usize) {
+                Some(f) => *f,
+                None => break,
+            },
+        };
+        for frame in degrade.step(&truth, now.as_secs_f64()) {
+            publisher.loan_uninit().map_err(|e| err(&e))?.write_payload(frame).send().map_err(|e| err(&e))?;
+            if let Some(f) = record.as_mut() {
+                f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;
+            }
+        }
+        tick += 1;
+        // Absolute deadlines: the k-th frame at k periods, whatever the last one cost.
+        let next = period * tick;
+        let wait = next.saturating_sub(started.elapsed());
+        if node.wait(wait).is_err() {
+            break;
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(&Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("phim-perception: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
