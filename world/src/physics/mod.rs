@@ -15,4 +15,4 @@ mod shelf_world;
 
 pub use feasibility::Infeasibility;
 pub use push::{ObjectPose, PushError, PushOutcome, WallPose};
-pub use shelf_world::{ShelfWorld, Snapshot, WorldError};
+pub use shelf_world::{KinematicId, PartShape, ShelfWorld, Snapshot, WorldError};

@@ -15,6 +15,25 @@ pub enum WorldError {
     Scene(#[from] crate::scene::SceneError),
 }
 
+/// A kinematic body added by [`ShelfWorld::add_kinematic`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KinematicId(usize);
+
+/// Shapes of kinematic parts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PartShape {
+    /// A box of these half extents.
+    Box { half: [f64; 3] },
+    /// A cylinder along the part's z axis.
+    Cylinder { radius: f64, half_length: f64 },
+}
+
+fn pose_of(position: [f64; 3], rotation: [f64; 4]) -> Pose {
+    let q =
+        Rotation::from_xyzw(rotation[0] as f32, rotation[1] as f32, rotation[2] as f32, rotation[3] as f32).normalize();
+    Pose::from_parts(v3(position[0], position[1], position[2]), q)
+}
+
 /// A body of the scene in the rapier world.
 #[derive(Clone, Debug)]
 pub(crate) struct Body {
@@ -48,6 +67,8 @@ pub struct ShelfWorld {
     pub(crate) pusher_z: f64,
     pub(crate) tip_offset: f64,
     pub(crate) config: Config,
+    /// Bodies the caller moves (the simulated arm's links), in the order added.
+    pub(crate) kinematic: Vec<RigidBodyHandle>,
     pub(crate) table_x: [f64; 2],
     pub(crate) table_y: [f64; 2],
 }
@@ -187,6 +208,7 @@ impl ShelfWorld {
             pusher_z,
             tip_offset: p.tip_offset,
             config: config.clone(),
+            kinematic: Vec::new(),
             table_x: shelf.table_x,
             table_y: shelf.table_y,
         };
@@ -215,6 +237,47 @@ impl ShelfWorld {
         let (s, c) = (libm::sin(self.yaw), libm::cos(self.yaw));
         let origin = v3(tip[0] - self.tip_offset * c, tip[1] - self.tip_offset * s, self.pusher_z);
         Pose::from_parts(origin, Rotation::from_rotation_z(self.yaw as f32))
+    }
+
+    /// Adds a kinematic body of the given shape at a pose (position, unit quaternion
+    /// x, y, z, w): a link of a simulated arm, moved with [`ShelfWorld::move_kinematic`].
+    pub fn add_kinematic(&mut self, shape: PartShape, position: [f64; 3], rotation: [f64; 4]) -> KinematicId {
+        let collider = match shape {
+            PartShape::Box { half } => ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32),
+            // rapier's cylinders run along y: turn it onto the part's z axis.
+            PartShape::Cylinder { radius, half_length } => ColliderBuilder::cylinder(half_length as f32, radius as f32)
+                .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2))),
+        };
+        let (handle, _) = self.physics.insert(
+            RigidBodyBuilder::kinematic_position_based().pose(pose_of(position, rotation)),
+            collider.friction(self.config.pusher.friction as f32).friction_combine_rule(CoefficientCombineRule::Min),
+        );
+        self.kinematic.push(handle);
+        KinematicId(self.kinematic.len() - 1)
+    }
+
+    /// Where a kinematic body is to be after the next step.
+    pub fn move_kinematic(&mut self, id: KinematicId, position: [f64; 3], rotation: [f64; 4]) {
+        if let Some(body) = self.kinematic.get(id.0).and_then(|&h| self.physics.bodies.get_mut(h)) {
+            body.set_next_kinematic_position(pose_of(position, rotation));
+        }
+    }
+
+    /// Takes the pusher stick out of the world (when an arm does the pushing).
+    pub fn park_pusher(&mut self) {
+        if let Some(body) = self.physics.bodies.get_mut(self.pusher) {
+            body.set_position(Pose::from_translation(Vector::new(-100.0, 0.0, -100.0)), false);
+        }
+    }
+
+    /// Moves every object by `offset` in the table plane at once (a disturbance).
+    pub fn displace_objects(&mut self, offset: Vec2) {
+        for o in &self.objects {
+            if let Some(b) = self.physics.bodies.get_mut(o.handle) {
+                let t = b.translation();
+                b.set_translation(Vector::new(t.x + offset[0] as f32, t.y + offset[1] as f32, t.z), true);
+            }
+        }
     }
 
     /// One physics step.
