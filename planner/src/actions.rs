@@ -75,6 +75,13 @@ pub fn view(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Config) ->
 }
 
 impl View {
+    /// The position in `in_region` of the obstacle nearest the pusher's tip (ties: the
+    /// first); 0 when Π is empty.
+    pub fn closest_to_tip(&self) -> usize {
+        let d = |k: usize| crate::persistence::distance(self.points[k], self.tip_local);
+        (0..self.points.len()).fold(0, |best, k| if d(k) < d(best) { k } else { best })
+    }
+
     /// Clusters of Π's obstacles at radius r.
     pub fn cluster_count(&self, r: f64) -> usize {
         cluster::clusters(&self.persistence, r).len()

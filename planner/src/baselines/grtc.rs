@@ -15,7 +15,6 @@ use super::{Method, Rollout};
 use crate::actions::{self, Action};
 use crate::cluster::Rect;
 use crate::mcts::PlanError;
-use crate::persistence::distance;
 use crate::plan::{Plan, Stop};
 use crate::sweep::Direction;
 use world::config::Config;
@@ -39,12 +38,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     }
     'obstacles: while !r.clear() && r.actions.len() < config.planner.max_actions {
         let v = &r.view;
-        let (k, _) = v
-            .points
-            .iter()
-            .enumerate()
-            .map(|(k, &p)| (k, distance(p, v.tip_local)))
-            .fold((0, f64::INFINITY), |best, (k, d)| if d < best.1 { (k, d) } else { best });
+        let k = v.closest_to_tip();
         let index = v.in_region[k];
         for _ in 0..RETRIES {
             if let Some(stop) = r.spent() {

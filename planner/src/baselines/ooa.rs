@@ -6,7 +6,6 @@ use super::{Method, Rollout};
 use crate::actions::Action;
 use crate::cluster::Rect;
 use crate::mcts::PlanError;
-use crate::persistence::distance;
 use crate::plan::{Plan, Stop};
 use crate::sweep::{sweep, Direction};
 use world::config::Config;
@@ -22,12 +21,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             return Ok(r.finish(Method::Ooa, seed, stop));
         }
         let v = &r.view;
-        let (k, _) = v
-            .points
-            .iter()
-            .enumerate()
-            .map(|(k, &p)| (k, distance(p, v.tip_local)))
-            .fold((0, f64::INFINITY), |best, (k, d)| if d < best.1 { (k, d) } else { best });
+        let k = v.closest_to_tip();
         let point = v.points[k];
         let id = scene.obstacles[v.in_region[k]].id;
         let rect = Rect { min: point, max: point };
