@@ -1,0 +1,90 @@
+//! The twin process over real iceoryx2: it follows commands, publishes joint states and
+//! the truth at its rate, and applies a scheduled disturbance.
+
+use iceoryx2::prelude::*;
+use shm_types::services::Services;
+use shm_types::{arm, mode, JointCommand, JointState, TagPoses};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+#[test]
+fn the_twin_process_follows_commands_and_reports_the_truth() {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    let prefix = format!("phim-test-sim-{}-{nanos}", std::process::id());
+    let services = Services::with_prefix(&prefix);
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let name = |s: &str| -> ServiceName { s.try_into().unwrap() };
+    let commands = node
+        .service_builder(&name(&services.joint_command))
+        .publish_subscribe::<JointCommand>()
+        .subscriber_max_buffer_size(16)
+        .open_or_create()
+        .unwrap();
+    let states =
+        node.service_builder(&name(&services.joint_state)).publish_subscribe::<JointState>().open_or_create().unwrap();
+    let truth = node
+        .service_builder(&name(&services.ground_truth))
+        .publish_subscribe::<TagPoses>()
+        .subscriber_max_buffer_size(16)
+        .open_or_create()
+        .unwrap();
+    let command_pub = commands.publisher_builder().create().unwrap();
+    let state_sub = states.subscriber_builder().create().unwrap();
+    let truth_sub = truth.subscriber_builder().buffer_size(16).create().unwrap();
+
+    let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-sim"))
+        .args([
+            "--prefix",
+            &prefix,
+            "--scene",
+            s2.to_str().unwrap(),
+            "--rate",
+            "100",
+            "--max-seconds",
+            "2.5",
+            "--disturb-at",
+            "1.0",
+            "--disturb-offset",
+            "0.03,0",
+        ])
+        .env("IOX2_LOG_LEVEL", "Error")
+        .spawn()
+        .unwrap();
+    let start_joints = [0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0];
+    let mut goal = start_joints;
+    goal[0] += 0.2;
+    let (mut first_truth, mut last_truth, mut last_state, mut states_seen) = (None, None, None, 0);
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let mut seq = 0;
+    while Instant::now() < deadline {
+        seq += 1;
+        let c = JointCommand { seq, arm: arm::RIGHT, mode: mode::POSITION, positions: goal, ..Default::default() };
+        command_pub.loan_uninit().unwrap().write_payload(c).send().unwrap();
+        while let Some(s) = state_sub.receive().unwrap() {
+            s.validate().unwrap();
+            last_state = Some(*s);
+            states_seen += 1;
+        }
+        while let Some(t) = truth_sub.receive().unwrap() {
+            t.validate().unwrap();
+            first_truth.get_or_insert(*t);
+            last_truth = Some(*t);
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(child.wait().unwrap().success());
+    let state = last_state.expect("joint states arrived");
+    assert!((state.positions[0] - goal[0]).abs() < 1e-9, "the arm reached the commanded joints: {:?}", state.positions);
+    assert!(states_seen >= 100, "{states_seen} joint states in 2.5 s at 100 Hz (buffer 2 may drop some)");
+    let (a, b) = (first_truth.unwrap(), last_truth.unwrap());
+    assert_eq!(a.count, 8);
+    // The scheduled disturbance moved everything 3 cm in x (the arm stayed clear of the cans).
+    for (p, q) in a.tags().iter().zip(b.tags()) {
+        assert!((q.x - p.x - 0.03).abs() < 2e-3 && (q.y - p.y).abs() < 2e-3, "{p:?} -> {q:?}");
+    }
+    assert!(b.stamp_ns > a.stamp_ns + 1_000_000_000);
+}
