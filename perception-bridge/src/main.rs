@@ -1,6 +1,6 @@
 //! `phim-perception`: the perception bridge process. Publishes `TagPoses` at a fixed rate
-//! from a source — a scene file (a static world) or a recorded log — as imperfect as
-//! asked, and optionally records what it published.
+//! from a source — the twin's ground truth, a scene file (a static world) or a recorded
+//! log — as imperfect as asked, and optionally records what it published.
 
 use clap::Parser;
 use iceoryx2::prelude::*;
@@ -20,9 +20,9 @@ struct Args {
     /// Service name prefix (one pipeline per prefix).
     #[arg(long, default_value = "phim")]
     prefix: String,
-    /// The source: `scene FILE` (a static world from a scene file) or `replay FILE` (a tag
-    /// log written by --record).
-    #[arg(long, num_args = 2, value_names = ["KIND", "FILE"], required = true)]
+    /// The source: `sim` (the twin's ground truth, on the same prefix), `scene FILE` (a
+    /// static world from a scene file) or `replay FILE` (a tag log written by --record).
+    #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
     source: Vec<String>,
     /// Frames per second.
     #[arg(long, default_value_t = 30.0)]
@@ -50,6 +50,7 @@ struct Args {
 }
 
 enum Source {
+    Sim,
     Scene(Box<world::Scene>),
     Replay(Vec<TagPoses>),
 }
@@ -64,15 +65,17 @@ fn run(args: &Args) -> Result<(), String> {
         return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
     }
     let config = Config::default();
-    let source = match (args.source[0].as_str(), PathBuf::from(&args.source[1])) {
-        ("scene", path) => Source::Scene(Box::new(
+    let file = args.source.get(1).map(PathBuf::from);
+    let source = match (args.source[0].as_str(), file) {
+        ("sim", None) => Source::Sim,
+        ("scene", Some(path)) => Source::Scene(Box::new(
             scene::load(&path, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
         )),
-        ("replay", path) => {
+        ("replay", Some(path)) => {
             let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?)
         }
-        (kind, _) => return Err(format!("--source {kind}: unknown source (scene FILE or replay FILE)")),
+        (kind, _) => return Err(format!("--source {kind}: expected `sim`, `scene FILE` or `replay FILE`")),
     };
     let mut record = match &args.record {
         Some(p) => {
@@ -99,6 +102,23 @@ fn run(args: &Args) -> Result<(), String> {
         .open_or_create()
         .map_err(|e| err(&e))?;
     let publisher = service.publisher_builder().create().map_err(|e| err(&e))?;
+    let truth_name: ServiceName =
+        Services::with_prefix(&args.prefix).ground_truth.as_str().try_into().map_err(|e| err(&e))?;
+    let truth = match source {
+        Source::Sim => Some(
+            node.service_builder(&truth_name)
+                .publish_subscribe::<TagPoses>()
+                .subscriber_max_buffer_size(16)
+                .open_or_create()
+                .map_err(|e| err(&e))?
+                .subscriber_builder()
+                .buffer_size(16)
+                .create()
+                .map_err(|e| err(&e))?,
+        ),
+        _ => None,
+    };
+    let mut latest_truth: Option<TagPoses> = None;
 
     let period = Duration::from_secs_f64(1.0 / args.rate);
     let started = Instant::now();
@@ -109,7 +129,26 @@ fn run(args: &Args) -> Result<(), String> {
             break;
         }
         let seq = tick as u64 + 1;
+        if let Some(sub) = &truth {
+            while let Some(sample) = sub.receive().map_err(|e| err(&e))? {
+                // The twin's truth is checked like any message; a bad one is skipped.
+                if sample.validate().is_ok() {
+                    latest_truth = Some(*sample);
+                }
+            }
+        }
         let truth = match &source {
+            Source::Sim => match latest_truth {
+                Some(t) => TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t },
+                None => {
+                    // No twin yet: nothing to see.
+                    tick += 1;
+                    if node.wait((period * tick).saturating_sub(started.elapsed())).is_err() {
+                        break;
+                    }
+                    continue;
+                }
+            },
             Source::Scene(s) => planner::node::tags_of(s, seq, now.as_nanos() as u64),
             Source::Replay(frames) => match frames.get(tick as usize) {
                 Some(f) => *f,
