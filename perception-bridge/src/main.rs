@@ -3,8 +3,8 @@
 //! log — as imperfect as asked, and optionally records what it published.
 
 use clap::Parser;
-use iceoryx2::prelude::*;
 use perception_bridge::{log, Degrade, Imperfection};
+use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::TagPoses;
 use std::io::Write;
@@ -92,29 +92,17 @@ fn run(args: &Args) -> Result<(), String> {
     };
     let mut degrade = Degrade::new(imperfection, args.seed);
 
-    let err = |e: &dyn std::fmt::Debug| format!("iceoryx2: {e:?}");
-    let node = NodeBuilder::new().create::<ipc::Service>().map_err(|e| err(&e))?;
-    let name: ServiceName = Services::with_prefix(&args.prefix).tag_poses.as_str().try_into().map_err(|e| err(&e))?;
-    let service = node
-        .service_builder(&name)
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let publisher = service.publisher_builder().create().map_err(|e| err(&e))?;
-    let truth_name: ServiceName =
-        Services::with_prefix(&args.prefix).ground_truth.as_str().try_into().map_err(|e| err(&e))?;
+    let services = Services::with_prefix(&args.prefix);
+    let node = process::node()?;
+    let publisher =
+        process::service::<TagPoses>(&node, &services.tag_poses)?.publisher_builder().create().map_err(ipc_error)?;
     let truth = match source {
         Source::Sim => Some(
-            node.service_builder(&truth_name)
-                .publish_subscribe::<TagPoses>()
-                .subscriber_max_buffer_size(16)
-                .open_or_create()
-                .map_err(|e| err(&e))?
+            process::service::<TagPoses>(&node, &services.ground_truth)?
                 .subscriber_builder()
-                .buffer_size(16)
+                .buffer_size(process::BUFFER)
                 .create()
-                .map_err(|e| err(&e))?,
+                .map_err(ipc_error)?,
         ),
         _ => None,
     };
@@ -130,7 +118,7 @@ fn run(args: &Args) -> Result<(), String> {
         }
         let seq = tick as u64 + 1;
         if let Some(sub) = &truth {
-            while let Some(sample) = sub.receive().map_err(|e| err(&e))? {
+            while let Some(sample) = sub.receive().map_err(ipc_error)? {
                 // The twin's truth is checked like any message; a bad one is skipped.
                 if sample.validate().is_ok() {
                     latest_truth = Some(*sample);
@@ -156,7 +144,7 @@ fn run(args: &Args) -> Result<(), String> {
             },
         };
         for frame in degrade.step(&truth, now.as_secs_f64()) {
-            publisher.loan_uninit().map_err(|e| err(&e))?.write_payload(frame).send().map_err(|e| err(&e))?;
+            publisher.loan_uninit().map_err(ipc_error)?.write_payload(frame).send().map_err(ipc_error)?;
             if let Some(f) = record.as_mut() {
                 f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;
             }
@@ -173,11 +161,5 @@ fn run(args: &Args) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    match run(&Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("phim-perception: error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    process::exit("phim-perception", run(&Args::parse()))
 }

@@ -1,7 +1,6 @@
 //! Imperfect perception (noise, dropouts, latency), the tag log, and the bridge process
 //! publishing over real iceoryx2.
 
-use iceoryx2::prelude::*;
 use perception_bridge::{log, Degrade, Imperfection};
 use planner::node::tags_of;
 use shm_types::services::Services;
@@ -67,7 +66,7 @@ fn a_log_round_trips_and_a_bad_one_says_where() {
 fn the_bridge_publishes_a_scene_at_its_rate_and_records_what_it_sent() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-bridge-{}-{nanos}", std::process::id());
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let node = shm_types::process::node().unwrap();
     let name = Services::with_prefix(&prefix).tag_poses;
     let service = node
         .service_builder(&name.as_str().try_into().unwrap())

@@ -20,7 +20,7 @@ fn sibling_binary(name: &str) -> PathBuf {
 fn the_bridge_relays_the_twins_ground_truth_with_noise() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-relay-{}-{nanos}", std::process::id());
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let node = shm_types::process::node().unwrap();
     let name: ServiceName = Services::with_prefix(&prefix).tag_poses.as_str().try_into().unwrap();
     let service = node
         .service_builder(&name)

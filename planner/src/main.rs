@@ -2,9 +2,9 @@
 //! executor's `ReplanRequest`s, publishes `Plan`s; the logic is `planner::node`.
 
 use clap::Parser;
-use iceoryx2::prelude::*;
 use planner::baselines::Method;
 use planner::node::PlannerNode;
+use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};
 use std::path::PathBuf;
@@ -51,28 +51,17 @@ fn run(args: &Args) -> Result<(), String> {
     };
     let mut node_logic = PlannerNode::new(template, config, method, args.seed);
     let services = Services::with_prefix(&args.prefix);
-    let err = |e: &dyn std::fmt::Debug| format!("iceoryx2: {e:?}");
-    let node = NodeBuilder::new().create::<ipc::Service>().map_err(|e| err(&e))?;
-    let name = |s: &str| -> Result<ServiceName, String> { s.try_into().map_err(|e| err(&e)) };
-    let tags = node
-        .service_builder(&name(&services.tag_poses)?)
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let replans = node
-        .service_builder(&name(&services.replan_request)?)
-        .publish_subscribe::<ReplanRequest>()
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let plans = node
-        .service_builder(&name(&services.plan)?)
-        .publish_subscribe::<Plan>()
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let tag_sub = tags.subscriber_builder().buffer_size(16).create().map_err(|e| err(&e))?;
-    let replan_sub = replans.subscriber_builder().create().map_err(|e| err(&e))?;
-    let plan_pub = plans.publisher_builder().create().map_err(|e| err(&e))?;
+    let node = process::node()?;
+    let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
+        .subscriber_builder()
+        .buffer_size(process::BUFFER)
+        .create()
+        .map_err(ipc_error)?;
+    let replan_sub = process::service::<ReplanRequest>(&node, &services.replan_request)?
+        .subscriber_builder()
+        .create()
+        .map_err(ipc_error)?;
+    let plan_pub = process::service::<Plan>(&node, &services.plan)?.publisher_builder().create().map_err(ipc_error)?;
     let started = Instant::now();
     let mut published = 0;
     // `node.wait` sleeps between polls and is where SIGINT/SIGTERM are noticed.
@@ -80,20 +69,20 @@ fn run(args: &Args) -> Result<(), String> {
         if args.max_seconds.is_some_and(|m| started.elapsed().as_secs_f64() >= m) {
             break;
         }
-        while let Some(sample) = tag_sub.receive().map_err(|e| err(&e))? {
+        while let Some(sample) = tag_sub.receive().map_err(ipc_error)? {
             if let Err(e) = node_logic.on_tags(&sample) {
                 eprintln!("phim-planner: rejected a frame: {e}");
             }
         }
-        while let Some(sample) = replan_sub.receive().map_err(|e| err(&e))? {
+        while let Some(sample) = replan_sub.receive().map_err(ipc_error)? {
             if let Err(e) = node_logic.on_replan(&sample) {
                 eprintln!("phim-planner: rejected a replan request: {e}");
             }
         }
         match node_logic.poll() {
             Some(Ok(plan)) => {
-                let sample = plan_pub.loan_uninit().map_err(|e| err(&e))?;
-                sample.write_payload(*plan).send().map_err(|e| err(&e))?;
+                let sample = plan_pub.loan_uninit().map_err(ipc_error)?;
+                sample.write_payload(*plan).send().map_err(ipc_error)?;
                 published += 1;
                 eprintln!(
                     "phim-planner: plan {} ({} actions, from frame {})",
@@ -113,12 +102,5 @@ fn run(args: &Args) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("phim-planner: error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    process::exit("phim-planner", run(&Args::parse()))
 }

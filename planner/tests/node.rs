@@ -1,9 +1,9 @@
 //! The planner process: its logic fed directly, then the real binary over real iceoryx2.
 
-use iceoryx2::prelude::*;
 use planner::baselines::Method;
 use planner::mcts;
 use planner::node::{tags_of, PlannerNode};
+use shm_types::process;
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};
 use std::path::PathBuf;
@@ -69,18 +69,10 @@ fn the_planner_process_answers_a_frame_with_a_plan_over_iceoryx2() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-planner-{}-{nanos}", std::process::id());
     let services = Services::with_prefix(&prefix);
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let tags = node
-        .service_builder(&services.tag_poses.as_str().try_into().unwrap())
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
-    let plans = node
-        .service_builder(&services.plan.as_str().try_into().unwrap())
-        .publish_subscribe::<Plan>()
-        .open_or_create()
-        .unwrap();
+    // Every party opens the services the same way (shm_types::process).
+    let node = process::node().unwrap();
+    let tags = process::service::<TagPoses>(&node, &services.tag_poses).unwrap();
+    let plans = process::service::<Plan>(&node, &services.plan).unwrap();
     let publisher = tags.publisher_builder().create().unwrap();
     let subscriber = plans.subscriber_builder().create().unwrap();
 

@@ -44,7 +44,12 @@ fn sender(kind: &str, name: &str) {
     match kind {
         "iceoryx2" => {
             let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-            let service = node.service_builder(&name.try_into().unwrap()).publish_subscribe::<TagPoses>().subscriber_max_buffer_size(16).open_or_create().unwrap();
+            let service = node
+                .service_builder(&name.try_into().unwrap())
+                .publish_subscribe::<TagPoses>()
+                .subscriber_max_buffer_size(16)
+                .open_or_create()
+                .unwrap();
             let publisher = service.publisher_builder().create().unwrap();
             std::thread::sleep(Duration::from_millis(300));
             for k in 1..=FRAMES {
@@ -65,7 +70,14 @@ fn sender(kind: &str, name: &str) {
 fn report(kind: &str, mut lat: Vec<f64>) {
     lat.sort_by(f64::total_cmp);
     let q = |p: f64| lat[((lat.len() as f64 - 1.0) * p) as usize];
-    println!("| {kind} | {} | {:.1} | {:.1} | {:.1} | {:.1} |", lat.len(), q(0.5), q(0.99), q(0.999), lat[lat.len() - 1]);
+    println!(
+        "| {kind} | {} | {:.1} | {:.1} | {:.1} | {:.1} |",
+        lat.len(),
+        q(0.5),
+        q(0.99),
+        q(0.999),
+        lat[lat.len() - 1]
+    );
 }
 
 fn main() {
@@ -82,9 +94,18 @@ fn main() {
     // iceoryx2: the receiver's subscriber exists before the sender starts.
     let name = format!("{tag}/tag_poses");
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let service = node.service_builder(&name.as_str().try_into().unwrap()).publish_subscribe::<TagPoses>().subscriber_max_buffer_size(16).open_or_create().unwrap();
+    let service = node
+        .service_builder(&name.as_str().try_into().unwrap())
+        .publish_subscribe::<TagPoses>()
+        .subscriber_max_buffer_size(16)
+        .open_or_create()
+        .unwrap();
     let subscriber = service.subscriber_builder().buffer_size(16).create().unwrap();
-    let mut child = std::process::Command::new(&exe).env(ROLE, format!("iceoryx2|{name}")).env("IOX2_LOG_LEVEL", "Error").spawn().unwrap();
+    let mut child = std::process::Command::new(&exe)
+        .env(ROLE, format!("iceoryx2|{name}"))
+        .env("IOX2_LOG_LEVEL", "Error")
+        .spawn()
+        .unwrap();
     let mut lat = Vec::with_capacity(FRAMES as usize);
     let mut last = 0;
     while last < FRAMES {

@@ -11,6 +11,7 @@
 //! builds with different layouts never talk to each other.
 
 mod messages;
+pub mod process;
 pub mod services;
 mod validate;
 

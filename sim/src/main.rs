@@ -3,9 +3,9 @@
 //! time (absolute deadlines) or, with `--fast`, as fast as it can on its own clock.
 
 use clap::Parser;
-use iceoryx2::prelude::*;
 use nalgebra::SVector;
 use robot::baxter::{self, Side};
+use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{JointCommand, JointState, TagPoses};
 use sim::{Twin, TwinOptions, RIGHT};
@@ -68,31 +68,19 @@ fn run(args: &Args) -> Result<(), String> {
     let mut twin =
         Twin::new(&scene, &config, chain, RIGHT, joints, TwinOptions::default()).map_err(|e| e.to_string())?;
 
-    let err = |e: &dyn std::fmt::Debug| format!("iceoryx2: {e:?}");
     let services = Services::with_prefix(&args.prefix);
-    let name = |s: &str| -> Result<ServiceName, String> { s.try_into().map_err(|e| err(&e)) };
-    let node = NodeBuilder::new().create::<ipc::Service>().map_err(|e| err(&e))?;
-    // A 1 kHz command stream loses samples with the default buffer of 2 (measured).
-    let commands = node
-        .service_builder(&name(&services.joint_command)?)
-        .publish_subscribe::<JointCommand>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let states = node
-        .service_builder(&name(&services.joint_state)?)
-        .publish_subscribe::<JointState>()
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let truth = node
-        .service_builder(&name(&services.ground_truth)?)
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .map_err(|e| err(&e))?;
-    let command_sub = commands.subscriber_builder().buffer_size(16).create().map_err(|e| err(&e))?;
-    let state_pub = states.publisher_builder().create().map_err(|e| err(&e))?;
-    let truth_pub = truth.publisher_builder().create().map_err(|e| err(&e))?;
+    let node = process::node()?;
+    let command_sub = process::service::<JointCommand>(&node, &services.joint_command)?
+        .subscriber_builder()
+        .buffer_size(process::BUFFER)
+        .create()
+        .map_err(ipc_error)?;
+    let state_pub = process::service::<JointState>(&node, &services.joint_state)?
+        .publisher_builder()
+        .create()
+        .map_err(ipc_error)?;
+    let truth_pub =
+        process::service::<TagPoses>(&node, &services.ground_truth)?.publisher_builder().create().map_err(ipc_error)?;
 
     let period = Duration::from_secs_f64(1.0 / args.rate);
     let started = Instant::now();
@@ -102,7 +90,7 @@ fn run(args: &Args) -> Result<(), String> {
         if args.max_seconds.is_some_and(|m| twin.now() >= m) {
             break;
         }
-        while let Some(sample) = command_sub.receive().map_err(|e| err(&e))? {
+        while let Some(sample) = command_sub.receive().map_err(ipc_error)? {
             if let Err(e) = twin.command(&sample) {
                 eprintln!("phim-sim: rejected a command: {e}");
             }
@@ -113,18 +101,8 @@ fn run(args: &Args) -> Result<(), String> {
         }
         twin.step();
         seq += 1;
-        state_pub
-            .loan_uninit()
-            .map_err(|e| err(&e))?
-            .write_payload(twin.joint_state(seq))
-            .send()
-            .map_err(|e| err(&e))?;
-        truth_pub
-            .loan_uninit()
-            .map_err(|e| err(&e))?
-            .write_payload(twin.ground_truth(seq))
-            .send()
-            .map_err(|e| err(&e))?;
+        state_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.joint_state(seq)).send().map_err(ipc_error)?;
+        truth_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.ground_truth(seq)).send().map_err(ipc_error)?;
         let wait = if args.fast { Duration::ZERO } else { (period * seq as u32).saturating_sub(started.elapsed()) };
         if node.wait(wait).is_err() {
             break;
@@ -134,11 +112,5 @@ fn run(args: &Args) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    match run(&Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("phim-sim: error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    process::exit("phim-sim", run(&Args::parse()))
 }

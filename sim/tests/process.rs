@@ -1,7 +1,7 @@
 //! The twin process over real iceoryx2: it follows commands, publishes joint states and
 //! the truth at its rate, and applies a scheduled disturbance.
 
-use iceoryx2::prelude::*;
+use shm_types::process;
 use shm_types::services::Services;
 use shm_types::{arm, mode, JointCommand, JointState, TagPoses};
 use std::path::PathBuf;
@@ -12,22 +12,11 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-sim-{}-{nanos}", std::process::id());
     let services = Services::with_prefix(&prefix);
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let name = |s: &str| -> ServiceName { s.try_into().unwrap() };
-    let commands = node
-        .service_builder(&name(&services.joint_command))
-        .publish_subscribe::<JointCommand>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
-    let states =
-        node.service_builder(&name(&services.joint_state)).publish_subscribe::<JointState>().open_or_create().unwrap();
-    let truth = node
-        .service_builder(&name(&services.ground_truth))
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
+    // Every party opens the services the same way (shm_types::process).
+    let node = process::node().unwrap();
+    let commands = process::service::<JointCommand>(&node, &services.joint_command).unwrap();
+    let states = process::service::<JointState>(&node, &services.joint_state).unwrap();
+    let truth = process::service::<TagPoses>(&node, &services.ground_truth).unwrap();
     let command_pub = commands.publisher_builder().create().unwrap();
     let state_sub = states.subscriber_builder().create().unwrap();
     let truth_sub = truth.subscriber_builder().buffer_size(16).create().unwrap();

@@ -1,0 +1,45 @@
+//! What every phim process does with iceoryx2 the same way: its node, its services (with
+//! a subscriber buffer of 16: a 1 kHz stream loses samples with iceoryx2's default of 2),
+//! and how it exits.
+
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
+use std::fmt::Debug;
+use std::process::ExitCode;
+
+/// Samples a subscriber may hold before the oldest is dropped.
+pub const BUFFER: usize = 16;
+
+pub type Node = iceoryx2::node::Node<ipc::Service>;
+pub type Service<T> = PortFactory<ipc::Service, T, ()>;
+
+/// An iceoryx2 failure, as text for the process's error message.
+pub fn ipc_error(e: impl Debug) -> String {
+    format!("iceoryx2: {e:?}")
+}
+
+/// The process's node.
+pub fn node() -> Result<Node, String> {
+    NodeBuilder::new().create::<ipc::Service>().map_err(ipc_error)
+}
+
+/// The publish-subscribe service `name` for payload `T`, opened or created.
+pub fn service<T: Debug + ZeroCopySend + IceoryxSend>(node: &Node, name: &str) -> Result<Service<T>, String> {
+    let name: ServiceName = name.try_into().map_err(ipc_error)?;
+    node.service_builder(&name)
+        .publish_subscribe::<T>()
+        .subscriber_max_buffer_size(BUFFER)
+        .open_or_create()
+        .map_err(ipc_error)
+}
+
+/// The exit of a process's `run`: 0, or 2 with the message on stderr.
+pub fn exit(program: &str, result: Result<(), String>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{program}: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
