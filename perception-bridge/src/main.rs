@@ -126,24 +126,15 @@ fn run(args: &Args) -> Result<(), String> {
             }
         }
         let truth = match &source {
-            Source::Sim => match latest_truth {
-                Some(t) => TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t },
-                None => {
-                    // No twin yet: nothing to see.
-                    tick += 1;
-                    if node.wait((period * tick).saturating_sub(started.elapsed())).is_err() {
-                        break;
-                    }
-                    continue;
-                }
-            },
-            Source::Scene(s) => planner::node::tags_of(s, seq, now.as_nanos() as u64),
+            // No twin yet: nothing to see this tick.
+            Source::Sim => latest_truth.map(|t| TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t }),
+            Source::Scene(s) => Some(planner::node::tags_of(s, seq, now.as_nanos() as u64)),
             Source::Replay(frames) => match frames.get(tick as usize) {
-                Some(f) => *f,
+                Some(f) => Some(*f),
                 None => break,
             },
         };
-        for frame in degrade.step(&truth, now.as_secs_f64()) {
+        for frame in truth.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
             publisher.loan_uninit().map_err(ipc_error)?.write_payload(frame).send().map_err(ipc_error)?;
             if let Some(f) = record.as_mut() {
                 f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;

@@ -68,13 +68,8 @@ fn the_bridge_publishes_a_scene_at_its_rate_and_records_what_it_sent() {
     let prefix = format!("phim-test-bridge-{}-{nanos}", std::process::id());
     let node = shm_types::process::node().unwrap();
     let name = Services::with_prefix(&prefix).tag_poses;
-    let service = node
-        .service_builder(&name.as_str().try_into().unwrap())
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
-    let subscriber = service.subscriber_builder().buffer_size(16).create().unwrap();
+    let service = shm_types::process::service::<TagPoses>(&node, &name).unwrap();
+    let subscriber = service.subscriber_builder().buffer_size(shm_types::process::BUFFER).create().unwrap();
     let record = std::env::temp_dir().join(format!("{prefix}.log"));
     let s2_path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-perception"))

@@ -2,7 +2,6 @@
 //! over real iceoryx2. Needs phim-sim built beside this test (`cargo test --workspace`
 //! builds it: it is the sim package's binary).
 
-use iceoryx2::prelude::*;
 use shm_types::services::Services;
 use shm_types::TagPoses;
 use std::path::PathBuf;
@@ -21,14 +20,8 @@ fn the_bridge_relays_the_twins_ground_truth_with_noise() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-relay-{}-{nanos}", std::process::id());
     let node = shm_types::process::node().unwrap();
-    let name: ServiceName = Services::with_prefix(&prefix).tag_poses.as_str().try_into().unwrap();
-    let service = node
-        .service_builder(&name)
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
-    let subscriber = service.subscriber_builder().buffer_size(16).create().unwrap();
+    let service = shm_types::process::service::<TagPoses>(&node, &Services::with_prefix(&prefix).tag_poses).unwrap();
+    let subscriber = service.subscriber_builder().buffer_size(shm_types::process::BUFFER).create().unwrap();
     let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
     let mut sim = std::process::Command::new(sibling_binary("phim-sim"))
         .args(["--prefix", &prefix, "--scene", s2.to_str().unwrap(), "--rate", "100", "--max-seconds", "3"])

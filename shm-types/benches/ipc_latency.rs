@@ -7,7 +7,7 @@
 //!
 //! cargo bench -p shm-types --bench ipc_latency
 
-use iceoryx2::prelude::*;
+use shm_types::process;
 use shm_types::TagPoses;
 use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
@@ -43,13 +43,8 @@ fn sender(kind: &str, name: &str) {
     let start = std::time::Instant::now();
     match kind {
         "iceoryx2" => {
-            let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-            let service = node
-                .service_builder(&name.try_into().unwrap())
-                .publish_subscribe::<TagPoses>()
-                .subscriber_max_buffer_size(16)
-                .open_or_create()
-                .unwrap();
+            let node = process::node().unwrap();
+            let service = process::service::<TagPoses>(&node, name).unwrap();
             let publisher = service.publisher_builder().create().unwrap();
             std::thread::sleep(Duration::from_millis(300));
             for k in 1..=FRAMES {
@@ -93,14 +88,9 @@ fn main() {
 
     // iceoryx2: the receiver's subscriber exists before the sender starts.
     let name = format!("{tag}/tag_poses");
-    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
-    let service = node
-        .service_builder(&name.as_str().try_into().unwrap())
-        .publish_subscribe::<TagPoses>()
-        .subscriber_max_buffer_size(16)
-        .open_or_create()
-        .unwrap();
-    let subscriber = service.subscriber_builder().buffer_size(16).create().unwrap();
+    let node = process::node().unwrap();
+    let service = process::service::<TagPoses>(&node, &name).unwrap();
+    let subscriber = service.subscriber_builder().buffer_size(process::BUFFER).create().unwrap();
     let mut child = std::process::Command::new(&exe)
         .env(ROLE, format!("iceoryx2|{name}"))
         .env("IOX2_LOG_LEVEL", "Error")
