@@ -1,0 +1,185 @@
+//! Step 2: a profile of one degree of freedom that lasts exactly a given duration, longer
+//! than its fastest (the synchronised duration of all degrees of freedom).
+//!
+//! The family searched is "change the velocity to a cruise velocity v_c, cruise, change it to
+//! the target's": both changes are time-optimal (full jerk, the acceleration held at its
+//! limit if reached), so for each v_c the cruise time is what the duration leaves over, and
+//! the position reached is one continuous function of v_c. Its root is bracketed by scanning
+//! v_c over [v_min, v_max] and refined by the Illinois variant of regula falsi. Stretching a
+//! profile this way lowers its peak velocity as classical trapezoidal profiles do.
+
+use crate::profile::{check, Segments};
+use crate::state::{Limits, State};
+
+/// A time-optimal change of velocity in three segments: ramp, hold, ramp.
+#[derive(Clone, Copy, Debug, Default)]
+struct Pulse {
+    t: [f64; 3],
+    j: [f64; 3],
+}
+
+impl Pulse {
+    fn duration(&self) -> f64 {
+        self.t[0] + self.t[1] + self.t[2]
+    }
+}
+
+/// From (v, a) to (v_to, 0) as fast as the limits allow.
+fn pulse_to_zero_acceleration(v: f64, a: f64, v_to: f64, lim: &Limits) -> Pulse {
+    let j = lim.j_max;
+    // Ramping straight to zero acceleration changes the velocity by a|a|/2j.
+    if v_to >= v + a * a.abs() / (2.0 * j) {
+        let mut peak = (a * a / 2.0 + j * (v_to - v)).max(0.0).sqrt();
+        let mut hold = 0.0;
+        if peak > lim.a_max {
+            peak = lim.a_max;
+            hold = (v_to - v - (2.0 * peak * peak - a * a) / (2.0 * j)) / peak;
+        }
+        Pulse { t: [(peak - a) / j, hold, peak / j], j: [j, 0.0, -j] }
+    } else {
+        let mut trough = -(a * a / 2.0 + j * (v - v_to)).max(0.0).sqrt();
+        let mut hold = 0.0;
+        if trough < lim.a_min {
+            trough = lim.a_min;
+            hold = (v_to - v - (a * a - 2.0 * trough * trough) / (2.0 * j)) / trough;
+        }
+        Pulse { t: [(a - trough) / j, hold, -trough / j], j: [-j, 0.0, j] }
+    }
+}
+
+/// From (v_from, 0) to (v_to, a_to) as fast as the limits allow.
+fn pulse_from_zero_acceleration(v_from: f64, v_to: f64, a_to: f64, lim: &Limits) -> Pulse {
+    let j = lim.j_max;
+    if v_to - v_from >= a_to * a_to.abs() / (2.0 * j) {
+        let mut peak = (a_to * a_to / 2.0 + j * (v_to - v_from)).max(0.0).sqrt();
+        let mut hold = 0.0;
+        if peak > lim.a_max {
+            peak = lim.a_max;
+            hold = (v_to - v_from - (2.0 * peak * peak - a_to * a_to) / (2.0 * j)) / peak;
+        }
+        Pulse { t: [peak / j, hold, (peak - a_to) / j], j: [j, 0.0, -j] }
+    } else {
+        let mut trough = -(a_to * a_to / 2.0 + j * (v_from - v_to)).max(0.0).sqrt();
+        let mut hold = 0.0;
+        if trough < lim.a_min {
+            trough = lim.a_min;
+            hold = (v_to - v_from - (a_to * a_to - 2.0 * trough * trough) / (2.0 * j)) / trough;
+        }
+        Pulse { t: [-trough / j, hold, (a_to - trough) / j], j: [-j, 0.0, j] }
+    }
+}
+
+/// The cruise-family member of velocity `vc`: its cruise time and position error.
+fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f64, f64, Segments) {
+    let first = pulse_to_zero_acceleration(s0.v, s0.a, vc, lim);
+    let second = pulse_from_zero_acceleration(vc, target.v, target.a, lim);
+    let tc = duration - first.duration() - second.duration();
+    let seg = Segments {
+        t: [first.t[0], first.t[1], first.t[2], tc, second.t[0], second.t[1], second.t[2]],
+        j: [first.j[0], first.j[1], first.j[2], 0.0, second.j[0], second.j[1], second.j[2]],
+    };
+    let mut s = s0;
+    for k in 0..7 {
+        s = s.integrate(seg.t[k].max(0.0), seg.j[k]);
+    }
+    (tc, s.p - target.p, seg)
+}
+
+const SAMPLES: usize = 24;
+
+/// A profile from `s0` to `target` lasting `duration`.
+pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
+    let mut previous: Option<(f64, f64, f64)> = None;
+    for i in 0..=SAMPLES {
+        let vc = lim.v_min + (lim.v_max - lim.v_min) * i as f64 / SAMPLES as f64;
+        let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
+        if tc >= 0.0 && err == 0.0 {
+            if let Some(seg) = check(s0, seg, target, lim) {
+                return Some(seg);
+            }
+        }
+        if let Some((v_prev, tc_prev, err_prev)) = previous {
+            let found = match (tc_prev >= 0.0, tc >= 0.0) {
+                (true, true) => bracket(s0, target, duration, lim, (v_prev, err_prev), (vc, err)),
+                (true, false) => edge(s0, target, duration, lim, (v_prev, err_prev), vc),
+                (false, true) => edge(s0, target, duration, lim, (vc, err), v_prev),
+                (false, false) => None,
+            };
+            if found.is_some() {
+                return found;
+            }
+        }
+        previous = Some((vc, tc, err));
+    }
+    None
+}
+
+/// Between `inside` (cruise time ≥ 0) and `outside` (< 0): the edge of the family, where the
+/// cruise time is zero, then a root between `inside` and it.
+fn edge(
+    s0: State,
+    target: State,
+    duration: f64,
+    lim: &Limits,
+    inside: (f64, f64),
+    outside: f64,
+) -> Option<Segments> {
+    let (mut lo, mut hi) = (inside.0, outside);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if cruise(s0, target, mid, duration, lim).0 >= 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (_, err, seg) = cruise(s0, target, lo, duration, lim);
+    if err.abs() < 1e-12 {
+        if let Some(seg) = check(s0, seg, target, lim) {
+            return Some(seg);
+        }
+    }
+    bracket(s0, target, duration, lim, inside, (lo, err))
+}
+
+/// A root of the position error between two members whose errors differ in sign.
+fn bracket(
+    s0: State,
+    target: State,
+    duration: f64,
+    lim: &Limits,
+    (mut x0, mut f0): (f64, f64),
+    (mut x1, mut f1): (f64, f64),
+) -> Option<Segments> {
+    if (f0 < 0.0) == (f1 < 0.0) {
+        return None;
+    }
+    let mut side = 0;
+    for _ in 0..100 {
+        let x = (x0 * f1 - x1 * f0) / (f1 - f0);
+        let x = if x.is_finite() && x > x0.min(x1) && x < x0.max(x1) { x } else { 0.5 * (x0 + x1) };
+        let (tc, f, seg) = cruise(s0, target, x, duration, lim);
+        if tc < 0.0 {
+            return None;
+        }
+        if f.abs() < 1e-12 || (x1 - x0).abs() < 1e-15 * x.abs().max(1.0) {
+            return check(s0, seg, target, lim);
+        }
+        if (f < 0.0) == (f0 < 0.0) {
+            x0 = x;
+            f0 = f;
+            if side == -1 {
+                f1 /= 2.0;
+            }
+            side = -1;
+        } else {
+            x1 = x;
+            f1 = f;
+            if side == 1 {
+                f0 /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    None
+}

@@ -1,0 +1,186 @@
+//! A synchronised trajectory of N degrees of freedom: every degree of freedom braked into
+//! its limits, its fastest profile and blocked durations found (step 1), the earliest
+//! duration no degree of freedom is blocked at chosen, and each one stretched to it (step 2).
+
+use crate::block::Block;
+use crate::brake::brake;
+use crate::error::OtgError;
+use crate::profile::{Brake, Profile, Segments};
+use crate::state::{Limits, State};
+use crate::{step1, step2};
+
+/// How the degrees of freedom are made to arrive together.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Synchronization {
+    /// All arrive at the same time (the slowest's).
+    #[default]
+    Time,
+    /// Like `Time`, and where the problem is a straight line in joint space (every degree
+    /// of freedom's distance, start and target velocity and acceleration in one ratio) the
+    /// others are scaled copies of the slowest, so the motion stays on the line.
+    Phase,
+    /// Each degree of freedom runs its own fastest profile.
+    None,
+}
+
+/// One state-to-state problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Problem<const N: usize> {
+    pub current: [State; N],
+    pub target: [State; N],
+    pub limits: [Limits; N],
+    pub synchronization: Synchronization,
+    /// The trajectory lasts at least this long.
+    pub minimum_duration: Option<f64>,
+}
+
+impl<const N: usize> Problem<N> {
+    pub fn new(current: [State; N], target: [State; N], limits: [Limits; N]) -> Self {
+        Self { current, target, limits, synchronization: Synchronization::Time, minimum_duration: None }
+    }
+
+    /// Finite inputs, valid limits, a target whose velocity and acceleration are within them.
+    pub fn validate(&self) -> Result<(), OtgError> {
+        for dof in 0..N {
+            for (which, s) in [("current", self.current[dof]), ("target", self.target[dof])] {
+                for (field, value) in [("position", s.p), ("velocity", s.v), ("acceleration", s.a)] {
+                    if !value.is_finite() {
+                        return Err(OtgError::NonFinite { dof, which, field, value });
+                    }
+                }
+            }
+            let lim = &self.limits[dof];
+            lim.validate(dof)?;
+            let t = self.target[dof];
+            if t.v > lim.v_max || t.v < lim.v_min {
+                return Err(OtgError::TargetOutsideLimits {
+                    dof,
+                    field: "velocity",
+                    value: t.v,
+                    min: lim.v_min,
+                    max: lim.v_max,
+                });
+            }
+            // Arriving with an acceleration means the velocity was lower (higher) just before.
+            let before = t.v - t.a * t.a.abs() / (2.0 * lim.j_max);
+            if before > lim.v_max + 1e-12 || before < lim.v_min - 1e-12 {
+                return Err(OtgError::TargetOutsideLimits {
+                    dof,
+                    field: "velocity before arriving with its acceleration",
+                    value: before,
+                    min: lim.v_min,
+                    max: lim.v_max,
+                });
+            }
+            if t.a > lim.a_max || t.a < lim.a_min {
+                return Err(OtgError::TargetOutsideLimits {
+                    dof,
+                    field: "acceleration",
+                    value: t.a,
+                    min: lim.a_min,
+                    max: lim.a_max,
+                });
+            }
+        }
+        if let Some(d) = self.minimum_duration {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(OtgError::NonFinite { dof: 0, which: "problem", field: "minimum_duration", value: d });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Profiles of every degree of freedom, all `duration` long (unless unsynchronised).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trajectory<const N: usize> {
+    pub profiles: [Profile; N],
+    pub duration: f64,
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// The state of every degree of freedom `t` seconds after the start.
+    pub fn at_time(&self, t: f64) -> [State; N] {
+        std::array::from_fn(|k| self.profiles[k].state_at(t).0)
+    }
+
+    /// As `at_time`, with each degree of freedom's jerk.
+    pub fn at_time_with_jerk(&self, t: f64) -> ([State; N], [f64; N]) {
+        let mut states = [State::default(); N];
+        let mut jerks = [0.0; N];
+        for k in 0..N {
+            (states[k], jerks[k]) = self.profiles[k].state_at(t);
+        }
+        (states, jerks)
+    }
+
+    /// Computes the time-optimal synchronised trajectory. Allocation-free.
+    pub fn calculate(problem: &Problem<N>) -> Result<Self, OtgError> {
+        problem.validate()?;
+        let mut brakes = [Brake::default(); N];
+        let mut starts = [State::default(); N];
+        let mut blocks = [Block::default(); N];
+        let mut t_min = problem.minimum_duration.unwrap_or(0.0);
+        for dof in 0..N {
+            let (s0, lim) = (problem.current[dof], &problem.limits[dof]);
+            brakes[dof] = brake(s0.v, s0.a, lim);
+            starts[dof] = brakes[dof].apply(s0);
+            let extremals = step1::extremals(starts[dof], problem.target[dof], lim);
+            blocks[dof] = Block::new(&extremals).ok_or(OtgError::NoProfile {
+                dof,
+                from: starts[dof],
+                to: problem.target[dof],
+            })?;
+            t_min = t_min.max(brakes[dof].duration() + blocks[dof].t_min);
+        }
+        if problem.synchronization == Synchronization::None {
+            let profiles = std::array::from_fn(|dof| {
+                Profile::assemble(problem.current[dof], &brakes[dof], &blocks[dof].fastest, problem.target[dof])
+            });
+            let duration = (0..N).map(|d| brakes[d].duration() + blocks[d].t_min).fold(0.0, f64::max);
+            return Ok(Self { profiles, duration });
+        }
+        let duration = synchronised_duration(&blocks, &brakes, t_min);
+
+        if problem.synchronization == Synchronization::Phase {
+            if let Some(trajectory) = crate::phase::synchronise(problem, &brakes, &blocks, duration) {
+                return Ok(trajectory);
+            }
+        }
+        let mut profiles = [Profile::default(); N];
+        for dof in 0..N {
+            let (lim, target) = (&problem.limits[dof], problem.target[dof]);
+            let stretch = duration - brakes[dof].duration();
+            let main: Segments = match blocks[dof].extremal_of(stretch) {
+                Some(seg) => seg,
+                None => step2::fixed_duration(starts[dof], target, stretch, lim)
+                    .ok_or(OtgError::NoSynchronisedProfile { dof, duration })?,
+            };
+            profiles[dof] = Profile::assemble(problem.current[dof], &brakes[dof], &main, target);
+        }
+        Ok(Self { profiles, duration })
+    }
+}
+
+/// The earliest duration ≥ `t_min` that no degree of freedom is blocked at: `t_min` itself
+/// or the right end of a blocked interval.
+fn synchronised_duration<const N: usize>(blocks: &[Block; N], brakes: &[Brake; N], t_min: f64) -> f64 {
+    let blocked = |t: f64| (0..N).any(|d| blocks[d].is_blocked(t - brakes[d].duration()));
+    if !blocked(t_min) {
+        return t_min;
+    }
+    let mut best = f64::INFINITY;
+    for d in 0..N {
+        for k in 0..blocks[d].len {
+            let t = blocks[d].blocked[k].1 + brakes[d].duration();
+            if t >= t_min && t < best && !blocked(t) {
+                best = t;
+            }
+        }
+    }
+    if best.is_finite() {
+        best
+    } else {
+        t_min
+    }
+}
