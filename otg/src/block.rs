@@ -40,7 +40,9 @@ impl Block {
 
     /// No profile of exactly this duration exists.
     pub fn is_blocked(&self, t: f64) -> bool {
-        t < self.t_min || self.blocked[..self.len].iter().any(|&(lo, hi)| lo < t && t < hi)
+        // Braking durations are added and taken away again: a rounding's width is not a block.
+        let eps = 1e-12 * t.abs().max(1.0);
+        t < self.t_min - eps || self.blocked[..self.len].iter().any(|&(lo, hi)| lo + eps < t && t < hi - eps)
     }
 
     /// The extremal profile of exactly this duration, if `t` is one.

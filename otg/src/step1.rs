@@ -255,15 +255,3 @@ impl Powers {
     }
 }
 
-#[doc(hidden)]
-pub fn debug_candidates(s0: State, target: State, lim: &Limits) {
-    for (sign, s, t, l) in [(1.0, s0, target, *lim), (-1.0, s0.mirrored(), target.mirrored(), lim.mirrored())] {
-        up(s, t, &l, &mut |tt| {
-            let j = lim.j_max * sign;
-            let seg = Segments { t: tt, j: [j, 0.0, -j, 0.0, -j, 0.0, j] };
-            let mut st = s0;
-            for k in 0..7 { st = st.integrate(tt[k].max(0.0), seg.j[k]); }
-            println!("sign {sign} t {tt:?} end {st:?} ok {}", check(s0, seg, target, lim).is_some());
-        });
-    }
-}

@@ -85,13 +85,33 @@ fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f6
     (tc, s.p - target.p, seg)
 }
 
-const SAMPLES: usize = 24;
+const GRID: usize = 24;
 
-/// A profile from `s0` to `target` lasting `duration`.
+/// A profile from `s0` to `target` lasting `duration`: a member of the cruise family, or
+/// failing that (moving targets whose fastest profile never passes zero acceleration) the
+/// fastest profile under a lower jerk limit chosen to last `duration`.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
+    cruise_family(s0, target, duration, lim).or_else(|| reduced_jerk(s0, target, duration, lim))
+}
+
+fn cruise_family(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
+    // A grid over the velocity range, and the velocities where either change of velocity is
+    // shortest (the family's cruise time is longest near them: short motions live there).
+    let j = lim.j_max;
+    let natural_first = s0.v + s0.a * s0.a.abs() / (2.0 * j);
+    let natural_second = target.v - target.a * target.a.abs() / (2.0 * j);
+    let mut samples = [0.0; GRID + 6];
+    for (i, x) in samples.iter_mut().take(GRID + 1).enumerate() {
+        *x = lim.v_min + (lim.v_max - lim.v_min) * i as f64 / GRID as f64;
+    }
+    let extra = [natural_first, natural_second, 0.5 * (natural_first + natural_second), 0.0, target.v];
+    for (x, e) in samples[GRID + 1..].iter_mut().zip(extra) {
+        *x = e.clamp(lim.v_min, lim.v_max);
+    }
+    samples.sort_by(f64::total_cmp);
+
     let mut previous: Option<(f64, f64, f64)> = None;
-    for i in 0..=SAMPLES {
-        let vc = lim.v_min + (lim.v_max - lim.v_min) * i as f64 / SAMPLES as f64;
+    for &vc in &samples {
         let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
         if tc >= 0.0 && err == 0.0 {
             if let Some(seg) = check(s0, seg, target, lim) {
@@ -112,6 +132,66 @@ pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> 
         previous = Some((vc, tc, err));
     }
     None
+}
+
+/// The fastest profile under the jerk limit j ≤ j_max that makes it last `duration`: the
+/// fastest duration only grows as the jerk limit is lowered, so j is bracketed by halving
+/// and found by regula falsi on log j.
+fn reduced_jerk(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
+    let fastest = |j: f64| {
+        let reduced = Limits { j_max: j, ..*lim };
+        let ex = crate::step1::extremals(s0, target, &reduced);
+        (ex.len > 0).then(|| (ex.durations[0], ex.profiles[0]))
+    };
+    let (mut fast, mut f_fast) = (lim.j_max.ln(), fastest(lim.j_max)?.0 - duration);
+    if f_fast > 0.0 {
+        return None;
+    }
+    let mut slow = fast;
+    let mut f_slow = f_fast;
+    for _ in 0..64 {
+        slow -= std::f64::consts::LN_2;
+        match fastest(slow.exp()) {
+            Some((d, _)) => f_slow = d - duration,
+            None => f_slow = f64::INFINITY,
+        }
+        if f_slow >= 0.0 {
+            break;
+        }
+        fast = slow;
+        f_fast = f_slow;
+    }
+    if f_slow < 0.0 {
+        return None;
+    }
+    let mut best: Option<Segments> = None;
+    for _ in 0..100 {
+        let x = if f_slow.is_finite() { (fast * f_slow - slow * f_fast) / (f_slow - f_fast) } else { 0.5 * (fast + slow) };
+        let x = if x > slow.min(fast) && x < slow.max(fast) { x } else { 0.5 * (fast + slow) };
+        let Some((d, seg)) = fastest(x.exp()) else {
+            slow = x;
+            f_slow = f64::INFINITY;
+            continue;
+        };
+        let f = d - duration;
+        if f.abs() <= 1e-12 * duration.max(1.0) {
+            return Some(seg);
+        }
+        if f < 0.0 {
+            fast = x;
+            f_fast = f;
+            best = Some(seg);
+            f_slow /= 2.0;
+        } else {
+            slow = x;
+            f_slow = f;
+            f_fast /= 2.0;
+        }
+        if (slow - fast).abs() < 1e-15 {
+            break;
+        }
+    }
+    best.filter(|seg| (seg.duration() - duration).abs() <= 1e-9 * duration.max(1.0))
 }
 
 /// Between `inside` (cruise time ≥ 0) and `outside` (< 0): the edge of the family, where the

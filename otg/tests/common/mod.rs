@@ -45,14 +45,14 @@ pub enum Kind {
     Degenerate,
 }
 
-pub fn limits(rng: &mut Rng, kind: Kind) -> Limits {
+pub fn limits(rng: &mut Rng, kind: Kind, asymmetric: bool) -> Limits {
     let v = rng.uniform(0.3, 3.0);
     let a = rng.uniform(0.5, 8.0);
     let mut j = rng.uniform(2.0, 60.0);
     if kind == Kind::LowJerk {
         j = rng.uniform(0.05, 1.0);
     }
-    if rng.chance(0.25) {
+    if asymmetric {
         Limits { v_max: v, v_min: -rng.uniform(0.3, 3.0), a_max: a, a_min: -rng.uniform(0.5, 8.0), j_max: j }
     } else {
         Limits::symmetric(v, a, j)
@@ -74,8 +74,10 @@ pub fn problem(rng: &mut Rng, kind: Kind) -> Problem<DOF> {
     let mut current = [State::default(); DOF];
     let mut target = [State::default(); DOF];
     let mut lims = [Limits::symmetric(1.0, 1.0, 1.0); DOF];
+    // A quarter of the problems have asymmetric limits (the C++ wrapper compares the rest).
+    let asymmetric = rng.chance(0.25);
     for d in 0..DOF {
-        let lim = limits(rng, kind);
+        let lim = limits(rng, kind, asymmetric);
         lims[d] = lim;
         let (p0, pf) = (rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
         match kind {
