@@ -25,7 +25,8 @@ pub struct Otg<const N: usize> {
     dt: f64,
     last: Option<(Problem<N>, [State; N])>,
     trajectory: Option<Trajectory<N>>,
-    time: f64,
+    /// Cycles into the current trajectory (counted, not summed: no drift in the time).
+    cycle: u64,
     recalculations: u64,
 }
 
@@ -34,7 +35,7 @@ impl<const N: usize> Otg<N> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(OtgError::CycleTime(dt));
         }
-        Ok(Self { dt, last: None, trajectory: None, time: 0.0, recalculations: 0 })
+        Ok(Self { dt, last: None, trajectory: None, cycle: 0, recalculations: 0 })
     }
 
     pub fn dt(&self) -> f64 {
@@ -48,7 +49,7 @@ impl<const N: usize> Otg<N> {
 
     /// Seconds into the current trajectory.
     pub fn time(&self) -> f64 {
-        self.time
+        self.cycle as f64 * self.dt
     }
 
     /// How many times a trajectory was computed.
@@ -71,16 +72,17 @@ impl<const N: usize> Otg<N> {
         if !unchanged || self.trajectory.is_none() {
             let trajectory = Trajectory::calculate(problem)?;
             self.trajectory = Some(trajectory);
-            self.time = 0.0;
+            self.cycle = 0;
             self.recalculations += 1;
         }
         let trajectory = self.trajectory.as_ref().expect("computed above");
-        self.time += self.dt;
-        let status = if self.time >= trajectory.duration {
+        self.cycle += 1;
+        let time = self.time();
+        let status = if time >= trajectory.duration - 1e-12 {
             *out = problem.target;
             Status::Finished
         } else {
-            *out = trajectory.at_time(self.time);
+            *out = trajectory.at_time(time);
             Status::Working
         };
         self.last = Some((*problem, *out));

@@ -32,11 +32,23 @@ pub struct Problem<const N: usize> {
     pub synchronization: Synchronization,
     /// The trajectory lasts at least this long.
     pub minimum_duration: Option<f64>,
+    /// Positions each degree of freedom must stay within (±∞ by default). A trajectory that
+    /// would leave them is refused, not bent: the caller holds and replans.
+    pub position_min: [f64; N],
+    pub position_max: [f64; N],
 }
 
 impl<const N: usize> Problem<N> {
     pub fn new(current: [State; N], target: [State; N], limits: [Limits; N]) -> Self {
-        Self { current, target, limits, synchronization: Synchronization::Time, minimum_duration: None }
+        Self {
+            current,
+            target,
+            limits,
+            synchronization: Synchronization::Time,
+            minimum_duration: None,
+            position_min: [f64::NEG_INFINITY; N],
+            position_max: [f64::INFINITY; N],
+        }
     }
 
     /// Finite inputs, valid limits, a target whose velocity and acceleration are within them.
@@ -51,6 +63,17 @@ impl<const N: usize> Problem<N> {
             }
             let lim = &self.limits[dof];
             lim.validate(dof)?;
+            let (lo, hi) = (self.position_min[dof], self.position_max[dof]);
+            let bounds = |why| OtgError::PositionBounds { dof, min: lo, max: hi, why };
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(bounds("they are not an interval"));
+            }
+            if self.current[dof].p < lo || self.current[dof].p > hi {
+                return Err(bounds("the current position is outside them"));
+            }
+            if self.target[dof].p < lo || self.target[dof].p > hi {
+                return Err(bounds("the target position is outside them"));
+            }
             let t = self.target[dof];
             if t.v > lim.v_max || t.v < lim.v_min {
                 return Err(OtgError::TargetOutsideLimits {
@@ -138,12 +161,15 @@ impl<const N: usize> Trajectory<N> {
                 Profile::assemble(problem.current[dof], &brakes[dof], &blocks[dof].fastest, problem.target[dof])
             });
             let duration = (0..N).map(|d| brakes[d].duration() + blocks[d].t_min).fold(0.0, f64::max);
-            return Ok(Self { profiles, duration });
+            let trajectory = Self { profiles, duration };
+            trajectory.within_position_bounds(problem)?;
+            return Ok(trajectory);
         }
         let duration = synchronised_duration(&blocks, &brakes, t_min);
 
         if problem.synchronization == Synchronization::Phase {
             if let Some(trajectory) = crate::phase::synchronise(problem, &brakes, &blocks, duration) {
+                trajectory.within_position_bounds(problem)?;
                 return Ok(trajectory);
             }
         }
@@ -158,7 +184,28 @@ impl<const N: usize> Trajectory<N> {
             };
             profiles[dof] = Profile::assemble(problem.current[dof], &brakes[dof], &main, target);
         }
-        Ok(Self { profiles, duration })
+        let trajectory = Self { profiles, duration };
+        trajectory.within_position_bounds(problem)?;
+        Ok(trajectory)
+    }
+
+    fn within_position_bounds(&self, problem: &Problem<N>) -> Result<(), OtgError> {
+        for dof in 0..N {
+            let (lo, hi) = (problem.position_min[dof], problem.position_max[dof]);
+            if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                continue;
+            }
+            let (min, max) = self.profiles[dof].position_extremes();
+            if min < lo - 1e-12 || max > hi + 1e-12 {
+                return Err(OtgError::PositionBounds {
+                    dof,
+                    min: lo,
+                    max: hi,
+                    why: "the trajectory would leave them (its braking or overshoot reaches past)",
+                });
+            }
+        }
+        Ok(())
     }
 }
 
