@@ -5,6 +5,7 @@ mod bench_cmd;
 mod demo_cmd;
 mod h0_cmd;
 mod kinematics_cmd;
+mod otg_cmd;
 mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
@@ -53,6 +54,8 @@ enum Command {
     Ik(kinematics_cmd::IkArgs),
     /// H0 persistence of a file of planar points, timed (benchmarks).
     H0(h0_cmd::H0Args),
+    /// A jerk-limited, time-optimal trajectory between two states (in-house, Ruckig-style).
+    Otg(otg_cmd::OtgArgs),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
     Demo(demo_cmd::DemoArgs),
 }
@@ -94,6 +97,7 @@ fn main() -> ExitCode {
             Command::Fk(args) => kinematics_cmd::fk(args).map(|()| true),
             Command::Ik(args) => kinematics_cmd::ik(args),
             Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
+            Command::Otg(args) => otg_cmd::run(args, &config).map(|()| true),
         }
     };
     match run() {

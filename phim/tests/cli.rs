@@ -311,3 +311,44 @@ fn ik_exits_1_when_unreachable_and_2_on_bad_input() {
         assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn otg_prints_the_duration_first_and_samples_as_csv() {
+    let out = phim(&["otg", "--from", "0,0.5,0", "--to", "1", "--limits", "1,2,10", "--csv", "--dt", "0.25"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let duration: f64 = lines.next().unwrap().strip_prefix("duration: ").unwrap().parse().unwrap();
+    assert!((duration - 1.4625).abs() < 1e-9, "{duration}");
+    assert_eq!(lines.next().unwrap(), "t,p0,v0,a0");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 7, "t = 0, 0.25, …, 1.25 and the end");
+    assert_eq!(rows[0], vec![0.0, 0.0, 0.5, 0.0]);
+    let last = rows.last().unwrap();
+    assert_eq!(last[0], duration);
+    assert!((last[1] - 1.0).abs() < 1e-8 && last[2].abs() < 1e-8 && last[3].abs() < 1e-10, "{last:?}");
+    for row in &rows {
+        assert!(row[2].abs() <= 1.0 + 1e-9 && row[3].abs() <= 2.0 + 1e-9, "limits broken at {row:?}");
+    }
+}
+
+#[test]
+fn otg_with_baxter_limits_and_bad_input() {
+    let out = phim(&["otg", "--baxter", "right", "--from", "0;0;0;0;0;0;0", "--to", "0.5;-0.3;0;0.7;0;0.4;0"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    // 0.7 rad at 2 rad/s² and 10 rad/s³ (the URDF's 2 rad/s is not reached): 1.4 s.
+    assert_eq!(text.lines().next().unwrap(), "duration: 1.4");
+    for (args, message) in [
+        (vec!["otg", "--from", "0;x", "--to", "1;1", "--limits", "1,2,10"], "--from: degree of freedom 1: \"x\""),
+        (vec!["otg", "--from", "0", "--to", "1;2", "--limits", "1,2,10"], "--from has 1 degrees of freedom, --to 2"),
+        (vec!["otg", "--from", "0", "--to", "1", "--limits", "1,2,0"], "limit j_max is 0"),
+        (vec!["otg", "--from", "0", "--to", "1,3", "--limits", "1,2,10"], "target velocity 3 is outside"),
+        (vec!["otg", "--baxter", "up", "--from", "0;0;0;0;0;0;0", "--to", "0;0;0;0;0;0;0"], "\"up\" is not left or right"),
+    ] {
+        let out = phim(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+}

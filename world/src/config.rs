@@ -18,6 +18,7 @@ pub struct Config {
     pub physics: PhysicsConfig,
     pub feasibility: FeasibilityConfig,
     pub planner: PlannerConfig,
+    pub executor: ExecutorConfig,
 }
 
 /// The shelf of the original simulation, in Baxter's base frame (metres).
@@ -288,6 +289,63 @@ impl Default for PlannerConfig {
     }
 }
 
+/// The executor's joint limits for the trajectory generator (Baxter's 7 joints, s0 … w2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExecutorConfig {
+    /// Velocity limits (rad/s) per joint; empty: the URDF's, times `velocity_scale`.
+    pub velocity_limits: Vec<f64>,
+    /// Fraction of the URDF's velocity limits used when `velocity_limits` is empty.
+    pub velocity_scale: f64,
+    /// Acceleration limits (rad/s²) per joint: 2.0, baxter_moveit_config's joint_limits.yaml.
+    pub acceleration_limits: Vec<f64>,
+    /// Jerk limits (rad/s³) per joint. Baxter publishes none; 10 rad/s³ reaches the full
+    /// acceleration in 0.2 s, smooth at the 100 Hz command rate.
+    pub jerk_limits: Vec<f64>,
+}
+
+impl Default for ExecutorConfig {
+    fn default() -> Self {
+        ExecutorConfig {
+            velocity_limits: Vec::new(),
+            velocity_scale: 1.0,
+            acceleration_limits: vec![2.0; 7],
+            jerk_limits: vec![10.0; 7],
+        }
+    }
+}
+
+impl ExecutorConfig {
+    /// Per joint (velocity, acceleration, jerk) limits, given the URDF's velocity limits.
+    pub fn joint_limits(&self, urdf_velocity: &[f64; 7]) -> [[f64; 3]; 7] {
+        std::array::from_fn(|k| {
+            let v = self.velocity_limits.get(k).copied().unwrap_or(urdf_velocity[k] * self.velocity_scale);
+            [v, self.acceleration_limits[k], self.jerk_limits[k]]
+        })
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let lists = [
+            ("executor.velocity_limits", &self.velocity_limits, true),
+            ("executor.acceleration_limits", &self.acceleration_limits, false),
+            ("executor.jerk_limits", &self.jerk_limits, false),
+        ];
+        for (key, list, may_be_empty) in lists {
+            if !(list.len() == 7 || (may_be_empty && list.is_empty())) {
+                let allowed = if may_be_empty { "7 values (or none: the URDF's)" } else { "7 values" };
+                return Err(format!("{key} has {} values; it needs {allowed}, one per joint s0 … w2", list.len()));
+            }
+            if let Some((k, v)) = list.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v > 0.0)) {
+                return Err(format!("{key}[{k}] = {v} must be positive"));
+            }
+        }
+        if !(self.velocity_scale > 0.0 && self.velocity_scale <= 1.0) {
+            return Err(format!("executor.velocity_scale = {} must be in (0, 1]", self.velocity_scale));
+        }
+        Ok(())
+    }
+}
+
 /// A config file that cannot be used.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{file}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
@@ -407,7 +465,8 @@ impl Config {
                 pl.iterations, pl.max_actions, pl.threads
             ));
         }
-        non_negative("planner.uct_c", pl.uct_c)
+        non_negative("planner.uct_c", pl.uct_c)?;
+        self.executor.validate()
     }
 
     /// Reads a TOML config file.

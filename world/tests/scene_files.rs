@@ -191,6 +191,19 @@ fn a_config_file_overrides_defaults_and_refuses_typos() {
 }
 
 #[test]
+fn executor_limits_default_to_the_urdf_velocities_and_moveit_acceleration() {
+    let urdf = [2.0, 2.0, 2.0, 2.0, 4.0, 4.0, 4.0];
+    let limits = Config::default().executor.joint_limits(&urdf);
+    assert_eq!(limits[0], [2.0, 2.0, 10.0]);
+    assert_eq!(limits[6], [4.0, 2.0, 10.0]);
+    let c = Config::from_toml("[executor]\nvelocity_scale = 0.5\njerk_limits = [5, 5, 5, 5, 5, 5, 20]\n", "c.toml").unwrap();
+    let limits = c.executor.joint_limits(&urdf);
+    assert_eq!(limits[6], [2.0, 2.0, 20.0]);
+    let c = Config::from_toml("[executor]\nvelocity_limits = [1, 1, 1, 1, 1, 1, 1.5]\n", "c.toml").unwrap();
+    assert_eq!(c.executor.joint_limits(&urdf)[6][0], 1.5);
+}
+
+#[test]
 fn an_object_under_the_pusher_at_its_start_is_refused() {
     // The tip starts at (0.72, -0.30); its finger reaches back 9.5 cm at 1.25 cm half-width.
     let e = toml(&format!("{TARGET}[[obstacles]]\nposition = [0.72, -0.30]\n")).unwrap_err();
@@ -209,6 +222,9 @@ fn unusable_config_values_are_refused_by_key() {
         ("[pusher]\nspeed = -0.1\n", "pusher.speed"),
         ("[feasibility]\ntopple_angle_deg = 120.0\n", "feasibility.topple_angle_deg"),
         ("[shelf]\nfront_x = 1.5\n", "shelf.back_x - shelf.front_x"),
+        ("[executor]\njerk_limits = [10.0, 10.0]\n", "executor.jerk_limits has 2 values"),
+        ("[executor]\nacceleration_limits = [2, 2, 2, -2, 2, 2, 2]\n", "executor.acceleration_limits[3] = -2"),
+        ("[executor]\nvelocity_scale = 1.5\n", "executor.velocity_scale"),
     ] {
         let e = Config::from_toml(text, "c.toml").unwrap_err();
         assert!(e.to_string().contains(key), "{text:?}: {e}");

@@ -6,6 +6,7 @@
 
 pub mod chart;
 pub mod diagram;
+pub mod lines;
 
 use world::config::PusherConfig;
 use world::footprint::{rect_corners, Footprint, Vec2};
