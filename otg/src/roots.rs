@@ -76,6 +76,30 @@ fn bracketed(c: &[f64], mut lo: f64, mut hi: f64, mut f_lo: f64) -> f64 {
     x
 }
 
+/// Roots of c0 + c1 x + c2 x² in [lo, hi], by the cancellation-free form of the formula; a
+/// discriminant negative by rounding only is a double root.
+fn quadratic(c0: f64, c1: f64, c2: f64, lo: f64, hi: f64) -> Roots {
+    let mut out = Roots::default();
+    let mut disc = c1 * c1 - 4.0 * c2 * c0;
+    if disc < 0.0 {
+        if -disc > 64.0 * f64::EPSILON * (c1 * c1 + (4.0 * c2 * c0).abs()) {
+            return out;
+        }
+        disc = 0.0;
+    }
+    let q = -0.5 * (c1 + disc.sqrt().copysign(c1));
+    let (mut a, mut b) = (q / c2, if q != 0.0 { c0 / q } else { q / c2 });
+    if a > b {
+        std::mem::swap(&mut a, &mut b);
+    }
+    for x in [a, b] {
+        if x >= lo && x <= hi {
+            out.push(x);
+        }
+    }
+    out
+}
+
 /// Real roots of `c[0] + c[1] x + ... + c[n] x^n` in `[lo, hi]`, n ≤ 4.
 pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
     let mut out = Roots::default();
@@ -98,6 +122,7 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
             }
             return out;
         }
+        3 => return quadratic(c[0], c[1], c[2], lo, hi),
         _ => {}
     }
     let mut derivative = [0.0; 4];

@@ -85,22 +85,27 @@ fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f6
     (tc, s.p - target.p, seg)
 }
 
-const GRID: usize = 24;
+/// Velocities sampled on the first pass, and on the second should the first find no root.
+const COARSE: usize = 10;
+const FINE: usize = 80;
 
 /// A profile from `s0` to `target` lasting `duration`: a member of the cruise family, or
 /// failing that (moving targets whose fastest profile never passes zero acceleration) the
 /// fastest profile under a lower jerk limit chosen to last `duration`.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
-    cruise_family(s0, target, duration, lim).or_else(|| reduced_jerk(s0, target, duration, lim))
+    cruise_family::<COARSE>(s0, target, duration, lim)
+        .or_else(|| cruise_family::<FINE>(s0, target, duration, lim))
+        .or_else(|| reduced_jerk(s0, target, duration, lim))
 }
 
-fn cruise_family(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
+fn cruise_family<const GRID: usize>(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
     // A grid over the velocity range, and the velocities where either change of velocity is
     // shortest (the family's cruise time is longest near them: short motions live there).
     let j = lim.j_max;
     let natural_first = s0.v + s0.a * s0.a.abs() / (2.0 * j);
     let natural_second = target.v - target.a * target.a.abs() / (2.0 * j);
-    let mut samples = [0.0; GRID + 6];
+    let mut buffer = [0.0; FINE + 6];
+    let samples = &mut buffer[..GRID + 6];
     for (i, x) in samples.iter_mut().take(GRID + 1).enumerate() {
         *x = lim.v_min + (lim.v_max - lim.v_min) * i as f64 / GRID as f64;
     }
@@ -111,7 +116,7 @@ fn cruise_family(s0: State, target: State, duration: f64, lim: &Limits) -> Optio
     samples.sort_by(f64::total_cmp);
 
     let mut previous: Option<(f64, f64, f64)> = None;
-    for &vc in &samples {
+    for &vc in samples.iter() {
         let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
         if tc >= 0.0 && err == 0.0 {
             if let Some(seg) = check(s0, seg, target, lim) {

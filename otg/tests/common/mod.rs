@@ -71,11 +71,15 @@ fn state_within(rng: &mut Rng, lim: &Limits, p: f64, arriving: bool) -> State {
 }
 
 pub fn problem(rng: &mut Rng, kind: Kind) -> Problem<DOF> {
+    // A quarter of the problems have asymmetric limits (the C++ wrapper compares the rest).
+    let asymmetric = rng.chance(0.25);
+    problem_with(rng, kind, asymmetric)
+}
+
+pub fn problem_with(rng: &mut Rng, kind: Kind, asymmetric: bool) -> Problem<DOF> {
     let mut current = [State::default(); DOF];
     let mut target = [State::default(); DOF];
     let mut lims = [Limits::symmetric(1.0, 1.0, 1.0); DOF];
-    // A quarter of the problems have asymmetric limits (the C++ wrapper compares the rest).
-    let asymmetric = rng.chance(0.25);
     for d in 0..DOF {
         let lim = limits(rng, kind, asymmetric);
         lims[d] = lim;
