@@ -53,7 +53,7 @@ fn rounding(c: &[f64], x: f64) -> f64 {
 }
 
 /// A root of `c` in `[lo, hi]`, where the values at the ends have opposite signs.
-fn bracketed(c: &[f64], mut lo: f64, mut hi: f64, mut f_lo: f64) -> f64 {
+fn bracketed(c: &[f64], mut lo: f64, mut hi: f64, mut f_lo: f64, tolerance: f64) -> f64 {
     let mut x = 0.5 * (lo + hi);
     for _ in 0..80 {
         let (f, df) = eval_with_derivative(c, x);
@@ -68,7 +68,7 @@ fn bracketed(c: &[f64], mut lo: f64, mut hi: f64, mut f_lo: f64) -> f64 {
         }
         let newton = x - f / df;
         let next = if df != 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-        if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE) || hi - lo <= f64::EPSILON * hi.abs() {
+        if (next - x).abs() <= tolerance * x.abs().max(f64::MIN_POSITIVE) || hi - lo <= f64::EPSILON * hi.abs() {
             return next;
         }
         x = next;
@@ -100,8 +100,14 @@ fn quadratic(c0: f64, c1: f64, c2: f64, lo: f64, hi: f64) -> Roots {
     out
 }
 
-/// Real roots of `c[0] + c[1] x + ... + c[n] x^n` in `[lo, hi]`, n ≤ 4.
+/// Real roots of `c[0] + c[1] x + ... + c[n] x^n` in `[lo, hi]`, n ≤ 4, to a few ulps.
 pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
+    roots_to(c, lo, hi, 2.0 * f64::EPSILON)
+}
+
+/// As `roots_in`, each root to the relative `tolerance`. Critical points only split the
+/// interval into monotonic pieces and need far less than the roots themselves.
+fn roots_to(c: &[f64], lo: f64, hi: f64, tolerance: f64) -> Roots {
     let mut out = Roots::default();
     if !(lo <= hi) || !lo.is_finite() || !hi.is_finite() {
         return out;
@@ -129,7 +135,7 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
     for k in 1..n {
         derivative[k - 1] = c[k] * k as f64;
     }
-    let critical = roots_in(&derivative[..n - 1], lo, hi);
+    let critical = roots_to(&derivative[..n - 1], lo, hi, 1e-9);
     let mut left = lo;
     let mut f_left = eval(c, lo);
     if f_left.abs() <= rounding(c, lo) {
@@ -139,7 +145,7 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
         let right = if i < critical.len { critical.values[i] } else { hi };
         let f_right = eval(c, right);
         if (f_left < 0.0 && f_right > 0.0) || (f_left > 0.0 && f_right < 0.0) {
-            out.push(bracketed(c, left, right, f_left));
+            out.push(bracketed(c, left, right, f_left, tolerance));
         }
         if f_right.abs() <= rounding(c, right) {
             out.push(right);
