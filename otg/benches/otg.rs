@@ -34,10 +34,7 @@ impl Stats {
         let median = self.times[n / 2];
         let p99 = self.times[(n * 99 / 100).min(n - 1)];
         let worst = self.times[n - 1];
-        format!(
-            "| {name} | {mean:.2} | {median:.2} | {p99:.2} | {worst:.2} | {} |",
-            self.failed
-        )
+        format!("| {name} | {mean:.2} | {median:.2} | {p99:.2} | {worst:.2} | {} |", self.failed)
     }
 }
 

@@ -26,10 +26,12 @@ pub fn brake(v0: f64, a0: f64, lim: &Limits) -> Brake {
         acceleration_brake(v0, a0, lim)
     } else if a0 < lim.a_min {
         acceleration_brake(-v0, -a0, &lim.mirrored()).mirrored()
-    } else if (v0 > lim.v_max && v_at_a_zero(v0, a0, -j) > lim.v_min) || (a0 > 0.0 && v_at_a_zero(v0, a0, j) > lim.v_max)
+    } else if (v0 > lim.v_max && v_at_a_zero(v0, a0, -j) > lim.v_min)
+        || (a0 > 0.0 && v_at_a_zero(v0, a0, j) > lim.v_max)
     {
         velocity_brake(v0, a0, lim)
-    } else if (v0 < lim.v_min && v_at_a_zero(v0, a0, j) < lim.v_max) || (a0 < 0.0 && v_at_a_zero(v0, a0, -j) < lim.v_min)
+    } else if (v0 < lim.v_min && v_at_a_zero(v0, a0, j) < lim.v_max)
+        || (a0 < 0.0 && v_at_a_zero(v0, a0, -j) < lim.v_min)
     {
         velocity_brake(-v0, -a0, &lim.mirrored()).mirrored()
     } else {

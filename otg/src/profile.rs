@@ -154,7 +154,8 @@ impl Brake {
 /// set to zero. Returns the checked segments.
 pub fn check(s0: State, mut seg: Segments, target: State, lim: &Limits) -> Option<Segments> {
     for t in &mut seg.t {
-        if !(*t >= -TIME_TOLERANCE) {
+        // NaN fails too.
+        if t.is_nan() || *t < -TIME_TOLERANCE {
             return None;
         }
         *t = t.max(0.0);

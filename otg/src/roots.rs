@@ -109,7 +109,7 @@ pub fn roots_in(c: &[f64], lo: f64, hi: f64) -> Roots {
 /// interval into monotonic pieces and need far less than the roots themselves.
 fn roots_to(c: &[f64], lo: f64, hi: f64, tolerance: f64) -> Roots {
     let mut out = Roots::default();
-    if !(lo <= hi) || !lo.is_finite() || !hi.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() || lo > hi {
         return out;
     }
     // A vanishing leading coefficient lowers the degree.

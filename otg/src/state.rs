@@ -28,7 +28,6 @@ impl State {
     pub(crate) fn mirrored(self) -> Self {
         Self { p: -self.p, v: -self.v, a: -self.a }
     }
-
 }
 
 /// Kinematic limits of one degree of freedom. Velocity and acceleration may be asymmetric

@@ -124,7 +124,9 @@ fn up(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
 
     // No plateau: x is the middle ramp's duration, the peak follows from the velocity equation.
     {
-        let c2 = -3.0 * a0_4 / 2.0 + 3.0 * a0_2 * af_2 + 6.0 * a0_2 * j * v0 - 6.0 * a0_2 * j * vf - 3.0 * af_4 / 2.0
+        let c2 = -3.0 * a0_4 / 2.0 + 3.0 * a0_2 * af_2 + 6.0 * a0_2 * j * v0
+            - 6.0 * a0_2 * j * vf
+            - 3.0 * af_4 / 2.0
             - 6.0 * af_2 * j * v0
             + 6.0 * af_2 * j * vf
             - 6.0 * j2 * v0_2
@@ -254,4 +256,3 @@ impl Powers {
         Self { j4: j * j * j * j, a0_2, a0_3: a0_2 * a0, a0_4: a0_2 * a0_2, af_2, af_3: af_2 * af, af_4: af_2 * af_2 }
     }
 }
-

@@ -171,7 +171,8 @@ fn reduced_jerk(s0: State, target: State, duration: f64, lim: &Limits) -> Option
     }
     let mut best: Option<Segments> = None;
     for _ in 0..100 {
-        let x = if f_slow.is_finite() { (fast * f_slow - slow * f_fast) / (f_slow - f_fast) } else { 0.5 * (fast + slow) };
+        let x =
+            if f_slow.is_finite() { (fast * f_slow - slow * f_fast) / (f_slow - f_fast) } else { 0.5 * (fast + slow) };
         let x = if x > slow.min(fast) && x < slow.max(fast) { x } else { 0.5 * (fast + slow) };
         let Some((d, seg)) = fastest(x.exp()) else {
             slow = x;
@@ -201,14 +202,7 @@ fn reduced_jerk(s0: State, target: State, duration: f64, lim: &Limits) -> Option
 
 /// Between `inside` (cruise time ≥ 0) and `outside` (< 0): the edge of the family, where the
 /// cruise time is zero, then a root between `inside` and it.
-fn edge(
-    s0: State,
-    target: State,
-    duration: f64,
-    lim: &Limits,
-    inside: (f64, f64),
-    outside: f64,
-) -> Option<Segments> {
+fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64), outside: f64) -> Option<Segments> {
     let (mut lo, mut hi) = (inside.0, outside);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);

@@ -27,9 +27,8 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn calculation_and_online_cycles_allocate_nothing() {
     let mut rng = Rng::new(7);
-    let problems: Vec<_> = (0..500)
-        .map(|i| problem(&mut rng, [Kind::ToRest, Kind::StateToState, Kind::OutsideLimits][i % 3]))
-        .collect();
+    let problems: Vec<_> =
+        (0..500).map(|i| problem(&mut rng, [Kind::ToRest, Kind::StateToState, Kind::OutsideLimits][i % 3])).collect();
     let mut otg = Otg::<DOF>::new(0.001).unwrap();
     let mut out = [State::default(); DOF];
     let before = ALLOCATIONS.load(Ordering::Relaxed);

@@ -85,9 +85,8 @@ fn phase_synchronisation_keeps_a_straight_line_straight() {
         for (trajectory, worst) in [(&t, None), (&time_synced, Some(&mut off_line_time_sync))] {
             let s = trajectory.at_time(time);
             let progress = s[0].p; // dof 0 goes 0 → 1
-            let off = (0..3)
-                .map(|k| (s[k].p - problem.current[k].p - progress * direction[k]).abs())
-                .fold(0.0, f64::max);
+            let off =
+                (0..3).map(|k| (s[k].p - problem.current[k].p - progress * direction[k]).abs()).fold(0.0, f64::max);
             match worst {
                 None => assert!(off < 1e-9, "phase-synchronised motion leaves the line by {off} at {time}"),
                 Some(w) => *w = w.max(off),

@@ -344,7 +344,10 @@ fn otg_with_baxter_limits_and_bad_input() {
         (vec!["otg", "--from", "0", "--to", "1;2", "--limits", "1,2,10"], "--from has 1 degrees of freedom, --to 2"),
         (vec!["otg", "--from", "0", "--to", "1", "--limits", "1,2,0"], "limit j_max is 0"),
         (vec!["otg", "--from", "0", "--to", "1,3", "--limits", "1,2,10"], "target velocity 3 is outside"),
-        (vec!["otg", "--baxter", "up", "--from", "0;0;0;0;0;0;0", "--to", "0;0;0;0;0;0;0"], "\"up\" is not left or right"),
+        (
+            vec!["otg", "--baxter", "up", "--from", "0;0;0;0;0;0;0", "--to", "0;0;0;0;0;0;0"],
+            "\"up\" is not left or right",
+        ),
     ] {
         let out = phim(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -196,7 +196,8 @@ fn executor_limits_default_to_the_urdf_velocities_and_moveit_acceleration() {
     let limits = Config::default().executor.joint_limits(&urdf);
     assert_eq!(limits[0], [2.0, 2.0, 10.0]);
     assert_eq!(limits[6], [4.0, 2.0, 10.0]);
-    let c = Config::from_toml("[executor]\nvelocity_scale = 0.5\njerk_limits = [5, 5, 5, 5, 5, 5, 20]\n", "c.toml").unwrap();
+    let c = Config::from_toml("[executor]\nvelocity_scale = 0.5\njerk_limits = [5, 5, 5, 5, 5, 5, 20]\n", "c.toml")
+        .unwrap();
     let limits = c.executor.joint_limits(&urdf);
     assert_eq!(limits[6], [2.0, 2.0, 20.0]);
     let c = Config::from_toml("[executor]\nvelocity_limits = [1, 1, 1, 1, 1, 1, 1.5]\n", "c.toml").unwrap();

@@ -7,6 +7,24 @@ use otg::{Limits, Problem, State, Trajectory};
 
 pub const DOF: usize = 7;
 
+/// Both references' inputs have the same field names (Vec in one, an array-or-vec in the other).
+macro_rules! fill_input {
+    ($input:expr, $p:expr) => {
+        for k in 0..DOF {
+            let (s, t, l) = ($p.current[k], $p.target[k], &$p.limits[k]);
+            $input.current_position[k] = s.p;
+            $input.current_velocity[k] = s.v;
+            $input.current_acceleration[k] = s.a;
+            $input.target_position[k] = t.p;
+            $input.target_velocity[k] = t.v;
+            $input.target_acceleration[k] = t.a;
+            $input.max_velocity[k] = l.v_max;
+            $input.max_acceleration[k] = l.a_max;
+            $input.max_jerk[k] = l.j_max;
+        }
+    };
+}
+
 /// SplitMix64: the same problems on every machine.
 pub struct Rng(u64);
 
@@ -64,7 +82,8 @@ pub fn limits(rng: &mut Rng, kind: Kind, asymmetric: bool) -> Limits {
 fn state_within(rng: &mut Rng, lim: &Limits, p: f64, arriving: bool) -> State {
     let a = rng.uniform(lim.a_min, lim.a_max) * 0.9;
     let reserve = a * a / (2.0 * lim.j_max);
-    let (lo, hi) = if (a > 0.0) != arriving { (lim.v_min, lim.v_max - reserve) } else { (lim.v_min + reserve, lim.v_max) };
+    let (lo, hi) =
+        if (a > 0.0) != arriving { (lim.v_min, lim.v_max - reserve) } else { (lim.v_min + reserve, lim.v_max) };
     let v = if lo < hi { rng.uniform(lo, hi) } else { 0.0 };
     let a = if lo < hi { a } else { 0.0 };
     State::new(p, v, a)
@@ -150,18 +169,7 @@ impl CppRuckig {
         if p.limits.iter().any(|l| l.v_min != -l.v_max || l.a_min != -l.a_max) {
             return false;
         }
-        let input = &mut self.input;
-        fill(p, |k, s, t, l| {
-            input.current_position[k] = s.p;
-            input.current_velocity[k] = s.v;
-            input.current_acceleration[k] = s.a;
-            input.target_position[k] = t.p;
-            input.target_velocity[k] = t.v;
-            input.target_acceleration[k] = t.a;
-            input.max_velocity[k] = l.v_max;
-            input.max_acceleration[k] = l.a_max;
-            input.max_jerk[k] = l.j_max;
-        });
+        fill_input!(self.input, p);
         true
     }
 
@@ -179,12 +187,6 @@ impl CppRuckig {
     }
 }
 
-fn fill(p: &Problem<DOF>, mut f: impl FnMut(usize, State, State, &Limits)) {
-    for k in 0..DOF {
-        f(k, p.current[k], p.target[k], &p.limits[k]);
-    }
-}
-
 /// rsruckig's duration (the pure-Rust port).
 pub struct RsRuckig {
     otg: rsruckig::prelude::Ruckig<DOF, rsruckig::prelude::ThrowErrorHandler>,
@@ -199,18 +201,7 @@ impl RsRuckig {
     }
 
     pub fn duration(&mut self, p: &Problem<DOF>) -> Option<f64> {
-        let input = &mut self.input;
-        fill(p, |k, s, t, l| {
-            input.current_position[k] = s.p;
-            input.current_velocity[k] = s.v;
-            input.current_acceleration[k] = s.a;
-            input.target_position[k] = t.p;
-            input.target_velocity[k] = t.v;
-            input.target_acceleration[k] = t.a;
-            input.max_velocity[k] = l.v_max;
-            input.max_acceleration[k] = l.a_max;
-            input.max_jerk[k] = l.j_max;
-        });
+        fill_input!(self.input, p);
         let asymmetric = p.limits.iter().any(|l| l.v_min != -l.v_max || l.a_min != -l.a_max);
         if asymmetric {
             let mut vmin = rsruckig::prelude::DataArrayOrVec::<f64, DOF>::new(None, 0.0);
@@ -219,11 +210,11 @@ impl RsRuckig {
                 vmin[k] = p.limits[k].v_min;
                 amin[k] = p.limits[k].a_min;
             }
-            input.min_velocity = Some(vmin);
-            input.min_acceleration = Some(amin);
+            self.input.min_velocity = Some(vmin);
+            self.input.min_acceleration = Some(amin);
         } else {
-            input.min_velocity = None;
-            input.min_acceleration = None;
+            self.input.min_velocity = None;
+            self.input.min_acceleration = None;
         }
         match self.otg.calculate(&self.input, &mut self.trajectory) {
             Ok(_) => Some(self.trajectory.get_duration()),

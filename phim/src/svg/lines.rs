@@ -70,12 +70,8 @@ pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits
             }
             // At most ~2,000 points a line: enough for the eye, small files.
             let step = (times.len() / 2000).max(1);
-            let points: Vec<String> = times
-                .iter()
-                .zip(&s[panel])
-                .step_by(step)
-                .map(|(&t, &v)| format!("{:.1},{:.1}", x(t), y(v)))
-                .collect();
+            let points: Vec<String> =
+                times.iter().zip(&s[panel]).step_by(step).map(|(&t, &v)| format!("{:.1},{:.1}", x(t), y(v))).collect();
             out += &format!(
                 "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>\n",
                 points.join(" ")
