@@ -75,34 +75,17 @@ impl<const N: usize> Problem<N> {
                 return Err(bounds("the target position is outside them"));
             }
             let t = self.target[dof];
-            if t.v > lim.v_max || t.v < lim.v_min {
-                return Err(OtgError::TargetOutsideLimits {
-                    dof,
-                    field: "velocity",
-                    value: t.v,
-                    min: lim.v_min,
-                    max: lim.v_max,
-                });
-            }
             // Arriving with an acceleration means the velocity was lower (higher) just before.
             let before = t.v - t.a * t.a.abs() / (2.0 * lim.j_max);
-            if before > lim.v_max + 1e-12 || before < lim.v_min - 1e-12 {
-                return Err(OtgError::TargetOutsideLimits {
-                    dof,
-                    field: "velocity before arriving with its acceleration",
-                    value: before,
-                    min: lim.v_min,
-                    max: lim.v_max,
-                });
-            }
-            if t.a > lim.a_max || t.a < lim.a_min {
-                return Err(OtgError::TargetOutsideLimits {
-                    dof,
-                    field: "acceleration",
-                    value: t.a,
-                    min: lim.a_min,
-                    max: lim.a_max,
-                });
+            let checks = [
+                ("velocity", t.v, lim.v_min, lim.v_max, 0.0),
+                ("velocity before arriving with its acceleration", before, lim.v_min, lim.v_max, 1e-12),
+                ("acceleration", t.a, lim.a_min, lim.a_max, 0.0),
+            ];
+            for (field, value, min, max, slack) in checks {
+                if value > max + slack || value < min - slack {
+                    return Err(OtgError::TargetOutsideLimits { dof, field, value, min, max });
+                }
             }
         }
         if let Some(d) = self.minimum_duration {

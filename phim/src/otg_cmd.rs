@@ -159,33 +159,33 @@ fn solve<const N: usize>(
     problem.synchronization = sync;
     let trajectory = Trajectory::calculate(&problem)?;
     println!("duration: {}", trajectory.duration);
+    if !args.csv {
+        for k in 0..N {
+            let (lo, hi) = trajectory.profiles[k].position_extremes();
+            println!("dof {k}: {:.6} → {:.6}, position range [{lo:.6}, {hi:.6}]", from[k].p, to[k].p);
+        }
+    }
+    if !args.csv && args.svg.is_none() {
+        return Ok(());
+    }
     let samples = (trajectory.duration / args.dt).ceil() as usize;
     if samples > 10_000_000 {
         return Err(Failure(format!("{samples} samples at --dt {}: use a larger --dt", args.dt)));
     }
+    // Sampled once, for the CSV and the picture alike.
     let times: Vec<f64> = (0..=samples).map(|i| (i as f64 * args.dt).min(trajectory.duration)).collect();
+    let states: Vec<[State; N]> = times.iter().map(|&t| trajectory.at_time(t)).collect();
     if args.csv {
         let header: Vec<String> = (0..N).map(|k| format!("p{k},v{k},a{k}")).collect();
         println!("t,{}", header.join(","));
-        for &t in &times {
-            let s = trajectory.at_time(t);
+        for (t, s) in times.iter().zip(&states) {
             let row: Vec<String> = s.iter().map(|s| format!("{},{},{}", s.p, s.v, s.a)).collect();
             println!("{t},{}", row.join(","));
         }
-    } else {
-        for k in 0..N {
-            let p = &trajectory.profiles[k];
-            let (lo, hi) = p.position_extremes();
-            println!("dof {k}: {:.6} → {:.6}, position range [{lo:.6}, {hi:.6}]", from[k].p, to[k].p);
-        }
     }
     if let Some(path) = &args.svg {
-        let series: Vec<[Vec<f64>; 3]> = (0..N)
-            .map(|k| {
-                let s: Vec<State> = times.iter().map(|&t| trajectory.at_time(t)[k]).collect();
-                [s.iter().map(|s| s.p).collect(), s.iter().map(|s| s.v).collect(), s.iter().map(|s| s.a).collect()]
-            })
-            .collect();
+        let series: Vec<[Vec<f64>; 3]> =
+            (0..N).map(|k| [0, 1, 2].map(|q| states.iter().map(|s| [s[k].p, s[k].v, s[k].a][q]).collect())).collect();
         let svg = crate::svg::lines::kinematics(&times, &series, lims, trajectory.duration);
         crate::write_file(path, &svg)?;
     }

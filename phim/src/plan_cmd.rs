@@ -117,15 +117,7 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
                 .map(|w| format!("({:.4}, {:.4})", w[0], w[1]))
                 .collect::<Vec<_>>()
                 .join(" -> ");
-            println!(
-                "  {}. r = {:.4}, sweep {:?}, cluster {:?}: tip {tip_path}; {} out of Π, reward {}",
-                k + 1,
-                a.action.radius,
-                a.action.direction,
-                a.action.cluster,
-                a.removed,
-                a.reward
-            );
+            println!("  {}. {}; tip {tip_path}", k + 1, a.summary());
         }
     }
     Ok(plan.success)

@@ -23,6 +23,16 @@ pub struct PlannedAction {
     pub objects: Vec<ObjectPose>,
 }
 
+impl PlannedAction {
+    /// One line for people: radius, direction, cluster, obstacles out of Π and reward.
+    pub fn summary(&self) -> String {
+        format!(
+            "r = {:.4} m, sweep {:?}, cluster {:?}, {} obstacle(s) out of Π, reward {}",
+            self.action.radius, self.action.direction, self.action.cluster, self.removed, self.reward
+        )
+    }
+}
+
 /// Why the search stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

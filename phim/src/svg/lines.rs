@@ -6,7 +6,7 @@ const COLOURS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd
 /// acceleration limits dashed.
 pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits], duration: f64) -> String {
     let (left, width, panel_h, gap) = (70.0, 640.0, 170.0, 40.0);
-    let total_h = 40.0 + 3.0 * (panel_h + gap) + 20.0;
+    let total_h = 40.0 + 3.0 * (panel_h + gap) + 30.0;
     let mut out = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{total_h:.0}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
         left + width + 120.0
@@ -84,10 +84,10 @@ pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits
         out += &format!(
             "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{t:.3}</text>\n",
             left + t / t_max * width,
-            bottom - 14.0
+            bottom
         );
     }
-    let bottom = bottom + 4.0;
+    let bottom = bottom + 16.0;
     out += &format!("<text x=\"{}\" y=\"{bottom}\" text-anchor=\"middle\">time (s)</text>\n", left + width / 2.0);
     for (k, _) in series.iter().enumerate() {
         out += &format!(

@@ -242,15 +242,7 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
             y + 5.0,
             k + 1
         );
-        caption.push(format!(
-            "{}: r = {:.3} m, sweep {:?}, cluster {:?}, {} obstacle(s) out of Π, reward {}",
-            k + 1,
-            a.action.radius,
-            a.action.direction,
-            a.action.cluster,
-            a.removed,
-            a.reward
-        ));
+        caption.push(format!("{}: {}", k + 1, a.summary()));
     }
     v.finish(&caption)
 }
