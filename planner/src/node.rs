@@ -76,6 +76,7 @@ pub fn to_wire(plan: &Plan, id: u64, perception_seq: u64) -> Box<shm_types::Plan
         perception_seq,
         count: 0,
         success: plan.success as u32,
+        replan_seq: 0,
         actions: [empty; MAX_ACTIONS],
     });
     let fits = plan.actions.len() <= MAX_ACTIONS
@@ -107,8 +108,11 @@ pub struct PlannerNode {
     template: Scene,
     latest: Option<TagPoses>,
     planned: bool,
-    replan: bool,
+    /// The replan request to answer.
+    replan: Option<ReplanRequest>,
     next_id: u64,
+    /// The seq of the last replan request answered.
+    answered: Option<u64>,
     /// Messages dropped because they failed validation.
     pub rejected: usize,
 }
@@ -122,8 +126,9 @@ impl PlannerNode {
             template,
             latest: None,
             planned: false,
-            replan: false,
+            replan: None,
             next_id: 1,
+            answered: None,
             rejected: 0,
         }
     }
@@ -137,26 +142,39 @@ impl PlannerNode {
         Ok(())
     }
 
-    /// The executor asks for a new plan.
+    /// The executor asks for a new plan (the latest request is answered; one already
+    /// answered, by its seq, is not answered again).
     pub fn on_replan(&mut self, request: &ReplanRequest) -> Result<(), WireError> {
         request.validate().inspect_err(|_| self.rejected += 1)?;
-        self.replan = true;
+        if self.answered != Some(request.seq) {
+            self.replan = Some(*request);
+        }
         Ok(())
     }
 
     /// Plans when it is time to: the first valid frame, or a replan request. Returns the
     /// wire plan (possibly one saying no plan was found), or the frame's problem.
     pub fn poll(&mut self) -> Option<Result<Box<shm_types::Plan>, FrameError>> {
-        if self.planned && !self.replan {
+        if self.planned && self.replan.is_none() {
             return None;
         }
         let tags = self.latest?;
-        self.replan = false;
-        let scene = match scene_from_tags(&self.template, &tags, &self.config) {
+        let request = self.replan.take();
+        // The new plan starts where the gripper is, unless the stick would start inside an
+        // object there (the planner's stick is wider than the real finger): then from the
+        // template's start, and the executor moves the gripper there first.
+        let from_tip = request.filter(|r| r.has_tip == 1).and_then(|r| {
+            let mut template = self.template.clone();
+            template.pusher.tip = r.tip;
+            scene_from_tags(&template, &tags, &self.config).ok()
+        });
+        let scene = match from_tip.map_or_else(|| scene_from_tags(&self.template, &tags, &self.config), Ok) {
             Ok(s) => s,
             Err(e) => {
-                // This frame cannot be planned on; wait for the next one.
+                // This frame cannot be planned on; wait for the next one, the request
+                // still to answer.
                 self.latest = None;
+                self.replan = request;
                 return Some(Err(e));
             }
         };
@@ -167,7 +185,12 @@ impl PlannerNode {
         };
         let id = self.next_id;
         self.next_id += 1;
-        Some(Ok(to_wire(&plan, id, tags.seq)))
+        let mut wire = to_wire(&plan, id, tags.seq);
+        if let Some(r) = request {
+            wire.replan_seq = r.seq;
+            self.answered = Some(r.seq);
+        }
+        Some(Ok(wire))
     }
 }
 

@@ -34,6 +34,28 @@ pub mod mode {
     pub const HOLD: u32 = 1;
 }
 
+/// `JointCommand::gripper` codes.
+pub mod gripper {
+    /// Fingers closed: the pushing finger, or holding a grasped object.
+    pub const CLOSED: u32 = 0;
+    pub const OPEN: u32 = 1;
+}
+
+/// `ExecutorStatus::hold` codes: why the executor holds.
+pub mod hold {
+    pub const NONE: u32 = 0;
+    /// No plan yet, or waiting for the answer to a replan request.
+    pub const NO_PLAN: u32 = 1;
+    /// The latest perception frame is older than the staleness limit (0.5 s).
+    pub const STALE_PERCEPTION: u32 = 2;
+    /// The last message received failed validation.
+    pub const INVALID_MESSAGE: u32 = 3;
+    /// The trajectory generator found no profile (the arm stops).
+    pub const NO_TRAJECTORY: u32 = 4;
+    /// A motion of the plan is out of the arm's reach.
+    pub const UNREACHABLE: u32 = 5;
+}
+
 /// `ExecutorStatus::state` codes.
 pub mod state {
     pub const IDLE: u32 = 0;
@@ -48,6 +70,9 @@ pub mod reason {
     pub const DRIFT: u32 = 0;
     pub const PATH_NOT_CLEAR: u32 = 1;
     pub const OPERATOR: u32 = 2;
+    /// The executor has no plan (it started after the planner's first one, or the
+    /// planner restarted).
+    pub const NO_PLAN: u32 = 3;
 }
 
 /// One detected tag: an object or a wall, in the robot's base frame (m, rad).
@@ -121,6 +146,8 @@ pub struct Plan {
     pub count: u32,
     /// 1 when the planner found a plan, 0 when it found none (then `count` is 0).
     pub success: u32,
+    /// The `ReplanRequest::seq` this plan answers; 0 for a plan made unasked.
+    pub replan_seq: u64,
     pub actions: [PlanAction; MAX_ACTIONS],
 }
 
@@ -135,6 +162,9 @@ pub struct JointCommand {
     pub arm: u32,
     /// A [`mode`] code.
     pub mode: u32,
+    /// A [`gripper`] code.
+    pub gripper: u32,
+    pub _reserved: u32,
     pub positions: [f64; ARM_JOINTS],
     pub velocities: [f64; ARM_JOINTS],
     pub accelerations: [f64; ARM_JOINTS],
@@ -164,7 +194,16 @@ pub struct ExecutorStatus {
     pub state: u32,
     /// The action being executed (or next).
     pub action_index: u32,
-    /// The largest distance of an object from where the plan expected it (m).
+    /// Actions in the plan.
+    pub action_count: u32,
+    /// A [`hold`] code: why the arm holds (when `state` is HOLDING).
+    pub hold: u32,
+    /// Replan requests sent so far.
+    pub replans: u32,
+    /// Messages rejected by validation so far.
+    pub rejected: u32,
+    /// The largest distance of an object from where the plan expected it (m), measured
+    /// after the last completed action.
     pub max_drift: f64,
 }
 
@@ -177,11 +216,14 @@ pub struct ReplanRequest {
     pub stamp_ns: u64,
     /// A [`reason`] code.
     pub reason: u32,
-    pub _reserved: u32,
+    /// 1 when `tip` holds where the gripper's tip is: the new plan starts there.
+    pub has_tip: u32,
     /// The drift that triggered it (m).
     pub drift: f64,
     /// The plan being executed.
     pub plan_id: u64,
+    /// The gripper tip's position in the table plane (m, base frame).
+    pub tip: [f64; 2],
 }
 
 impl TagPoses {

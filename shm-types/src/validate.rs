@@ -22,6 +22,21 @@ fn finite(message: &'static str, field: impl Fn() -> String, values: &[f64]) -> 
     }
 }
 
+/// Positions farther than this from the robot's base are not of this world (m): a wrong
+/// unit or a corrupt value.
+pub const MAX_DISTANCE: f64 = 10.0;
+/// Joint values beyond this are corrupt (rad or m); the arm's own limits are the
+/// executor's to check.
+pub const MAX_JOINT: f64 = 10.0;
+
+fn within(message: &'static str, field: impl Fn() -> String, values: &[f64], max: f64) -> Result<(), WireError> {
+    finite(message, &field, values)?;
+    match values.iter().find(|v| v.abs() > max) {
+        Some(&value) => Err(WireError::OutOfRange { message, field: field(), value, min: -max, max }),
+        None => Ok(()),
+    }
+}
+
 fn count(message: &'static str, field: &'static str, count: u32, max: usize) -> Result<usize, WireError> {
     if count as usize > max {
         Err(WireError::TooMany { message, field, count, max })
@@ -44,7 +59,8 @@ impl TagPoses {
         let n = count(M, "count", self.count, MAX_TAGS)?;
         for (i, t) in self.tags[..n].iter().enumerate() {
             code(M, || format!("tags[{i}].role"), t.role, &[role::TARGET, role::OBSTACLE, role::WALL])?;
-            finite(M, || format!("tags[{i}]"), &[t.x, t.y, t.z, t.yaw, t.quality])?;
+            finite(M, || format!("tags[{i}]"), &[t.yaw, t.quality])?;
+            within(M, || format!("tags[{i}]"), &[t.x, t.y, t.z], MAX_DISTANCE)?;
             if !(0.0..=1.0).contains(&t.quality) {
                 return Err(WireError::OutOfRange {
                     message: M,
@@ -69,10 +85,11 @@ impl Plan {
             let o = count(M, "actions[].object_count", a.object_count, MAX_OBJECTS)?;
             finite(M, || format!("actions[{i}].yaw"), &[a.yaw])?;
             for (k, p) in a.waypoints[..w].iter().enumerate() {
-                finite(M, || format!("actions[{i}].waypoints[{k}]"), p)?;
+                within(M, || format!("actions[{i}].waypoints[{k}]"), p, MAX_DISTANCE)?;
             }
             for (k, e) in a.expected[..o].iter().enumerate() {
-                finite(M, || format!("actions[{i}].expected[{k}]"), &[e.x, e.y, e.yaw])?;
+                finite(M, || format!("actions[{i}].expected[{k}].yaw"), &[e.yaw])?;
+                within(M, || format!("actions[{i}].expected[{k}]"), &[e.x, e.y], MAX_DISTANCE)?;
             }
         }
         Ok(())
@@ -84,7 +101,8 @@ impl JointCommand {
         const M: &str = "JointCommand";
         code(M, || "arm".into(), self.arm, &[arm::LEFT, arm::RIGHT])?;
         code(M, || "mode".into(), self.mode, &[mode::POSITION, mode::HOLD])?;
-        finite(M, || "positions".into(), &self.positions)?;
+        code(M, || "gripper".into(), self.gripper, &[gripper::CLOSED, gripper::OPEN])?;
+        within(M, || "positions".into(), &self.positions, MAX_JOINT)?;
         finite(M, || "velocities".into(), &self.velocities)?;
         finite(M, || "accelerations".into(), &self.accelerations)
     }
@@ -94,7 +112,7 @@ impl JointState {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "JointState";
         code(M, || "arm".into(), self.arm, &[arm::LEFT, arm::RIGHT])?;
-        finite(M, || "positions".into(), &self.positions)?;
+        within(M, || "positions".into(), &self.positions, MAX_JOINT)?;
         finite(M, || "velocities".into(), &self.velocities)
     }
 }
@@ -109,6 +127,13 @@ impl ExecutorStatus {
             &[state::IDLE, state::EXECUTING, state::HOLDING, state::DONE, state::FAILED],
         )?;
         count(M, "action_index", self.action_index, MAX_ACTIONS)?;
+        count(M, "action_count", self.action_count, MAX_ACTIONS)?;
+        code(
+            M,
+            || "hold".into(),
+            self.hold,
+            &[hold::NONE, hold::NO_PLAN, hold::STALE_PERCEPTION, hold::INVALID_MESSAGE, hold::NO_TRAJECTORY, hold::UNREACHABLE],
+        )?;
         finite(M, || "max_drift".into(), &[self.max_drift])
     }
 }
@@ -116,7 +141,14 @@ impl ExecutorStatus {
 impl ReplanRequest {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "ReplanRequest";
-        code(M, || "reason".into(), self.reason, &[reason::DRIFT, reason::PATH_NOT_CLEAR, reason::OPERATOR])?;
-        finite(M, || "drift".into(), &[self.drift])
+        code(
+            M,
+            || "reason".into(),
+            self.reason,
+            &[reason::DRIFT, reason::PATH_NOT_CLEAR, reason::OPERATOR, reason::NO_PLAN],
+        )?;
+        code(M, || "has_tip".into(), self.has_tip, &[0, 1])?;
+        finite(M, || "drift".into(), &[self.drift])?;
+        within(M, || "tip".into(), &self.tip, MAX_DISTANCE)
     }
 }

@@ -7,10 +7,15 @@
 //! robot, the twin stops following when commands stop: a command older than the timeout
 //! (0.2 s) is no longer chased, the arm holds where it is. Time is the caller's: `step`
 //! advances the twin by the physics time step, so a test can run it faster than real time.
+//!
+//! The gripper is two finger boxes that close together (the pushing finger) or open apart.
+//! Closing with the target between the open fingers grasps it: the target becomes a body
+//! the hand carries (rapier's contact model does not hold an object by friction between
+//! two kinematic fingers). Opening again releases it.
 
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 use robot::Chain;
-use shm_types::{arm, mode, role, JointCommand, JointState, TagPoses, WireError};
+use shm_types::{arm, gripper, mode, role, JointCommand, JointState, TagPoses, WireError};
 use world::physics::{KinematicId, PartShape};
 use world::{Config, Scene, ShelfWorld};
 
@@ -19,16 +24,20 @@ use world::{Config, Scene, ShelfWorld};
 pub struct TwinOptions {
     /// A command older than this is no longer followed (s): Baxter's command timeout.
     pub command_timeout: f64,
-    /// The gripper's closed fingers as a box beyond the tool frame: half extents along the
-    /// tool's x, y, z (z along the fingers).
+    /// One finger as a box ending at the tool frame: half extents along the tool's x, y, z
+    /// (z along the finger, y the direction in which the fingers open).
     pub finger_half: [f64; 3],
+    /// Each finger's centre off the tool's axis along y when open (closed: touching).
+    pub open_offset: f64,
     /// The forearm as a cylinder from the w0 joint to the w2 joint.
     pub forearm_radius: f64,
+    /// The wrist and the gripper's body as a cylinder from the w2 joint to the fingers.
+    pub hand_radius: f64,
 }
 
 impl Default for TwinOptions {
     fn default() -> Self {
-        TwinOptions { command_timeout: 0.2, finger_half: [0.012, 0.04, 0.04], forearm_radius: 0.045 }
+        TwinOptions { command_timeout: 0.2, finger_half: [0.04, 0.006, 0.04], open_offset: 0.06, forearm_radius: 0.045, hand_radius: 0.04 }
     }
 }
 
@@ -52,8 +61,14 @@ pub struct Twin {
     /// Twin time (s) and when the last command arrived.
     now: f64,
     commanded_at: Option<f64>,
-    fingers: KinematicId,
+    fingers: [KinematicId; 2],
     forearm: KinematicId,
+    hand: KinematicId,
+    gripper: u32,
+    /// The target's pose in the tool frame while grasped.
+    grasp: Option<Isometry3<f64>>,
+    /// The target's centre height at rest.
+    target_rest_z: f64,
     /// Commands dropped because they failed validation or named the other arm.
     pub rejected: usize,
 }
@@ -77,17 +92,16 @@ impl Twin {
         }
         let mut world = ShelfWorld::new(scene, config)?;
         world.park_pusher();
-        let (fingers_pose, forearm_pose, forearm_half) = link_poses(&chain, &joints, &options);
-        let fingers = world.add_kinematic(
-            PartShape::Box { half: options.finger_half },
-            xyz(&fingers_pose),
-            parts(&fingers_pose.rotation),
-        );
-        let forearm = world.add_kinematic(
-            PartShape::Cylinder { radius: options.forearm_radius, half_length: forearm_half },
-            xyz(&forearm_pose),
-            parts(&forearm_pose.rotation),
-        );
+        let links = link_poses(&chain, &joints, &options, gripper::CLOSED);
+        let fingers = links.fingers.map(|f| {
+            world.add_kinematic(PartShape::Box { half: options.finger_half }, xyz(&f), parts(&f.rotation))
+        });
+        let target_rest_z = world.object_pose(0).map_or(0.0, |(p, _)| p[2]);
+        let mut cylinder = |(pose, half_length): (Isometry3<f64>, f64), radius: f64| {
+            world.add_kinematic(PartShape::Cylinder { radius, half_length }, xyz(&pose), parts(&pose.rotation))
+        };
+        let forearm = cylinder(links.forearm, options.forearm_radius);
+        let hand = cylinder(links.hand, options.hand_radius);
         Ok(Twin {
             world,
             arm: chain,
@@ -100,6 +114,10 @@ impl Twin {
             commanded_at: None,
             fingers,
             forearm,
+            hand,
+            gripper: gripper::CLOSED,
+            grasp: None,
+            target_rest_z,
             rejected: 0,
         })
     }
@@ -114,7 +132,52 @@ impl Twin {
         self.target =
             if c.mode == mode::HOLD { self.joints } else { self.arm.clamp_to_limits(SVector::from(c.positions)) };
         self.commanded_at = Some(self.now);
+        if c.gripper != self.gripper {
+            self.gripper = c.gripper;
+            if c.gripper == gripper::OPEN {
+                self.release();
+            } else {
+                self.try_grasp();
+            }
+        }
         Ok(())
+    }
+
+    /// Closing: the target is grasped when its centre lies between the open fingers, along
+    /// their length, within half its height of the fingers' mid-plane.
+    fn try_grasp(&mut self) {
+        let Some((p, r)) = self.world.object_pose(0) else { return };
+        let tool = self.arm.pose(&self.joints);
+        let target = Isometry3::from_parts(
+            Translation3::new(p[0], p[1], p[2]),
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[3], r[0], r[1], r[2])),
+        );
+        let local = tool.inverse() * target;
+        let c = local.translation.vector;
+        let o = &self.options;
+        let between = c.y.abs() < o.open_offset - o.finger_half[1];
+        let along = c.z <= 0.0 && c.z >= -2.0 * o.finger_half[2];
+        let level = c.x.abs() < o.finger_half[0];
+        if between && along && level {
+            self.grasp = Some(local);
+            self.world.carry_object(0, true);
+        }
+    }
+
+    fn release(&mut self) {
+        if self.grasp.take().is_some() {
+            self.world.carry_object(0, false);
+        }
+    }
+
+    /// Whether the target is in the hand.
+    pub fn holding(&self) -> bool {
+        self.grasp.is_some()
+    }
+
+    /// How far the target's centre is above where it rested (m).
+    pub fn target_lift(&self) -> f64 {
+        self.world.object_pose(0).map_or(0.0, |(p, _)| p[2] - self.target_rest_z)
     }
 
     /// Advances the twin by one physics step.
@@ -129,9 +192,17 @@ impl Twin {
             }
         }
         self.velocities = (self.joints - before) / dt;
-        let (f, a, _) = link_poses(&self.arm, &self.joints, &self.options);
-        self.world.move_kinematic(self.fingers, xyz(&f), parts(&f.rotation));
-        self.world.move_kinematic(self.forearm, xyz(&a), parts(&a.rotation));
+        let links = link_poses(&self.arm, &self.joints, &self.options, self.gripper);
+        for (id, pose) in self.fingers.iter().zip(&links.fingers) {
+            self.world.move_kinematic(*id, xyz(pose), parts(&pose.rotation));
+        }
+        for (id, (pose, _)) in [(self.forearm, links.forearm), (self.hand, links.hand)] {
+            self.world.move_kinematic(id, xyz(&pose), parts(&pose.rotation));
+        }
+        if let Some(local) = self.grasp {
+            let carried = self.arm.pose(&self.joints) * local;
+            self.world.move_object(0, xyz(&carried), parts(&carried.rotation));
+        }
         self.world.step();
         self.now += dt;
     }
@@ -164,10 +235,13 @@ impl Twin {
     /// Every object's true pose as a perception frame (the target first).
     pub fn ground_truth(&self, seq: u64) -> TagPoses {
         let mut f = TagPoses::empty(seq, (self.now * 1e9) as u64);
-        for (k, o) in self.world.object_poses().iter().take(shm_types::MAX_TAGS).enumerate() {
+        // An object that fell off the table is out of the camera's view: no tag.
+        let floor = self.target_rest_z - 0.1;
+        let seen = self.world.object_poses().into_iter().enumerate().filter(|(_, o)| o.z > floor);
+        for (k, (index, o)) in seen.take(shm_types::MAX_TAGS).enumerate() {
             f.tags[k] = shm_types::Tag {
                 id: o.id,
-                role: if k == 0 { role::TARGET } else { role::OBSTACLE },
+                role: if index == 0 { role::TARGET } else { role::OBSTACLE },
                 x: o.position[0],
                 y: o.position[1],
                 z: o.z,
@@ -192,19 +266,32 @@ fn xyz(p: &Isometry3<f64>) -> [f64; 3] {
     [p.translation.x, p.translation.y, p.translation.z]
 }
 
-/// The fingers' box (centred beyond the tool frame) and the forearm's cylinder (from the
-/// w0 joint to the w2 joint, its axis the part's z), and the cylinder's half length.
-fn link_poses(chain: &Chain<7>, q: &SVector<f64, 7>, o: &TwinOptions) -> (Isometry3<f64>, Isometry3<f64>, f64) {
-    let frames = chain.frames(q);
-    let tool = chain.pose(q);
-    // The fingers extend from the tool frame back toward the hand by their length.
-    let fingers =
-        tool * Isometry3::from_parts(Translation3::new(0.0, 0.0, -o.finger_half[2]), UnitQuaternion::identity());
-    let (a, b) = (frames[4].translation.vector, frames[6].translation.vector);
+/// Where the arm's collision parts are.
+struct Links {
+    /// The fingers' boxes: ending at the tool frame, apart along its y by the opening.
+    fingers: [Isometry3<f64>; 2],
+    /// Cylinders (pose with the axis along the part's z, half length): the forearm from
+    /// the w0 joint to the w2 joint, the hand from the w2 joint to the fingers' base.
+    forearm: (Isometry3<f64>, f64),
+    hand: (Isometry3<f64>, f64),
+}
+
+fn cylinder_between(a: Vector3<f64>, b: Vector3<f64>) -> (Isometry3<f64>, f64) {
     let axis = b - a;
     let length = axis.norm().max(1e-6);
     let rotation =
         UnitQuaternion::rotation_between(&Vector3::z(), &(axis / length)).unwrap_or_else(UnitQuaternion::identity);
-    let middle = (a + b) / 2.0;
-    (fingers, Isometry3::from_parts(Translation3::from(middle), rotation), length / 2.0)
+    (Isometry3::from_parts(Translation3::from((a + b) / 2.0), rotation), length / 2.0)
+}
+
+fn link_poses(chain: &Chain<7>, q: &SVector<f64, 7>, o: &TwinOptions, gripper_code: u32) -> Links {
+    let frames = chain.frames(q);
+    let tool = chain.pose(q);
+    let offset = if gripper_code == gripper::OPEN { o.open_offset } else { o.finger_half[1] };
+    let finger = |side: f64| {
+        tool * Isometry3::from_parts(Translation3::new(0.0, side * offset, -o.finger_half[2]), UnitQuaternion::identity())
+    };
+    let base = (tool * nalgebra::Point3::new(0.0, 0.0, -2.0 * o.finger_half[2])).coords;
+    let (w0, w2) = (frames[4].translation.vector, frames[6].translation.vector);
+    Links { fingers: [finger(1.0), finger(-1.0)], forearm: cylinder_between(w0, w2), hand: cylinder_between(w2, base) }
 }

@@ -263,6 +263,29 @@ impl ShelfWorld {
         }
     }
 
+    /// The `k`-th object's pose (the target is 0): position and unit quaternion (x, y, z, w).
+    pub fn object_pose(&self, k: usize) -> Option<([f64; 3], [f64; 4])> {
+        let b = self.physics.bodies.get(self.objects.get(k)?.handle)?;
+        let (t, r) = (b.translation(), b.rotation());
+        Some(([t.x as f64, t.y as f64, t.z as f64], [r.x as f64, r.y as f64, r.z as f64, r.w as f64]))
+    }
+
+    /// Makes the `k`-th object a kinematic body that the caller carries (a grasp), moved
+    /// with [`ShelfWorld::move_object`]; or, with `carried` false, a free body again.
+    pub fn carry_object(&mut self, k: usize, carried: bool) {
+        if let Some(b) = self.objects.get(k).and_then(|o| self.physics.bodies.get_mut(o.handle)) {
+            let kind = if carried { RigidBodyType::KinematicPositionBased } else { RigidBodyType::Dynamic };
+            b.set_body_type(kind, true);
+        }
+    }
+
+    /// Where a carried object is to be after the next step.
+    pub fn move_object(&mut self, k: usize, position: [f64; 3], rotation: [f64; 4]) {
+        if let Some(b) = self.objects.get(k).and_then(|o| self.physics.bodies.get_mut(o.handle)) {
+            b.set_next_kinematic_position(pose_of(position, rotation));
+        }
+    }
+
     /// Takes the pusher stick out of the world (when an arm does the pushing).
     pub fn park_pusher(&mut self) {
         if let Some(body) = self.physics.bodies.get_mut(self.pusher) {

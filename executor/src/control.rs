@@ -1,0 +1,657 @@
+//! The control loop's logic, one call per cycle, free of any transport: `src/main.rs`
+//! feeds it from iceoryx2, the tests feed it directly.
+//!
+//! Per cycle: pick up a prepared motion from the worker, decide whether the arm may move
+//! (fresh perception, no recent bad message, a plan), advance the trajectory generator one
+//! cycle toward the current waypoint — or toward a stop within the jerk limits when it may
+//! not move — and return the command, the status and any replan request. After each push
+//! action it waits for the objects to settle, measures how far they drifted from what the
+//! plan expected, and in closed loop asks for a new plan when they drifted too far or Π is
+//! not clear at the end. Nothing here allocates once the executor is built: messages are
+//! copied into buffers made at start-up, motions are prepared by the worker thread.
+
+use crate::motion::{MotionPlanner, Waypoint};
+use crate::options::{ExecutorOptions, Mode};
+use crate::worker::{Job, Prepared, Worker};
+use otg::{Limits, Otg, Problem, State, Status, Synchronization};
+use planner::path_region::PathRegion;
+use shm_types::{
+    gripper, hold, mode, reason, role, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses,
+    WireError,
+};
+use world::config::Config;
+use world::footprint::Footprint;
+use world::scene::{Scene, Shape, Shelf};
+
+/// Something worth telling the operator, at most one per cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Event {
+    PlanAccepted { id: u64, actions: u32 },
+    PlanIgnored { id: u64, replan_seq: u64 },
+    /// The planner found no plan.
+    PlanFailed { id: u64 },
+    MotionReady { actions: usize },
+    ActionDone { index: usize, drift: f64 },
+    ReplanRequested { seq: u64, reason: u32, drift: f64 },
+    PathNotClear { obstacles: usize },
+    GraspStarted,
+    Holding { hold: u32 },
+    Resumed,
+    Rejected { message: &'static str },
+    Done,
+    Failed,
+}
+
+/// One cycle's output.
+#[derive(Clone, Copy, Debug)]
+pub struct Output {
+    /// None until the arm's joints are known.
+    pub command: Option<JointCommand>,
+    pub status: ExecutorStatus,
+    pub replan: Option<ReplanRequest>,
+    pub event: Option<Event>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Sequence {
+    Action(usize),
+    Grasp,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase {
+    /// No joint state yet.
+    Start,
+    /// Waiting for a plan (the first, or the answer to a replan request).
+    AwaitPlan,
+    /// The worker turns the plan into motions.
+    Preparing,
+    PreparingGrasp,
+    Moving { sequence: Sequence, waypoint: usize, dwell_until: Option<f64> },
+    /// An action is done; the objects settle before they are compared with the plan.
+    Settle { action: usize, until: f64 },
+    Done,
+    Failed,
+}
+
+/// Why the executor cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ExecutorError {
+    #[error("--rate {0}: 10 to 1000 cycles per second")]
+    Rate(f64),
+    #[error("{0}")]
+    Otg(#[from] otg::OtgError),
+    #[error("the motion worker thread: {0}")]
+    Thread(String),
+}
+
+pub struct Executor {
+    options: ExecutorOptions,
+    side: u32,
+    limits: [Limits; 7],
+    position_min: [f64; 7],
+    position_max: [f64; 7],
+    otg: Otg<7>,
+    /// The state commanded last.
+    state: [State; 7],
+    gripper: u32,
+    phase: Phase,
+    worker: Worker,
+    worker_busy: bool,
+    plan: Box<Plan>,
+    plan_id: Option<u64>,
+    had_plan: bool,
+    actions: Vec<Vec<Waypoint>>,
+    grasp: Vec<Waypoint>,
+    tags: Box<TagPoses>,
+    tags_at: Option<f64>,
+    invalid_until: f64,
+    /// The request awaited, and when it was last sent.
+    request: ReplanRequest,
+    request_sent_at: Option<f64>,
+    rejected: u32,
+    max_drift: f64,
+    holding: Option<(u32, [State; 7])>,
+    command_seq: u64,
+    /// Π's geometry for the end-of-plan check: the exact config, the shelf, the shapes.
+    exact: Config,
+    shelf: Shelf,
+    shapes: Vec<(u32, Shape)>,
+    default_shape: Shape,
+    chain: robot::Chain<7>,
+    /// Why the executor failed, for the operator.
+    pub error: Option<String>,
+}
+
+impl Executor {
+    /// An executor for one arm (`side` an [`shm_types::arm`] code), pushing in `scene`'s
+    /// shelf, with the config's joint limits.
+    pub fn new(motion: MotionPlanner, side: u32, scene: &Scene, config: &Config) -> Result<Executor, ExecutorError> {
+        let options = motion.options.clone();
+        if !(options.rate.is_finite() && (10.0..=1000.0).contains(&options.rate)) {
+            return Err(ExecutorError::Rate(options.rate));
+        }
+        let urdf_velocity: [f64; 7] = std::array::from_fn(|k| motion.chain.joints[k].velocity);
+        let l = config.executor.joint_limits(&urdf_velocity);
+        let limits = std::array::from_fn(|k| Limits::symmetric(l[k][0], l[k][1], l[k][2]));
+        let position_min = std::array::from_fn(|k| motion.chain.joints[k].lower);
+        let position_max = std::array::from_fn(|k| motion.chain.joints[k].upper);
+        let mut exact = config.clone();
+        exact.planner.robust_margin = 0.0;
+        let chain = motion.chain.clone();
+        let worker = Worker::spawn(motion).map_err(|e| ExecutorError::Thread(e.to_string()))?;
+        Ok(Executor {
+            limits,
+            position_min,
+            position_max,
+            otg: Otg::new(1.0 / options.rate)?,
+            options,
+            side,
+            state: [State::default(); 7],
+            gripper: gripper::CLOSED,
+            phase: Phase::Start,
+            worker,
+            worker_busy: false,
+            plan: Box::new(empty_plan()),
+            plan_id: None,
+            had_plan: false,
+            actions: Vec::new(),
+            grasp: Vec::new(),
+            tags: Box::new(TagPoses::empty(0, 0)),
+            tags_at: None,
+            invalid_until: f64::NEG_INFINITY,
+            request: ReplanRequest::default(),
+            request_sent_at: None,
+            rejected: 0,
+            max_drift: 0.0,
+            holding: None,
+            command_seq: 0,
+            shelf: scene.shelf.clone(),
+            shapes: scene.objects().map(|o| (o.id, o.shape)).collect(),
+            default_shape: Shape::default_cylinder(&config.objects),
+            exact,
+            chain,
+            error: None,
+        })
+    }
+
+    pub fn options(&self) -> &ExecutorOptions {
+        &self.options
+    }
+
+    pub fn limits(&self) -> &[Limits; 7] {
+        &self.limits
+    }
+
+    /// Messages rejected so far.
+    pub fn rejected(&self) -> u32 {
+        self.rejected
+    }
+
+    fn reject(&mut self, now: f64) {
+        self.rejected += 1;
+        self.invalid_until = now + self.options.invalid_hold;
+    }
+
+    /// A perception frame arrived at `now` (s, the executor's clock).
+    pub fn on_tags(&mut self, now: f64, tags: &TagPoses) -> Result<(), WireError> {
+        tags.validate().inspect_err(|_| self.reject(now))?;
+        *self.tags = *tags;
+        self.tags_at = Some(now);
+        Ok(())
+    }
+
+    /// The arm's joints arrived: the first one starts the executor from where the arm is.
+    pub fn on_joint_state(&mut self, now: f64, js: &JointState) -> Result<(), WireError> {
+        js.validate().inspect_err(|_| self.reject(now))?;
+        if js.arm == self.side && self.phase == Phase::Start {
+            self.state = std::array::from_fn(|k| State::new(js.positions[k], 0.0, 0.0));
+            self.phase = Phase::AwaitPlan;
+        }
+        Ok(())
+    }
+
+    /// A plan arrived: taken when it is the one awaited (the answer to the request
+    /// outstanding, or the planner's first plan when there has been none).
+    pub fn on_plan(&mut self, now: f64, plan: &Plan) -> Result<Option<Event>, WireError> {
+        plan.validate().inspect_err(|_| self.reject(now))?;
+        let awaited = self.phase == Phase::AwaitPlan
+            && ((self.request.seq > 0 && plan.replan_seq == self.request.seq)
+                || (plan.replan_seq == 0 && !self.had_plan));
+        if !awaited {
+            return Ok(Some(Event::PlanIgnored { id: plan.id, replan_seq: plan.replan_seq }));
+        }
+        if plan.success == 0 {
+            self.phase = Phase::Failed;
+            self.error = Some(format!("the planner found no plan (plan {})", plan.id));
+            return Ok(Some(Event::PlanFailed { id: plan.id }));
+        }
+        *self.plan = *plan;
+        self.plan_id = Some(plan.id);
+        self.had_plan = true;
+        self.request_sent_at = None;
+        self.max_drift = 0.0;
+        self.phase = Phase::Preparing;
+        Ok(Some(Event::PlanAccepted { id: plan.id, actions: plan.count }))
+    }
+
+    fn joints(&self) -> [f64; 7] {
+        std::array::from_fn(|k| self.state[k].p)
+    }
+
+    /// The tool's position in the table plane.
+    fn tip(&self) -> [f64; 2] {
+        let t = self.chain.pose(&nalgebra::SVector::from(self.joints())).translation.vector;
+        [t.x, t.y]
+    }
+
+    fn status_code(&self) -> (u32, u32) {
+        match (self.phase, self.holding) {
+            (Phase::Start, _) => (state::IDLE, hold::NONE),
+            (Phase::Done, _) => (state::DONE, hold::NONE),
+            (Phase::Failed, _) => (state::FAILED, hold::NONE),
+            (_, Some((code, _))) => (state::HOLDING, code),
+            (Phase::AwaitPlan | Phase::Preparing, None) => (state::HOLDING, hold::NO_PLAN),
+            _ => (state::EXECUTING, hold::NONE),
+        }
+    }
+
+    fn action_index(&self) -> u32 {
+        match self.phase {
+            Phase::Moving { sequence: Sequence::Action(k), .. } | Phase::Settle { action: k, .. } => k as u32,
+            Phase::Moving { sequence: Sequence::Grasp, .. } | Phase::PreparingGrasp | Phase::Done => self.plan.count,
+            _ => 0,
+        }
+    }
+
+    /// Asks for a new plan (or gives up after too many).
+    fn request_replan(&mut self, now: f64, why: u32, drift: f64) -> Option<Event> {
+        if self.request.seq >= self.options.max_replans as u64 {
+            self.phase = Phase::Failed;
+            self.error = Some(format!("gave up after {} replan requests", self.request.seq));
+            return Some(Event::Failed);
+        }
+        let tip = self.tip();
+        self.request = ReplanRequest {
+            seq: self.request.seq + 1,
+            stamp_ns: (now * 1e9) as u64,
+            reason: why,
+            has_tip: (why != reason::NO_PLAN) as u32,
+            drift,
+            plan_id: self.plan_id.unwrap_or(0),
+            tip,
+        };
+        self.request_sent_at = None;
+        self.phase = Phase::AwaitPlan;
+        Some(Event::ReplanRequested { seq: self.request.seq, reason: why, drift })
+    }
+
+    /// The largest distance of an object from where action `k` expected it.
+    fn drift_after(&self, k: usize) -> f64 {
+        let action = &self.plan.actions[k];
+        let mut drift: f64 = 0.0;
+        for e in &action.expected[..action.object_count as usize] {
+            if let Some(t) = self.tags.tags().iter().find(|t| t.id == e.id) {
+                drift = drift.max(((t.x - e.x).powi(2) + (t.y - e.y).powi(2)).sqrt());
+            }
+        }
+        drift
+    }
+
+    fn shape_of(&self, id: u32) -> Shape {
+        self.shapes.iter().find(|(i, _)| *i == id).map_or(self.default_shape, |(_, s)| *s)
+    }
+
+    fn target_tag(&self) -> Option<shm_types::Tag> {
+        self.tags.tags().iter().copied().find(|t| t.role == role::TARGET)
+    }
+
+    /// Obstacles perception sees in the true Π (no robust margin) of the plan's start.
+    fn obstacles_in_region(&self) -> usize {
+        let Some(target) = self.target_tag() else { return 0 };
+        let tip = if self.plan.count > 0 { self.plan.actions[0].waypoints[0] } else { self.tip() };
+        let region = PathRegion::new([target.x, target.y], tip, &self.shelf, &self.exact);
+        let rule = self.exact.planner.path_membership;
+        self.tags
+            .tags()
+            .iter()
+            .filter(|t| t.role == role::OBSTACLE)
+            .filter(|t| region.holds(&footprint(self.shape_of(t.id), [t.x, t.y], t.yaw), rule))
+            .count()
+    }
+
+    /// The grasp's target: where perception sees it (closed loop) or where the plan
+    /// expected it after its last action (open loop).
+    fn grasp_job(&self) -> Job {
+        let seen = self.target_tag().map(|t| ([t.x, t.y], t.id));
+        let planned = (self.plan.count > 0).then(|| {
+            let last = &self.plan.actions[self.plan.count as usize - 1];
+            let e = last.expected[0];
+            ([e.x, e.y], e.id)
+        });
+        let (target, id) = match self.options.mode {
+            Mode::ClosedLoop => seen.or(planned),
+            Mode::OpenLoop => planned.or(seen),
+        }
+        .unwrap_or(([0.0, 0.0], 0));
+        let radius = match self.shape_of(id) {
+            Shape::Cylinder { radius, .. } => radius,
+            Shape::Box { size } => size[0].max(size[1]) / 2.0,
+        };
+        Job::Grasp { target, radius, from: self.joints() }
+    }
+
+    fn start_grasp(&mut self) -> Option<Event> {
+        self.phase = Phase::PreparingGrasp;
+        Some(Event::GraspStarted)
+    }
+
+    /// After action `k` settled: compare, then go on, replan or grasp.
+    fn after_action(&mut self, now: f64, k: usize) -> Option<Event> {
+        let drift = self.drift_after(k);
+        self.max_drift = drift;
+        let last = k + 1 >= self.plan.count as usize;
+        if self.options.mode == Mode::ClosedLoop {
+            if drift > self.options.drift_threshold {
+                return self.request_replan(now, reason::DRIFT, drift);
+            }
+            if last {
+                let blocking = self.obstacles_in_region();
+                if blocking > 0 {
+                    return self.request_replan(now, reason::PATH_NOT_CLEAR, drift);
+                }
+            }
+        }
+        if last {
+            self.start_grasp();
+        } else {
+            self.phase = Phase::Moving { sequence: Sequence::Action(k + 1), waypoint: 0, dwell_until: None };
+        }
+        Some(Event::ActionDone { index: k, drift })
+    }
+
+    fn waypoints(&self, sequence: Sequence) -> &[Waypoint] {
+        match sequence {
+            Sequence::Action(k) => self.actions.get(k).map_or(&[], |w| w.as_slice()),
+            Sequence::Grasp => &self.grasp,
+        }
+    }
+
+    /// A worker result arrived.
+    fn on_prepared(&mut self, prepared: Prepared) -> Option<Event> {
+        match (prepared, self.phase) {
+            (Prepared::Actions { plan_id, result }, Phase::Preparing) if Some(plan_id) == self.plan_id => match result {
+                Ok(actions) => {
+                    let n = actions.len();
+                    self.actions = actions;
+                    if n == 0 {
+                        self.start_grasp()
+                    } else {
+                        self.phase = Phase::Moving { sequence: Sequence::Action(0), waypoint: 0, dwell_until: None };
+                        Some(Event::MotionReady { actions: n })
+                    }
+                }
+                Err(e) => {
+                    self.error = Some(e);
+                    self.phase = Phase::Failed;
+                    Some(Event::Failed)
+                }
+            },
+            (Prepared::Grasp { result }, Phase::PreparingGrasp) => match result {
+                Ok(waypoints) => {
+                    self.grasp = waypoints;
+                    self.phase = Phase::Moving { sequence: Sequence::Grasp, waypoint: 0, dwell_until: None };
+                    None
+                }
+                Err(e) => {
+                    self.error = Some(e);
+                    self.phase = Phase::Failed;
+                    Some(Event::Failed)
+                }
+            },
+            // A result for a plan no longer wanted.
+            _ => None,
+        }
+    }
+
+    /// Where each joint comes to rest when braked now within the limits.
+    fn stop_state(&self) -> [State; 7] {
+        std::array::from_fn(|k| {
+            let p = stopping_position(self.state[k], &self.limits[k]);
+            State::new(p.clamp(self.position_min[k], self.position_max[k]), 0.0, 0.0)
+        })
+    }
+
+    /// One control cycle at time `now` (s, the executor's monotonic clock).
+    pub fn cycle(&mut self, now: f64) -> Output {
+        let mut event = None;
+        if let Some(p) = self.worker.poll() {
+            self.worker_busy = false;
+            event = self.on_prepared(p);
+        }
+        let job = match self.phase {
+            Phase::Preparing => Some(Job::Actions { plan: *self.plan, from: self.joints() }),
+            Phase::PreparingGrasp => Some(self.grasp_job()),
+            _ => None,
+        };
+        if let Some(job) = job.filter(|_| !self.worker_busy) {
+            self.worker_busy = self.worker.submit(job);
+        }
+
+        // Ask for a plan while none comes: the first after a second without one.
+        let mut replan = None;
+        if self.phase == Phase::AwaitPlan {
+            if self.request.seq == 0 && !self.had_plan && self.request_sent_at.is_none() {
+                self.request_sent_at = Some(now);
+            } else if self.request_sent_at.is_none_or(|t| now - t >= self.options.request_every) {
+                if self.request.seq == 0 {
+                    event = self.request_replan(now, reason::NO_PLAN, 0.0).or(event);
+                }
+                self.request_sent_at = Some(now);
+                replan = (self.phase == Phase::AwaitPlan).then_some(self.request);
+            }
+        }
+
+        // May the arm move?
+        let stale = self.tags_at.is_none_or(|t| now - t > self.options.stale_after);
+        let hold_code = if now < self.invalid_until {
+            hold::INVALID_MESSAGE
+        } else if stale && self.phase != Phase::Start {
+            hold::STALE_PERCEPTION
+        } else {
+            hold::NONE
+        };
+        let moving = matches!(self.phase, Phase::Moving { .. });
+        let waiting = matches!(self.phase, Phase::AwaitPlan | Phase::Preparing | Phase::PreparingGrasp);
+        let want_hold = if hold_code != hold::NONE {
+            Some(hold_code)
+        } else if waiting || self.phase == Phase::Failed {
+            Some(if self.phase == Phase::Failed { hold::UNREACHABLE } else { hold::NO_PLAN })
+        } else {
+            None
+        };
+        match (want_hold, self.holding) {
+            (Some(code), None) => {
+                self.holding = Some((code, self.stop_state()));
+                if code != hold::NO_PLAN {
+                    event = event.or(Some(Event::Holding { hold: code }));
+                }
+            }
+            (Some(code), Some((old, target))) if old != code => self.holding = Some((code, target)),
+            (None, Some((code, _))) => {
+                self.holding = None;
+                if code != hold::NO_PLAN {
+                    event = event.or(Some(Event::Resumed));
+                }
+            }
+            _ => {}
+        }
+
+        // The target of this cycle.
+        let (target, sync) = match (self.holding, self.phase) {
+            (Some((_, stop)), _) => (stop, Synchronization::None),
+            (None, Phase::Moving { sequence, waypoint, .. }) => match self.waypoints(sequence).get(waypoint).copied() {
+                Some(w) => {
+                    self.gripper = w.gripper;
+                    (std::array::from_fn(|k| State::new(w.q[k], 0.0, 0.0)), Synchronization::Phase)
+                }
+                None => (self.rest_here(), Synchronization::None),
+            },
+            _ => (self.rest_here(), Synchronization::None),
+        };
+        let finished = self.step_toward(target, sync);
+
+        if moving && self.holding.is_none() && finished {
+            event = self.advance(now).or(event);
+        }
+        if let Phase::Settle { action, until } = self.phase {
+            if now >= until && self.tags_at.is_some_and(|t| t >= until) && self.holding.is_none() {
+                event = self.after_action(now, action).or(event);
+            }
+        }
+
+        let (code, hold_now) = self.status_code();
+        let status = ExecutorStatus {
+            stamp_ns: (now * 1e9) as u64,
+            plan_id: self.plan_id.unwrap_or(0),
+            state: code,
+            action_index: self.action_index(),
+            action_count: self.plan.count,
+            hold: hold_now,
+            replans: self.request.seq as u32,
+            rejected: self.rejected,
+            max_drift: self.max_drift,
+        };
+        let command = (self.phase != Phase::Start).then(|| {
+            self.command_seq += 1;
+            JointCommand {
+                seq: self.command_seq,
+                stamp_ns: (now * 1e9) as u64,
+                arm: self.side,
+                mode: mode::POSITION,
+                gripper: self.gripper,
+                _reserved: 0,
+                positions: std::array::from_fn(|k| self.state[k].p),
+                velocities: std::array::from_fn(|k| self.state[k].v),
+                accelerations: std::array::from_fn(|k| self.state[k].a),
+            }
+        });
+        Output { command, status, replan, event }
+    }
+
+    /// At rest where the arm is (a stop already made).
+    fn rest_here(&self) -> [State; 7] {
+        if self.state.iter().all(|s| s.v == 0.0 && s.a == 0.0) {
+            std::array::from_fn(|k| State::new(self.state[k].p, 0.0, 0.0))
+        } else {
+            self.stop_state()
+        }
+    }
+
+    /// One trajectory-generator cycle; true once the target is reached. A target the
+    /// generator cannot reach stops the arm instead.
+    fn step_toward(&mut self, target: [State; 7], synchronization: Synchronization) -> bool {
+        let mut problem = Problem::new(self.state, target, self.limits);
+        problem.synchronization = synchronization;
+        problem.position_min = self.position_min;
+        problem.position_max = self.position_max;
+        let mut out = self.state;
+        match self.otg.update(&problem, &mut out) {
+            Ok(status) => {
+                self.state = out;
+                status == Status::Finished
+            }
+            Err(_) => {
+                problem.target = self.stop_state();
+                problem.synchronization = Synchronization::None;
+                if self.otg.update(&problem, &mut out).is_ok() {
+                    self.state = out;
+                }
+                if self.holding.is_none() {
+                    self.holding = Some((hold::NO_TRAJECTORY, problem.target));
+                }
+                false
+            }
+        }
+    }
+
+    /// The waypoint is reached: dwell, then the next one, the end of an action or the end.
+    fn advance(&mut self, now: f64) -> Option<Event> {
+        let Phase::Moving { sequence, waypoint, dwell_until } = self.phase else { return None };
+        let dwell = self.waypoints(sequence).get(waypoint).map_or(0.0, |w| w.dwell);
+        if dwell > 0.0 {
+            match dwell_until {
+                None => {
+                    self.phase = Phase::Moving { sequence, waypoint, dwell_until: Some(now + dwell) };
+                    return None;
+                }
+                Some(t) if now < t => return None,
+                Some(_) => {}
+            }
+        }
+        let next = waypoint + 1;
+        if next < self.waypoints(sequence).len() {
+            self.phase = Phase::Moving { sequence, waypoint: next, dwell_until: None };
+            return None;
+        }
+        match sequence {
+            Sequence::Action(k) => {
+                self.phase = Phase::Settle { action: k, until: now + self.options.settle };
+                None
+            }
+            Sequence::Grasp => {
+                self.phase = Phase::Done;
+                Some(Event::Done)
+            }
+        }
+    }
+}
+
+fn footprint(shape: Shape, center: [f64; 2], yaw: f64) -> Footprint {
+    match shape {
+        Shape::Cylinder { radius, .. } => Footprint::Circle { center, radius },
+        Shape::Box { size } => Footprint::Rect { center, half: [size[0] / 2.0, size[1] / 2.0], yaw },
+    }
+}
+
+fn empty_plan() -> Plan {
+    let action = shm_types::PlanAction {
+        waypoint_count: 0,
+        object_count: 0,
+        yaw: 0.0,
+        waypoints: [[0.0; 2]; shm_types::MAX_WAYPOINTS],
+        expected: [shm_types::ObjectPose::default(); shm_types::MAX_OBJECTS],
+    };
+    Plan { id: 0, perception_seq: 0, count: 0, success: 0, replan_seq: 0, actions: [action; shm_types::MAX_ACTIONS] }
+}
+
+/// Where a degree of freedom at `s` comes to rest when braked as fast as the limits allow:
+/// acceleration ramped to the decelerating peak, held, ramped back to zero. (The
+/// generator then plans the actual stop to this point; an estimate off by a little only
+/// makes the stop a little longer.)
+pub fn stopping_position(s: State, limits: &Limits) -> f64 {
+    let sign = if s.v != 0.0 { s.v.signum() } else { s.a.signum() };
+    if sign == 0.0 {
+        return s.p;
+    }
+    // Mirrored so that the motion is forward.
+    let (v, a, j, a_max) = (s.v * sign, s.a * sign, limits.j_max, limits.a_max.min(-limits.a_min));
+    let peak_squared = a * a / 2.0 + j * v;
+    if peak_squared < a * a || a < -a_max {
+        // Already braking harder than the profile would: ramping the acceleration back
+        // to zero at full jerk stops it near here.
+        let t = (-a).max(0.0) / j;
+        return s.p + sign * (v * t + a * t * t / 2.0 + j * t * t * t / 6.0).max(0.0);
+    }
+    let peak = peak_squared.sqrt().min(a_max);
+    let ramp_down = State::new(0.0, v, a).integrate((a + peak) / j, -j);
+    let cruise_time = if peak < a_max {
+        0.0
+    } else {
+        // The velocity left once the two ramps are accounted for, shed at -a_max.
+        (ramp_down.v - peak * peak / (2.0 * j)).max(0.0) / a_max
+    };
+    let cruised = ramp_down.integrate(cruise_time, 0.0);
+    let stopped = cruised.integrate(peak / j, j);
+    s.p + sign * stopped.p
+}

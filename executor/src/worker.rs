@@ -1,0 +1,88 @@
+//! The motion worker: a thread that turns plans into joint waypoints (IK, which takes
+//! milliseconds and allocates), so that the control loop keeps its rate and allocates
+//! nothing while a motion is prepared.
+//!
+//! The loop hands a job over with `try_send` on a one-slot channel (the slot allocated at
+//! start-up) and picks the result up with `try_recv`: it never waits for the worker.
+
+use crate::motion::{Joints, MotionPlanner, Waypoint};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
+
+/// What to prepare.
+#[derive(Clone, Copy, Debug)]
+pub enum Job {
+    /// Every push action of a plan, from the arm's joints `from`.
+    Actions { plan: shm_types::Plan, from: [f64; 7] },
+    /// The grasp of the target at `target` (of radius `radius`), from `from`.
+    Grasp { target: [f64; 2], radius: f64, from: [f64; 7] },
+}
+
+/// A finished job.
+#[derive(Debug)]
+pub enum Prepared {
+    /// One waypoint list per action, or why an action cannot be executed.
+    Actions { plan_id: u64, result: Result<Vec<Vec<Waypoint>>, String> },
+    Grasp { result: Result<Vec<Waypoint>, String> },
+}
+
+fn prepare(planner: &MotionPlanner, job: &Job) -> Prepared {
+    match job {
+        Job::Actions { plan, from } => {
+            let mut q = Joints::from(*from);
+            let mut actions = Vec::with_capacity(plan.count as usize);
+            for (k, a) in plan.actions[..plan.count as usize].iter().enumerate() {
+                match planner.action(&q, a, k) {
+                    Ok((waypoints, end)) => {
+                        actions.push(waypoints);
+                        q = end;
+                    }
+                    Err(e) => return Prepared::Actions { plan_id: plan.id, result: Err(e.to_string()) },
+                }
+            }
+            Prepared::Actions { plan_id: plan.id, result: Ok(actions) }
+        }
+        Job::Grasp { target, radius, from } => {
+            Prepared::Grasp { result: planner.grasp(&Joints::from(*from), *target, *radius).map_err(|e| e.to_string()) }
+        }
+    }
+}
+
+/// The worker thread's two ends, held by the control loop.
+pub struct Worker {
+    jobs: SyncSender<Job>,
+    results: Receiver<Prepared>,
+}
+
+impl Worker {
+    /// Starts the thread; it ends when the `Worker` is dropped.
+    pub fn spawn(planner: MotionPlanner) -> std::io::Result<Worker> {
+        let (jobs, job_rx) = sync_channel::<Job>(1);
+        let (result_tx, results) = sync_channel::<Prepared>(1);
+        std::thread::Builder::new()
+            .name("motion-worker".into())
+            .spawn(move || {
+                while let Ok(job) = job_rx.recv() {
+                    if result_tx.send(prepare(&planner, &job)).is_err() {
+                        break;
+                    }
+                }
+            })?;
+        Ok(Worker { jobs, results })
+    }
+
+    /// Hands a job over; false when the worker is still busy with the last one.
+    pub fn submit(&self, job: Job) -> bool {
+        match self.jobs.try_send(job) {
+            Ok(()) => true,
+            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+        }
+    }
+
+    /// A finished job, if one is ready.
+    pub fn poll(&self) -> Option<Prepared> {
+        match self.results.try_recv() {
+            Ok(p) => Some(p),
+            Err(TryRecvError::Empty) | Err(TryRecvError::Disconnected) => None,
+        }
+    }
+}
