@@ -1,0 +1,134 @@
+//! The executor's loop closed around the twin in one process, on the twin's clock: plans
+//! from the planner's node logic, perception from the twin's ground truth at 30 Hz.
+
+#![allow(dead_code)]
+
+use executor::{Event, Executor, ExecutorOptions, Mode, MotionPlanner, Output};
+use planner::baselines::Method;
+use planner::node::PlannerNode;
+use robot::baxter::{self, Side};
+use shm_types::{arm, state};
+use sim::{Twin, TwinOptions};
+use world::scene::{self, LoadOptions};
+use world::Config;
+
+pub struct Run {
+    pub events: Vec<Event>,
+    /// Twin time of each event.
+    pub times: Vec<f64>,
+    pub outputs: Vec<Output>,
+    pub retrieved: bool,
+    pub seconds: f64,
+}
+
+/// What to do to a run.
+#[derive(Clone, Copy, Default)]
+pub struct Setup {
+    /// At this twin time, move every object by the offset.
+    pub disturb: Option<(f64, [f64; 2])>,
+    /// Perception frames withheld in this interval of twin time.
+    pub blackout: Option<(f64, f64)>,
+    /// Called with true before and false after each call into the executor.
+    pub around_executor: Option<fn(bool)>,
+}
+
+pub fn run(mode: Mode, rate: f64, disturb: Option<(f64, [f64; 2])>, max_seconds: f64) -> Run {
+    run_with(mode, rate, max_seconds, Setup { disturb, ..Setup::default() })
+}
+
+pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
+    let disturb = setup.disturb;
+    let guard = |on: bool| {
+        if let Some(f) = setup.around_executor {
+            f(on)
+        }
+    };
+    let mut config = Config::default();
+    config.physics.dt = 1.0 / rate;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
+    let scene = scene::load(std::path::Path::new(path), &config, LoadOptions::default()).unwrap().scene;
+    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+    let options = ExecutorOptions { mode, rate, ..ExecutorOptions::default() };
+    let motion = MotionPlanner::new(chain.clone(), options);
+    let start = motion.ready(scene.pusher.tip[1]).unwrap();
+    let mut twin = Twin::new(&scene, &config, chain, arm::RIGHT, start, TwinOptions::default()).unwrap();
+    let mut executor = Executor::new(motion, arm::RIGHT, &scene, &config).unwrap();
+    let mut planner = PlannerNode::new(scene.clone(), Config::default(), Method::Phim, 0);
+    let mut events = Vec::new();
+    let mut times = Vec::new();
+    let mut outputs = Vec::new();
+    let mut disturbed = false;
+    let mut retrieved = false;
+    let mut k = 0u64;
+    loop {
+        let now = k as f64 / rate;
+        if now > max_seconds {
+            break;
+        }
+        let js = twin.joint_state(k);
+        guard(true);
+        executor.on_joint_state(now, &js).unwrap();
+        guard(false);
+        let dark = setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
+        if k % (rate as u64 / 30).max(1) == 0 && !dark {
+            let tags = twin.ground_truth(k);
+            guard(true);
+            executor.on_tags(now, &tags).unwrap();
+            guard(false);
+            planner.on_tags(&tags).unwrap();
+        }
+        if let Some(Ok(plan)) = planner.poll() {
+            if std::env::var("PHIM_DEBUG").is_ok() {
+                for a in &plan.actions[..plan.count as usize] {
+                    eprintln!("plan {} wp {:?}", plan.id, &a.waypoints[..a.waypoint_count as usize]);
+                    eprintln!("  expected {:?}", a.expected[..a.object_count as usize].iter().map(|e| (e.id, (e.x * 1000.0).round() / 1000.0, (e.y * 1000.0).round() / 1000.0)).collect::<Vec<_>>());
+                }
+            }
+            guard(true);
+            let event = executor.on_plan(now, &plan).unwrap();
+            guard(false);
+            if let Some(e) = event {
+                events.push(e);
+                times.push(now);
+            }
+        }
+        guard(true);
+        let out = executor.cycle(now);
+        guard(false);
+        if let Some(r) = out.replan {
+            planner.on_replan(&r).unwrap();
+        }
+        if let Some(c) = out.command {
+            twin.command(&c).unwrap();
+        }
+        if std::env::var("PHIM_DEBUG").is_ok() && k % 50 == 0 {
+            let t = twin.tool_pose().translation.vector;
+            let g = twin.ground_truth(0);
+            eprintln!("{now:.2} tool ({:.3},{:.3},{:.3}) {:?}", t.x, t.y, t.z, g.tags().iter().map(|t| (t.id, (t.x * 1000.0).round() / 1000.0, (t.y * 1000.0).round() / 1000.0)).collect::<Vec<_>>());
+        }
+        if let Some(e) = out.event {
+            eprintln!("{now:.2}: {e:?}");
+            events.push(e);
+            times.push(now);
+        }
+        if let Some((at, offset)) = disturb {
+            // After the first plan arrived and the arm started.
+            if !disturbed && now >= at {
+                twin.disturb(offset);
+                disturbed = true;
+            }
+        }
+        twin.step();
+        outputs.push(out);
+        retrieved |= twin.holding() && twin.target_lift() > 0.03;
+        if matches!(out.status.state, state::DONE | state::FAILED) {
+            break;
+        }
+        k += 1;
+    }
+    if let Some(e) = &executor.error {
+        eprintln!("executor error: {e}");
+    }
+    Run { events, times, outputs, retrieved, seconds: k as f64 / rate }
+}
+

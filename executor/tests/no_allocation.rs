@@ -1,0 +1,66 @@
+//! The control loop allocates nothing once the executor is built: a counting allocator
+//! counts every allocation made on this thread inside a call into the executor, over a
+//! whole retrieval on S2 (plans accepted, motions picked up from the worker, drift checks,
+//! replan requests, the grasp) and a perception blackout that holds the arm. The worker
+//! thread's allocations (IK) are not the loop's and are not counted.
+
+mod common;
+
+use common::{run_with, Setup};
+use executor::Mode;
+use shm_types::state;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counting(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
+
+#[test]
+fn a_whole_retrieval_allocates_nothing_in_the_loop() {
+    let setup = Setup { blackout: Some((5.0, 6.0)), around_executor: Some(counting), ..Setup::default() };
+    let r = run_with(Mode::ClosedLoop, 500.0, 120.0, setup);
+    assert_eq!(r.outputs.last().unwrap().status.state, state::DONE, "{:?}", r.events);
+    let cycles = r.outputs.len();
+    assert!(cycles > 10_000, "{cycles} cycles");
+    // The blackout held the arm: the check ran through a hold.
+    assert!(r.outputs.iter().any(|o| o.status.hold == shm_types::hold::STALE_PERCEPTION));
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "allocations in {cycles} cycles");
+    // The counter sees an allocation when there is one.
+    counting(true);
+    let boxed = std::hint::black_box(Box::new(cycles));
+    counting(false);
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1, "{boxed}");
+}
