@@ -456,7 +456,7 @@ impl Executor {
         let stale = self.tags_at.is_none_or(|t| now - t > self.options.stale_after);
         let hold_code = if now < self.invalid_until {
             hold::INVALID_MESSAGE
-        } else if stale && self.phase != Phase::Start {
+        } else if stale && matches!(self.phase, Phase::Moving { .. } | Phase::Settle { .. } | Phase::PreparingGrasp) {
             hold::STALE_PERCEPTION
         } else {
             hold::NONE

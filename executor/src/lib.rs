@@ -6,6 +6,7 @@
 //!   drift monitoring, replan requests, the grasp;
 //! - [`options`]: its settings; `src/main.rs` is the `phim-executor` process.
 
+pub mod cli;
 pub mod control;
 pub mod motion;
 pub mod options;

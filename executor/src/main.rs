@@ -1,19 +1,7 @@
-//! `phim-executor`: the executor process. Plans, perception and the arm's joints in over
-//! iceoryx2; a `JointCommand` per cycle, its status and replan requests out. The logic is
-//! `executor::control`; this file wires it to the services and paces it.
+//! `phim-executor`: see `executor::cli`.
 
 use clap::Parser;
-use executor::control::Event;
-use executor::pacing::Pacer;
-use executor::{Executor, ExecutorOptions, Mode, MotionPlanner};
-use robot::baxter::{self, Side};
-use shm_types::process::{self, ipc_error};
-use shm_types::services::Services;
-use shm_types::{arm, reason, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
-use std::path::PathBuf;
 use std::process::ExitCode;
-use world::scene::{self, LoadOptions};
-use world::{Config, Scene};
 
 #[derive(Parser)]
 #[command(
@@ -25,171 +13,12 @@ use world::{Config, Scene};
         validation or there is no plan; in closed loop asks for a new plan when the objects \
         drift from what the plan expected. Exits 0 once the grasp is done, 1 if it failed."
 )]
-struct Args {
-    /// Service name prefix (one pipeline per prefix).
-    #[arg(long, default_value = "phim")]
-    prefix: String,
-    /// The scene whose shelf and object shapes the plans refer to; default: the original shelf.
-    #[arg(long, value_name = "FILE")]
-    scene: Option<PathBuf>,
-    /// A config file (see `phim --config`): joint limits in [executor].
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
-    /// closed-loop (replan on drift) or open-loop (execute the plan as planned).
-    #[arg(long, default_value = "closed-loop")]
-    mode: String,
-    /// Control cycles per second (100 to 1000).
-    #[arg(long, default_value_t = 100.0)]
-    rate: f64,
-    /// Drift that triggers a replan in closed loop (m).
-    #[arg(long, default_value_t = 0.02)]
-    drift_threshold: f64,
-    /// Stop after this long (s); default: until the grasp is done or signalled.
-    #[arg(long)]
-    max_seconds: Option<f64>,
+struct Cli {
+    #[command(flatten)]
+    args: executor::cli::Args,
 }
 
-fn describe(e: &Event, executor: &Executor) -> String {
-    match *e {
-        Event::PlanAccepted { id, actions } => format!("plan {id} accepted: {actions} actions"),
-        Event::PlanIgnored { id, replan_seq } => format!("plan {id} (answering request {replan_seq}) not awaited; ignored"),
-        Event::PlanFailed { id } => format!("plan {id}: the planner found no plan"),
-        Event::MotionReady { actions } => format!("motions ready: {actions} actions"),
-        Event::ActionDone { index, drift } => format!("action {} done, drift {:.1} cm", index + 1, drift * 100.0),
-        Event::ReplanRequested { seq, reason: r, drift } => {
-            let why = match r {
-                reason::DRIFT => "drift",
-                reason::PATH_NOT_CLEAR => "path not clear",
-                reason::NO_PLAN => "no plan",
-                _ => "operator",
-            };
-            format!("replan request {seq} ({why}, drift {:.1} cm)", drift * 100.0)
-        }
-        Event::PathNotClear { obstacles } => format!("{obstacles} obstacles still in the path"),
-        Event::GraspStarted => "grasping the target".into(),
-        Event::Holding { hold } => format!("holding (hold code {hold})"),
-        Event::Resumed => "resumed".into(),
-        Event::Rejected { message } => format!("rejected a {message} ({} so far)", executor.rejected()),
-        Event::Done => "done: target grasped and lifted".into(),
-        Event::Failed => format!("failed: {}", executor.error.as_deref().unwrap_or("unknown")),
-    }
-}
-
-fn run(args: &Args) -> Result<bool, String> {
-    let config = match &args.config {
-        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
-        None => Config::default(),
-    };
-    let mode = Mode::parse(&args.mode).ok_or_else(|| format!("--mode: `{}`: closed-loop or open-loop", args.mode))?;
-    if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
-        return Err("--drift-threshold must be a positive distance (m)".into());
-    }
-    let scene = match &args.scene {
-        Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
-        None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
-    };
-    let options = ExecutorOptions {
-        mode,
-        rate: args.rate,
-        drift_threshold: args.drift_threshold,
-        table_top_z: scene.shelf.table_top_z,
-        push_height: scene.pusher.height,
-        front_x: scene.shelf.interior_x[0],
-        ..ExecutorOptions::default()
-    };
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
-    let mut executor =
-        Executor::new(MotionPlanner::new(chain, options), arm::RIGHT, &scene, &config).map_err(|e| e.to_string())?;
-
-    let services = Services::with_prefix(&args.prefix);
-    let node = process::node()?;
-    let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let plan_sub =
-        process::service::<Plan>(&node, &services.plan)?.subscriber_builder().create().map_err(ipc_error)?;
-    let state_sub = process::service::<JointState>(&node, &services.joint_state)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let command_pub = process::service::<JointCommand>(&node, &services.joint_command)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let status_pub = process::service::<ExecutorStatus>(&node, &services.executor_status)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let replan_pub = process::service::<ReplanRequest>(&node, &services.replan_request)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-
-    let log = |text: String| eprintln!("phim-executor: {text}");
-    let mut pacer = Pacer::new(args.rate);
-    // Status goes out at about 100 Hz whatever the control rate.
-    let status_every = (args.rate / 100.0).round().max(1.0) as u64;
-    let mut cycle = 0u64;
-    let mut finished_at = None;
-    loop {
-        let now = pacer.now();
-        while let Some(s) = state_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = executor.on_joint_state(now, &s) {
-                log(format!("rejected: {e}"));
-            }
-        }
-        while let Some(s) = tag_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = executor.on_tags(now, &s) {
-                log(format!("rejected: {e}"));
-            }
-        }
-        while let Some(s) = plan_sub.receive().map_err(ipc_error)? {
-            match executor.on_plan(now, &s) {
-                Ok(Some(e)) => log(describe(&e, &executor)),
-                Ok(None) => {}
-                Err(e) => log(format!("rejected: {e}")),
-            }
-        }
-        let out = executor.cycle(now);
-        if let Some(c) = out.command {
-            command_pub.loan_uninit().map_err(ipc_error)?.write_payload(c).send().map_err(ipc_error)?;
-        }
-        if let Some(r) = out.replan {
-            replan_pub.loan_uninit().map_err(ipc_error)?.write_payload(r).send().map_err(ipc_error)?;
-        }
-        if cycle % status_every == 0 || out.event.is_some() {
-            status_pub.loan_uninit().map_err(ipc_error)?.write_payload(out.status).send().map_err(ipc_error)?;
-        }
-        if let Some(e) = &out.event {
-            log(describe(e, &executor));
-        }
-        cycle += 1;
-        let over = matches!(out.status.state, state::DONE | state::FAILED);
-        if over && finished_at.is_none() {
-            finished_at = Some(now);
-        }
-        // Keep the arm commanded (holding) a little after the end, so that the status
-        // reaches every subscriber, then leave.
-        if finished_at.is_some_and(|t| now - t > 0.5) || args.max_seconds.is_some_and(|m| now >= m) {
-            return Ok(out.status.state == state::DONE);
-        }
-        if pacer.wait(|d| node.wait(d).is_ok()).is_none() {
-            return Ok(false);
-        }
-    }
-}
-
+use executor::cli::run;
 fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(1),
-        Err(e) => {
-            eprintln!("phim-executor: error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    executor::cli::exit(run(&Cli::parse().args))
 }

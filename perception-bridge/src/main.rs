@@ -1,156 +1,16 @@
-//! `phim-perception`: the perception bridge process. Publishes `TagPoses` at a fixed rate
-//! from a source — the twin's ground truth, a scene file (a static world) or a recorded
-//! log — as imperfect as asked, and optionally records what it published.
+//! `phim-perception`: see `perception_bridge::cli`.
 
 use clap::Parser;
-use perception_bridge::{log, Degrade, Imperfection};
-use shm_types::process::{self, ipc_error};
-use shm_types::services::Services;
-use shm_types::TagPoses;
-use std::io::Write;
-use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
-use world::scene::{self, LoadOptions};
-use world::Config;
 
 #[derive(Parser)]
 #[command(name = "phim-perception", about = "The perception bridge: TagPoses at a fixed rate over iceoryx2.")]
-struct Args {
-    /// Service name prefix (one pipeline per prefix).
-    #[arg(long, default_value = "phim")]
-    prefix: String,
-    /// The source: `sim` (the twin's ground truth, on the same prefix), `scene FILE` (a
-    /// static world from a scene file) or `replay FILE` (a tag log written by --record).
-    #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
-    source: Vec<String>,
-    /// Frames per second.
-    #[arg(long, default_value_t = 30.0)]
-    rate: f64,
-    /// Noise σ on x and y (m).
-    #[arg(long, default_value_t = 0.0)]
-    sigma: f64,
-    /// Noise σ on yaw (rad).
-    #[arg(long, default_value_t = 0.0)]
-    sigma_yaw: f64,
-    /// Probability that a frame is dropped.
-    #[arg(long, default_value_t = 0.0)]
-    dropout: f64,
-    /// Latency between capture and publication (s).
-    #[arg(long, default_value_t = 0.0)]
-    latency: f64,
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Write every published frame to this tag log.
-    #[arg(long, value_name = "FILE")]
-    record: Option<PathBuf>,
-    /// Stop after this long (s); default: run until signalled (a replay stops at its end).
-    #[arg(long)]
-    max_seconds: Option<f64>,
+struct Cli {
+    #[command(flatten)]
+    args: perception_bridge::cli::Args,
 }
 
-enum Source {
-    Sim,
-    Scene(Box<world::Scene>),
-    Replay(Vec<TagPoses>),
-}
-
-fn run(args: &Args) -> Result<(), String> {
-    let bad = |what: &str| Err(what.to_string());
-    if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 1000.0) {
-        return bad("--rate must be 0 to 1000 frames per second");
-    }
-    let ok = |v: f64| v.is_finite() && v >= 0.0;
-    if !(ok(args.sigma) && ok(args.sigma_yaw) && ok(args.latency) && (0.0..=1.0).contains(&args.dropout)) {
-        return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
-    }
-    let config = Config::default();
-    let file = args.source.get(1).map(PathBuf::from);
-    let source = match (args.source[0].as_str(), file) {
-        ("sim", None) => Source::Sim,
-        ("scene", Some(path)) => Source::Scene(Box::new(
-            scene::load(&path, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
-        )),
-        ("replay", Some(path)) => {
-            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?)
-        }
-        (kind, _) => return Err(format!("--source {kind}: expected `sim`, `scene FILE` or `replay FILE`")),
-    };
-    let mut record = match &args.record {
-        Some(p) => {
-            let mut f = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            writeln!(f, "{}", log::HEADER).map_err(|e| e.to_string())?;
-            Some(f)
-        }
-        None => None,
-    };
-    let imperfection = Imperfection {
-        sigma: [args.sigma, args.sigma, 0.0, args.sigma_yaw],
-        dropout: args.dropout,
-        latency: args.latency,
-    };
-    let mut degrade = Degrade::new(imperfection, args.seed);
-
-    let services = Services::with_prefix(&args.prefix);
-    let node = process::node()?;
-    let publisher =
-        process::service::<TagPoses>(&node, &services.tag_poses)?.publisher_builder().create().map_err(ipc_error)?;
-    let truth = match source {
-        Source::Sim => Some(
-            process::service::<TagPoses>(&node, &services.ground_truth)?
-                .subscriber_builder()
-                .buffer_size(process::BUFFER)
-                .create()
-                .map_err(ipc_error)?,
-        ),
-        _ => None,
-    };
-    let mut latest_truth: Option<TagPoses> = None;
-
-    let period = Duration::from_secs_f64(1.0 / args.rate);
-    let started = Instant::now();
-    let mut tick: u32 = 0;
-    loop {
-        let now = started.elapsed();
-        if args.max_seconds.is_some_and(|m| now.as_secs_f64() >= m) {
-            break;
-        }
-        let seq = tick as u64 + 1;
-        if let Some(sub) = &truth {
-            while let Some(sample) = sub.receive().map_err(ipc_error)? {
-                // The twin's truth is checked like any message; a bad one is skipped.
-                if sample.validate().is_ok() {
-                    latest_truth = Some(*sample);
-                }
-            }
-        }
-        let truth = match &source {
-            // No twin yet: nothing to see this tick.
-            Source::Sim => latest_truth.map(|t| TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t }),
-            Source::Scene(s) => Some(planner::node::tags_of(s, seq, now.as_nanos() as u64)),
-            Source::Replay(frames) => match frames.get(tick as usize) {
-                Some(f) => Some(*f),
-                None => break,
-            },
-        };
-        for frame in truth.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
-            publisher.loan_uninit().map_err(ipc_error)?.write_payload(frame).send().map_err(ipc_error)?;
-            if let Some(f) = record.as_mut() {
-                f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;
-            }
-        }
-        tick += 1;
-        // Absolute deadlines: the k-th frame at k periods, whatever the last one cost.
-        let next = period * tick;
-        let wait = next.saturating_sub(started.elapsed());
-        if node.wait(wait).is_err() {
-            break;
-        }
-    }
-    Ok(())
-}
-
+use perception_bridge::cli::run;
 fn main() -> ExitCode {
-    process::exit("phim-perception", run(&Args::parse()))
+    shm_types::process::exit("phim-perception", run(&Cli::parse().args))
 }

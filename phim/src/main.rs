@@ -9,6 +9,8 @@ mod otg_cmd;
 mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
+mod roles;
+mod run_cmd;
 mod scene_cmd;
 mod svg;
 
@@ -25,7 +27,9 @@ use world::Config;
     long_about = "Retrieve a target from a cluttered shelf by pushing obstacles aside (PHIM).\n\n\
         Scenes are TOML files (see scenes/example.toml) or the original code's config.txt \
         format (scenes/paper/S1.txt ... M10.txt). Units are metres in Baxter's base frame: \
-        x into the shelf, y to the robot's left, z up."
+        x into the shelf, y to the robot's left, z up.",
+    after_help = "The pipeline's processes, which `phim run` starts, run alone too:\n  \
+        phim sim | perception | planner | executor --help"
 )]
 struct Cli {
     /// A TOML file overriding any constant of the config (shelf, objects, pusher, physics,
@@ -58,6 +62,9 @@ enum Command {
     Otg(otg_cmd::OtgArgs),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
     Demo(demo_cmd::DemoArgs),
+    /// The live pipeline on the simulated twin: twin, perception, planner and executor as
+    /// processes over iceoryx2, until the target is retrieved (exit 0) or not (exit 1).
+    Run(run_cmd::RunArgs),
 }
 
 /// Bad input or a failure to carry out the command: the message. Exits 2.
@@ -80,6 +87,9 @@ pub fn write_file(path: &std::path::Path, contents: &str) -> Result<(), Failure>
 }
 
 fn main() -> ExitCode {
+    if let Some(code) = roles::dispatch() {
+        return code;
+    }
     let cli = Cli::parse();
     // Ok(false): the command ran but found nothing (a plan that could not be made): exit 1.
     let run = || -> Result<bool, Failure> {
@@ -98,6 +108,7 @@ fn main() -> ExitCode {
             Command::Ik(args) => kinematics_cmd::ik(args),
             Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
             Command::Otg(args) => otg_cmd::run(args, &config).map(|()| true),
+            Command::Run(args) => run_cmd::run(args, &config),
         }
     };
     match run() {

@@ -18,8 +18,10 @@ pub fn ipc_error(e: impl Debug) -> String {
     format!("iceoryx2: {e:?}")
 }
 
-/// The process's node.
+/// The process's node. iceoryx2 logs errors only (unless IOX2_LOG_LEVEL says otherwise):
+/// its warning that no config file was found is noise for phim, which configures nothing.
 pub fn node() -> Result<Node, String> {
+    set_log_level_from_env_or(LogLevel::Error);
     NodeBuilder::new().create::<ipc::Service>().map_err(ipc_error)
 }
 
@@ -42,4 +44,20 @@ pub fn exit(program: &str, result: Result<(), String>) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// The names of the services that exist under `prefix` (left behind, once a pipeline has
+/// stopped: none, if every process left cleanly).
+pub fn services_under(prefix: &str) -> Result<Vec<String>, String> {
+    let mut names = Vec::new();
+    use iceoryx2::service::Service as _;
+    ipc::Service::list(iceoryx2::config::Config::global_config(), |service| {
+        let name = service.static_details.name().to_string();
+        if name.starts_with(prefix) {
+            names.push(name);
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(ipc_error)?;
+    Ok(names)
 }

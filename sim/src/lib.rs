@@ -13,6 +13,7 @@
 //! the hand carries (rapier's contact model does not hold an object by friction between
 //! two kinematic fingers). Opening again releases it.
 
+pub mod cli;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
 use robot::Chain;
 use shm_types::{arm, gripper, mode, role, JointCommand, JointState, TagPoses, WireError};

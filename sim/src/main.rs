@@ -1,116 +1,16 @@
-//! `phim-sim`: the twin process. Follows `JointCommand`s, steps the shelf's physics at the
-//! command rate, publishes `JointState` and the objects' ground truth every step; in real
-//! time (absolute deadlines) or, with `--fast`, as fast as it can on its own clock.
+//! `phim-sim`: see `sim::cli`.
 
 use clap::Parser;
-use nalgebra::SVector;
-use robot::baxter::{self, Side};
-use shm_types::process::{self, ipc_error};
-use shm_types::services::Services;
-use shm_types::{JointCommand, JointState, TagPoses};
-use sim::{Twin, TwinOptions, RIGHT};
-use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
-use world::scene::{self, LoadOptions};
-use world::Config;
 
 #[derive(Parser)]
 #[command(name = "phim-sim", about = "The twin of robot and shelf: JointCommands in, JointState and ground truth out.")]
-struct Args {
-    #[arg(long, default_value = "phim")]
-    prefix: String,
-    /// The scene to simulate.
-    #[arg(long, value_name = "FILE")]
-    scene: PathBuf,
-    /// Steps per second (the command rate).
-    #[arg(long, default_value_t = 100.0)]
-    rate: f64,
-    /// The arm's starting joints (rad); default: a pose in front of the shelf.
-    #[arg(long, value_name = "Q1,...,Q7", allow_hyphen_values = true)]
-    joints: Option<String>,
-    /// Run on the twin's own clock, as fast as possible (tests).
-    #[arg(long)]
-    fast: bool,
-    /// Stop after this much twin time (s).
-    #[arg(long)]
-    max_seconds: Option<f64>,
-    /// At this twin time (s), move every object by --disturb-offset.
-    #[arg(long)]
-    disturb_at: Option<f64>,
-    #[arg(long, default_value = "0.03,0", value_name = "DX,DY", allow_hyphen_values = true)]
-    disturb_offset: String,
+struct Cli {
+    #[command(flatten)]
+    args: sim::cli::Args,
 }
 
-fn run(args: &Args) -> Result<(), String> {
-    if !(args.rate.is_finite() && args.rate >= 10.0 && args.rate <= 1000.0) {
-        return Err("--rate must be 10 to 1000 steps per second".into());
-    }
-    let mut config = Config::default();
-    config.physics.dt = 1.0 / args.rate;
-    let scene = scene::load(&args.scene, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene;
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
-    let parse = |text: &str, n: usize, what: &str| -> Result<Vec<f64>, String> {
-        let v: Vec<f64> = text
-            .split(',')
-            .map(|s| s.trim().parse::<f64>().map_err(|_| format!("{what}: `{s}` is not a number")))
-            .collect::<Result<_, _>>()?;
-        if v.len() != n || v.iter().any(|x| !x.is_finite()) {
-            return Err(format!("{what}: {n} finite numbers expected"));
-        }
-        Ok(v)
-    };
-    let joints = match &args.joints {
-        Some(t) => SVector::from_column_slice(&parse(t, 7, "--joints")?),
-        None => SVector::from([0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]),
-    };
-    let offset = parse(&args.disturb_offset, 2, "--disturb-offset")?;
-    let mut twin =
-        Twin::new(&scene, &config, chain, RIGHT, joints, TwinOptions::default()).map_err(|e| e.to_string())?;
-
-    let services = Services::with_prefix(&args.prefix);
-    let node = process::node()?;
-    let command_sub = process::service::<JointCommand>(&node, &services.joint_command)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let state_pub = process::service::<JointState>(&node, &services.joint_state)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let truth_pub =
-        process::service::<TagPoses>(&node, &services.ground_truth)?.publisher_builder().create().map_err(ipc_error)?;
-
-    let period = Duration::from_secs_f64(1.0 / args.rate);
-    let started = Instant::now();
-    let mut seq = 0u64;
-    let mut disturbed = false;
-    loop {
-        if args.max_seconds.is_some_and(|m| twin.now() >= m) {
-            break;
-        }
-        while let Some(sample) = command_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = twin.command(&sample) {
-                eprintln!("phim-sim: rejected a command: {e}");
-            }
-        }
-        if !disturbed && args.disturb_at.is_some_and(|t| twin.now() >= t) {
-            twin.disturb([offset[0], offset[1]]);
-            disturbed = true;
-        }
-        twin.step();
-        seq += 1;
-        state_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.joint_state(seq)).send().map_err(ipc_error)?;
-        truth_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.ground_truth(seq)).send().map_err(ipc_error)?;
-        let wait = if args.fast { Duration::ZERO } else { (period * seq as u32).saturating_sub(started.elapsed()) };
-        if node.wait(wait).is_err() {
-            break;
-        }
-    }
-    Ok(())
-}
-
+use sim::cli::run;
 fn main() -> ExitCode {
-    process::exit("phim-sim", run(&Args::parse()))
+    shm_types::process::exit("phim-sim", run(&Cli::parse().args))
 }

@@ -1,0 +1,101 @@
+//! `phim-planner`: the planner process. Subscribes to perception's `TagPoses` and the
+//! executor's `ReplanRequest`s, publishes `Plan`s; the logic is `planner::node`.
+
+use crate::baselines::Method;
+use crate::node::PlannerNode;
+use shm_types::process::{self, ipc_error};
+use shm_types::services::Services;
+use shm_types::{Plan, ReplanRequest, TagPoses};
+use std::path::PathBuf;
+
+use std::time::{Duration, Instant};
+use world::scene::{self, LoadOptions};
+use world::{Config, Scene};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Service name prefix (one pipeline per prefix).
+    #[arg(long, default_value = "phim")]
+    pub prefix: String,
+    /// The scene whose shelf, pusher start and object shapes the tags refer to; default:
+    /// the original shelf with its cylinders.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// Planning method: phim, phis, phia, ooa, grtc-h.
+    #[arg(long, default_value = "phim")]
+    pub method: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// A config file (see `phim --config`).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Stop after this long (s); default: run until signalled.
+    #[arg(long)]
+    pub max_seconds: Option<f64>,
+    /// Stop after publishing this many plans.
+    #[arg(long)]
+    pub exit_after: Option<usize>,
+}
+
+pub fn run(args: &Args) -> Result<(), String> {
+    let config = match &args.config {
+        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
+        None => Config::default(),
+    };
+    let method = Method::parse(&args.method).ok_or_else(|| format!("--method: unknown method `{}`", args.method))?;
+    let template = match &args.scene {
+        Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
+        None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
+    };
+    let mut node_logic = PlannerNode::new(template, config, method, args.seed);
+    let services = Services::with_prefix(&args.prefix);
+    let node = process::node()?;
+    let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
+        .subscriber_builder()
+        .buffer_size(process::BUFFER)
+        .create()
+        .map_err(ipc_error)?;
+    let replan_sub = process::service::<ReplanRequest>(&node, &services.replan_request)?
+        .subscriber_builder()
+        .create()
+        .map_err(ipc_error)?;
+    let plan_pub = process::service::<Plan>(&node, &services.plan)?.publisher_builder().create().map_err(ipc_error)?;
+    let started = Instant::now();
+    let mut published = 0;
+    // `node.wait` sleeps between polls and is where SIGINT/SIGTERM are noticed.
+    while node.wait(Duration::from_millis(5)).is_ok() {
+        if args.max_seconds.is_some_and(|m| started.elapsed().as_secs_f64() >= m) {
+            break;
+        }
+        while let Some(sample) = tag_sub.receive().map_err(ipc_error)? {
+            if let Err(e) = node_logic.on_tags(&sample) {
+                eprintln!("phim-planner: rejected a frame: {e}");
+            }
+        }
+        while let Some(sample) = replan_sub.receive().map_err(ipc_error)? {
+            if let Err(e) = node_logic.on_replan(&sample) {
+                eprintln!("phim-planner: rejected a replan request: {e}");
+            }
+        }
+        match node_logic.poll() {
+            Some(Ok(plan)) => {
+                let sample = plan_pub.loan_uninit().map_err(ipc_error)?;
+                sample.write_payload(*plan).send().map_err(ipc_error)?;
+                published += 1;
+                eprintln!(
+                    "phim-planner: plan {} ({} actions, from frame {})",
+                    plan.id, plan.count, plan.perception_seq
+                );
+                if args.exit_after.is_some_and(|n| published >= n) {
+                    // Let a subscriber that polls pick the sample up before the node goes.
+                    std::thread::sleep(Duration::from_millis(200));
+                    break;
+                }
+            }
+            Some(Err(e)) => eprintln!("phim-planner: cannot plan: {e}"),
+            None => {}
+        }
+    }
+    Ok(())
+}
+
