@@ -328,23 +328,23 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let services = Services::with_prefix(&prefix);
     let status_sub = process::service::<ExecutorStatus>(&node, &services.executor_status)?
         .subscriber_builder()
-        .buffer_size(process::BUFFER)
+        .buffer_size(<ExecutorStatus as process::Message>::MAX_BUFFER)
         .create()
         .map_err(ipc_error)?;
     let plan_sub = process::service::<Plan>(&node, &services.plan)?.subscriber_builder().create().map_err(ipc_error)?;
     let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
         .subscriber_builder()
-        .buffer_size(process::BUFFER)
+        .buffer_size(<TagPoses as process::Message>::MAX_BUFFER)
         .create()
         .map_err(ipc_error)?;
     let truth_sub = process::service::<TagPoses>(&node, &services.ground_truth)?
         .subscriber_builder()
-        .buffer_size(process::BUFFER)
+        .buffer_size(<TagPoses as process::Message>::MAX_BUFFER)
         .create()
         .map_err(ipc_error)?;
     let command_sub = process::service::<JointCommand>(&node, &services.joint_command)?
         .subscriber_builder()
-        .buffer_size(process::BUFFER)
+        .buffer_size(<JointCommand as process::Message>::MAX_BUFFER)
         .create()
         .map_err(ipc_error)?;
 
@@ -476,6 +476,12 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         }
     }
     children.stop(Duration::from_secs(3));
+    // A child that had to be killed left its iceoryx2 resources behind: clean them.
+    if let Ok(n) = process::remove_dead_nodes().map_err(|e| say(format!("cleaning up: {e}"))) {
+        if n > 0 {
+            say(format!("removed what {n} killed processes left in shared memory"));
+        }
+    }
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64() * args.time_scale;
     let last = last.unwrap_or_default();

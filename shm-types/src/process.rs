@@ -1,14 +1,33 @@
 //! What every phim process does with iceoryx2 the same way: its node, its services (with
-//! a subscriber buffer of 16: a 1 kHz stream loses samples with iceoryx2's default of 2),
-//! and how it exits.
+//! a subscriber buffer of 16: a 1 kHz stream loses samples with iceoryx2's default of 2;
+//! a recorder may ask for up to [`Message::MAX_BUFFER`]), and how it exits.
 
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::publish_subscribe::PortFactory;
 use std::fmt::Debug;
 use std::process::ExitCode;
 
-/// Samples a subscriber may hold before the oldest is dropped.
+/// Samples a control subscriber holds before the oldest is dropped.
 pub const BUFFER: usize = 16;
+
+/// A payload with the largest subscriber buffer its service offers: enough for a recorder
+/// that stalls for about a second (at 1 kHz for the streams), small for the big payloads.
+pub trait Message: Debug + ZeroCopySend + IceoryxSend {
+    const MAX_BUFFER: usize;
+}
+
+macro_rules! max_buffer {
+    ($($t:ty => $n:expr),* $(,)?) => { $(impl Message for $t { const MAX_BUFFER: usize = $n; })* };
+}
+
+max_buffer! {
+    crate::JointCommand => 1024,
+    crate::JointState => 1024,
+    crate::ExecutorStatus => 512,
+    crate::TagPoses => 128,
+    crate::Plan => BUFFER,
+    crate::ReplanRequest => BUFFER,
+}
 
 pub type Node = iceoryx2::node::Node<ipc::Service>;
 pub type Service<T> = PortFactory<ipc::Service, T, ()>;
@@ -26,11 +45,11 @@ pub fn node() -> Result<Node, String> {
 }
 
 /// The publish-subscribe service `name` for payload `T`, opened or created.
-pub fn service<T: Debug + ZeroCopySend + IceoryxSend>(node: &Node, name: &str) -> Result<Service<T>, String> {
+pub fn service<T: Message>(node: &Node, name: &str) -> Result<Service<T>, String> {
     let name: ServiceName = name.try_into().map_err(ipc_error)?;
     node.service_builder(&name)
         .publish_subscribe::<T>()
-        .subscriber_max_buffer_size(BUFFER)
+        .subscriber_max_buffer_size(T::MAX_BUFFER)
         .open_or_create()
         .map_err(ipc_error)
 }
@@ -60,4 +79,22 @@ pub fn services_under(prefix: &str) -> Result<Vec<String>, String> {
     })
     .map_err(ipc_error)?;
     Ok(names)
+}
+
+/// Removes what processes that died without leaving iceoryx2 (SIGKILL) left behind;
+/// returns how many dead nodes were cleaned.
+pub fn remove_dead_nodes() -> Result<usize, String> {
+    let mut dead = Vec::new();
+    iceoryx2::node::Node::<ipc::Service>::list(iceoryx2::config::Config::global_config(), |state| {
+        if let iceoryx2::node::NodeState::Dead(view) = state {
+            dead.push(view);
+        }
+        CallbackProgression::Continue
+    })
+    .map_err(ipc_error)?;
+    let n = dead.len();
+    for view in dead {
+        view.try_remove_stale_resources().map_err(ipc_error)?;
+    }
+    Ok(n)
 }

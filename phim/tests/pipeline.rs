@@ -1,0 +1,323 @@
+//! The live pipeline as real processes over real iceoryx2, each test on service names of
+//! its own: `phim run` end to end in both modes and under a disturbance, and the processes
+//! started one by one to kill the planner and the perception bridge mid-run and to feed
+//! the executor bad messages. Runs faster than real time (--time-scale) on the pipeline's
+//! own clock; every threshold below is in pipeline seconds.
+
+use iceoryx2::prelude::*;
+use shm_types::process;
+use shm_types::services::Services;
+use shm_types::{hold, state, ExecutorStatus, TagPoses};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const SCALE: f64 = 4.0;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn prefix(test: &str) -> String {
+    format!("phim-test-{test}-{}", std::process::id())
+}
+
+fn record_dir(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(prefix(test));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `phim run` with the test's prefix, recording into a fresh directory.
+fn phim_run(test: &str, extra: &[&str]) -> (Output, serde_json::Value, PathBuf) {
+    let dir = record_dir(test);
+    let scale = SCALE.to_string();
+    let p = prefix(test);
+    let mut args = vec!["run", "--headless", "--time-scale", &scale, "--prefix", &p, "--max-seconds", "200"];
+    let d = dir.display().to_string();
+    args.extend(["--record", &d]);
+    args.extend_from_slice(extra);
+    let o = Command::new(env!("CARGO_BIN_EXE_phim")).args(&args).current_dir(root()).output().unwrap();
+    let summary = std::fs::read_to_string(dir.join("summary.json"))
+        .map(|t| serde_json::from_str(&t).unwrap())
+        .unwrap_or(serde_json::Value::Null);
+    assert_eq!(process::services_under(&p).unwrap(), Vec::<String>::new(), "services left behind");
+    (o, summary, dir)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Rows of the recorded joint stream: (seq, positions, velocities, accelerations).
+fn joint_stream(dir: &Path) -> Vec<(u64, [f64; 7], [f64; 7], [f64; 7])> {
+    let text = std::fs::read_to_string(dir.join("joints.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let num = |i: usize| f[i].parse::<f64>().unwrap();
+            (f[0].parse().unwrap(), std::array::from_fn(|k| num(4 + k)), std::array::from_fn(|k| num(11 + k)), std::array::from_fn(|k| num(18 + k)))
+        })
+        .collect()
+}
+
+fn assert_within_limits(dir: &Path, rate: f64) {
+    let chain = robot::baxter::arm(robot::baxter::Side::Right, robot::baxter::ELECTRIC_GRIPPER).unwrap();
+    let urdf: [f64; 7] = std::array::from_fn(|k| chain.joints[k].velocity);
+    let limits = world::Config::default().executor.joint_limits(&urdf);
+    let rows = joint_stream(dir);
+    assert!(rows.len() > 1000, "{} samples", rows.len());
+    for (i, (seq, p, v, a)) in rows.iter().enumerate() {
+        for k in 0..7 {
+            let [v_max, a_max, j_max] = limits[k];
+            let j = &chain.joints[k];
+            assert!(p[k] >= j.lower - 1e-9 && p[k] <= j.upper + 1e-9, "seq {seq} joint {k}: position {}", p[k]);
+            assert!(v[k].abs() <= v_max * (1.0 + 1e-9), "seq {seq} joint {k}: velocity {}", v[k]);
+            assert!(a[k].abs() <= a_max * (1.0 + 1e-9), "seq {seq} joint {k}: acceleration {}", a[k]);
+            if i > 0 {
+                let (prev_seq, _, _, prev_a) = rows[i - 1];
+                assert_eq!(prev_seq + 1, *seq, "a command is missing from the record");
+                let jerk = (a[k] - prev_a[k]) * rate;
+                assert!(jerk.abs() <= j_max * (1.0 + 1e-6), "seq {seq} joint {k}: jerk {jerk}");
+            }
+        }
+    }
+}
+
+#[test]
+fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
+    let (o, summary, dir) = phim_run("closed", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary["retrieved"], true, "{summary}");
+    assert!(summary["target_lift"].as_f64().unwrap() > 0.03);
+    assert!(stderr(&o).contains("plan 1 received"), "{}", stderr(&o));
+    assert_within_limits(&dir, 100.0);
+    // The record is what a person (and the replay source) reads.
+    let plans: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plans.json")).unwrap()).unwrap();
+    assert_eq!(plans.as_array().unwrap().len() as u64, summary["plans"].as_u64().unwrap());
+    let tags = std::fs::read_to_string(dir.join("tags.log")).unwrap();
+    assert!(!perception_bridge::log::parse(&tags, "tags.log").unwrap().is_empty());
+    let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
+    assert!(status.lines().last().unwrap().contains(",done,"), "{}", status.lines().last().unwrap());
+}
+
+#[test]
+fn open_loop_retrieves_the_target_on_s2_without_replanning() {
+    let (o, summary, dir) = phim_run("open", &["--mode", "open-loop"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary["retrieved"], true, "{summary}");
+    assert_eq!(summary["replans"], 0, "{summary}");
+    assert_within_limits(&dir, 100.0);
+}
+
+/// Every object 6 cm toward the right wall at 18 s, during the plan's last action.
+const DISTURB: [&str; 4] = ["--disturb-at", "18", "--disturb-offset", "0,-0.06"];
+
+#[test]
+fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
+    let (o, summary, _) = phim_run("disturbed-closed", &DISTURB);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary["retrieved"], true, "{summary}");
+    assert!(summary["replans"].as_u64().unwrap() >= 1, "{summary}");
+}
+
+#[test]
+fn a_disturbance_in_open_loop_is_reported_as_a_failed_retrieval() {
+    let (o, summary, dir) = phim_run("disturbed-open", &[&DISTURB[..], &["--mode", "open-loop"]].concat());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(summary["retrieved"], false, "{summary}");
+    assert_eq!(summary["replans"], 0, "{summary}");
+    // The drift was measured after the action that the disturbance hit, and reported.
+    let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
+    let largest = status.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap()).fold(0.0, f64::max);
+    assert!(largest > 0.05, "largest drift reported {largest}");
+}
+
+/// The pipeline's processes started one by one, stopped (SIGTERM) when dropped.
+struct Pipeline {
+    prefix: String,
+    children: Vec<(&'static str, Child)>,
+}
+
+impl Pipeline {
+    fn args(&self, role: &str) -> Vec<String> {
+        let scene = root().join("scenes/paper/S2.txt").display().to_string();
+        let scale = SCALE.to_string();
+        let s = |x: &str| x.to_string();
+        let mut a = vec![s("--prefix"), self.prefix.clone()];
+        match role {
+            "sim" => {
+                let ready = ready_joints();
+                a.extend([s("--scene"), scene, s("--time-scale"), scale, s("--joints"), ready]);
+            }
+            "perception" => a.extend([s("--source"), s("sim"), s("--time-scale"), scale]),
+            "planner" => a.extend([s("--scene"), scene]),
+            _ => a.extend([s("--scene"), scene, s("--time-scale"), scale]),
+        }
+        a
+    }
+
+    fn start(&mut self, role: &'static str) {
+        let child = Command::new(env!("CARGO_BIN_EXE_phim"))
+            .arg(role)
+            .args(self.args(role))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        self.children.push((role, child));
+    }
+
+    fn new(test: &str) -> Pipeline {
+        let mut p = Pipeline { prefix: prefix(test), children: vec![] };
+        for role in ["sim", "perception", "planner", "executor"] {
+            p.start(role);
+        }
+        p
+    }
+
+    /// SIGKILL: the process dies without leaving iceoryx2.
+    fn kill(&mut self, role: &str) {
+        let i = self.children.iter().position(|(r, _)| *r == role).unwrap();
+        let (_, mut c) = self.children.remove(i);
+        c.kill().unwrap();
+        c.wait().unwrap();
+    }
+
+    fn executor_exit(&mut self, timeout: Duration) -> Option<i32> {
+        let until = Instant::now() + timeout;
+        let (_, c) = self.children.iter_mut().find(|(r, _)| *r == "executor")?;
+        while Instant::now() < until {
+            if let Ok(Some(s)) = c.try_wait() {
+                return s.code();
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        for (_, c) in &mut self.children {
+            // SAFETY: kill(2) on our own, not yet reaped, child.
+            unsafe { libc::kill(c.id() as libc::pid_t, libc::SIGTERM) };
+        }
+        for (_, c) in &mut self.children {
+            let _ = c.wait();
+        }
+        let _ = process::remove_dead_nodes();
+    }
+}
+
+fn ready_joints() -> String {
+    let options = executor::ExecutorOptions::default();
+    let chain = robot::baxter::arm(robot::baxter::Side::Right, robot::baxter::ELECTRIC_GRIPPER).unwrap();
+    let q = executor::MotionPlanner::new(chain, options).ready(-0.3).unwrap();
+    q.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+}
+
+/// Watches the executor's status.
+struct Watch {
+    _node: process::Node,
+    sub: iceoryx2::port::subscriber::Subscriber<ipc::Service, ExecutorStatus, ()>,
+    latest: Option<ExecutorStatus>,
+}
+
+impl Watch {
+    fn new(prefix: &str) -> Watch {
+        let node = process::node().unwrap();
+        let services = Services::with_prefix(prefix);
+        let sub = process::service::<ExecutorStatus>(&node, &services.executor_status)
+            .unwrap()
+            .subscriber_builder()
+            .buffer_size(process::BUFFER)
+            .create()
+            .unwrap();
+        Watch { _node: node, sub, latest: None }
+    }
+
+    /// Waits until a status satisfies `f`; returns it and the wall time it took.
+    fn until(&mut self, timeout: Duration, f: impl Fn(&ExecutorStatus) -> bool) -> Option<(ExecutorStatus, Duration)> {
+        let started = Instant::now();
+        while started.elapsed() < timeout {
+            while let Ok(Some(s)) = self.sub.receive() {
+                self.latest = Some(*s);
+                if f(&s) {
+                    return Some((*s, started.elapsed()));
+                }
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        None
+    }
+}
+
+#[test]
+fn killing_the_planner_makes_the_executor_hold_until_a_planner_comes_back() {
+    let mut p = Pipeline::new("kill-planner");
+    let mut watch = Watch::new(&p.prefix);
+    let first = watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
+    p.kill("planner");
+    // The first action drifts from the stick model's expectation: the executor asks for a
+    // new plan, and with no planner it holds.
+    let (held, _) = watch
+        .until(Duration::from_secs(40), |s| s.state == state::HOLDING && s.hold == hold::NO_PLAN && s.replans >= 1)
+        .expect("holding for a plan");
+    // Still holding, on the same plan, 2 s (pipeline time) later.
+    std::thread::sleep(Duration::from_secs_f64(2.0 / SCALE));
+    let (still, _) = watch.until(Duration::from_secs(5), |_| true).unwrap();
+    assert_eq!((still.state, still.hold, still.plan_id), (state::HOLDING, hold::NO_PLAN, held.plan_id));
+    p.start("planner");
+    let (resumed, _) = watch
+        .until(Duration::from_secs(30), |s| s.plan_id != first.0.plan_id && s.state != state::HOLDING)
+        .expect("a new plan taken up");
+    assert_ne!(resumed.plan_id, held.plan_id);
+    assert_eq!(p.executor_exit(Duration::from_secs(60)), Some(0), "the executor finishes the grasp");
+}
+
+#[test]
+fn killing_the_bridge_holds_the_arm_within_half_a_second() {
+    let mut p = Pipeline::new("kill-bridge");
+    let mut watch = Watch::new(&p.prefix);
+    watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
+    // Into the motion.
+    std::thread::sleep(Duration::from_secs_f64(1.0 / SCALE));
+    p.kill("perception");
+    let (_, after) = watch
+        .until(Duration::from_secs(10), |s| s.state == state::HOLDING && s.hold == hold::STALE_PERCEPTION)
+        .expect("a hold on stale perception");
+    // 0.5 s after the last frame (≤ 1/30 s before the kill), plus a status period.
+    let pipeline_seconds = after.as_secs_f64() * SCALE;
+    assert!(pipeline_seconds <= 0.5 + 0.05, "held {pipeline_seconds:.3} s after the kill");
+    p.start("perception");
+    watch.until(Duration::from_secs(10), |s| s.state == state::EXECUTING).expect("resumed");
+    assert_eq!(p.executor_exit(Duration::from_secs(60)), Some(0));
+}
+
+#[test]
+fn bad_messages_are_rejected_counted_and_hold_the_arm() {
+    let mut p = Pipeline::new("bad-messages");
+    let mut watch = Watch::new(&p.prefix);
+    watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
+    let node = process::node().unwrap();
+    let services = Services::with_prefix(&p.prefix);
+    let tags = process::service::<TagPoses>(&node, &services.tag_poses).unwrap().publisher_builder().create().unwrap();
+    let mut bad = TagPoses::empty(1_000_000, 0);
+    bad.count = 1;
+    bad.tags[0].x = f64::NAN;
+    tags.send_copy(bad).unwrap();
+    let (s, _) = watch.until(Duration::from_secs(5), |s| s.rejected >= 1).expect("the NaN frame counted");
+    let (held, _) =
+        watch.until(Duration::from_secs(5), |s| s.hold == hold::INVALID_MESSAGE).expect("held after the NaN frame");
+    assert_eq!(held.state, state::HOLDING);
+    let mut far = TagPoses::empty(1_000_001, 0);
+    far.count = 1;
+    far.tags[0].x = 1e3; // a kilometre: out of range
+    tags.send_copy(far).unwrap();
+    watch.until(Duration::from_secs(5), |t| t.rejected >= s.rejected + 1).expect("the out-of-range frame counted");
+    drop(tags);
+    // The pipeline carries on once good frames flow again.
+    assert_eq!(p.executor_exit(Duration::from_secs(60)), Some(0));
+}
