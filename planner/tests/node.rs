@@ -49,16 +49,26 @@ fn the_node_plans_once_then_on_request_and_drops_bad_frames() {
 
     assert!(node.on_replan(&ReplanRequest { drift: f64::NAN, ..Default::default() }).is_err());
     assert!(node.poll().is_none());
-    node.on_replan(&ReplanRequest { drift: 0.03, plan_id: 1, ..Default::default() }).unwrap();
+    let request = ReplanRequest { seq: 1, drift: 0.03, plan_id: 1, ..Default::default() };
+    node.on_replan(&request).unwrap();
     let again = node.poll().unwrap().unwrap();
-    assert_eq!((again.id, again.perception_seq), (2, 3), "a new id, from the latest frame");
+    assert_eq!((again.id, again.perception_seq, again.replan_seq), (2, 3, 1), "a new id, from the latest frame");
     assert_eq!(node.rejected, 2);
+    // A request re-sent (the executor repeats one until answered) is answered once.
+    node.on_replan(&request).unwrap();
+    assert!(node.poll().is_none(), "request 1 was answered already");
+    // A request with the gripper's tip: the plan starts there.
+    let tip = [0.70, -0.32];
+    node.on_replan(&ReplanRequest { seq: 2, has_tip: 1, tip, ..Default::default() }).unwrap();
+    let from_tip = node.poll().unwrap().unwrap();
+    assert_eq!(from_tip.replan_seq, 2);
+    assert!(from_tip.count > 0 && from_tip.actions[0].waypoints[0] == tip, "{:?}", from_tip.actions[0].waypoints[0]);
 
     // A frame without a target is refused with a reason, and the next good one is used.
     let mut no_target = tags_of(&scene, 4, 40);
     no_target.tags[0].role = shm_types::role::OBSTACLE;
     node.on_tags(&no_target).unwrap();
-    node.on_replan(&ReplanRequest::default()).unwrap();
+    node.on_replan(&ReplanRequest { seq: 3, ..Default::default() }).unwrap();
     assert!(matches!(node.poll(), Some(Err(planner::node::FrameError::Targets { targets: 0, .. }))));
 }
 

@@ -71,7 +71,7 @@ fn plans_validate_their_actions_and_expected_poses() {
         waypoints: [[0.7, -0.3]; MAX_WAYPOINTS],
         expected: [ObjectPose::default(); MAX_OBJECTS],
     };
-    let mut p = Plan { id: 1, perception_seq: 4, count: 2, success: 1, actions: [action; MAX_ACTIONS] };
+    let mut p = Plan { id: 1, perception_seq: 4, count: 2, success: 1, replan_seq: 0, actions: [action; MAX_ACTIONS] };
     assert_eq!(p.validate(), Ok(()));
     p.actions[1].waypoints[3][0] = f64::NAN;
     assert_eq!(p.validate().unwrap_err().to_string(), "Plan.actions[1].waypoints[3]: NaN is not finite");
