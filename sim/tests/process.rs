@@ -7,6 +7,9 @@ use shm_types::{arm, mode, JointCommand, JointState, TagPoses};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+/// The executor's ready pose for S2: the gripper level in front of the shelf.
+const START_JOINTS: [f64; 7] = [-0.5716, 0.2496, 0.3402, 2.5019, -1.2188, -1.5705, -1.2162];
+
 #[test]
 fn the_twin_process_follows_commands_and_reports_the_truth() {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
@@ -21,6 +24,7 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
     let state_sub = states.subscriber_builder().create().unwrap();
     let truth_sub = truth.subscriber_builder().buffer_size(16).create().unwrap();
 
+    let start_joints = START_JOINTS;
     let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-sim"))
         .args([
@@ -36,13 +40,14 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
             "1.0",
             "--disturb-offset",
             "0.03,0",
+            "--joints",
+            &start_joints.map(|q| q.to_string()).join(","),
         ])
         .env("IOX2_LOG_LEVEL", "Error")
         .spawn()
         .unwrap();
-    let start_joints = [0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0];
-    let mut goal = start_joints;
-    goal[0] += 0.2;
+    let mut goal = START_JOINTS;
+    goal[0] -= 0.2;
     let (mut first_truth, mut last_truth, mut last_state, mut states_seen) = (None, None, None, 0);
     let deadline = Instant::now() + Duration::from_secs(15);
     let mut seq = 0;
