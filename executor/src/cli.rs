@@ -37,6 +37,10 @@ pub struct Args {
     /// Stop after this long (s); default: until the grasp is done or signalled.
     #[arg(long)]
     pub max_seconds: Option<f64>,
+    /// Sleep until this long before each cycle's deadline and spin the rest (µs): a
+    /// wake-up on time for that much CPU per cycle (docs/BENCHMARKS.md).
+    #[arg(long, default_value_t = 0)]
+    pub spin_us: u64,
     /// Run this many times faster than real time (tests): every period and timeout is
     /// divided by it, the pipeline's own clock runs that much faster.
     #[arg(long, default_value_t = 1.0)]
@@ -126,7 +130,7 @@ pub fn run(args: &Args) -> Result<bool, String> {
     if !(args.time_scale.is_finite() && args.time_scale > 0.0 && args.time_scale <= 100.0) {
         return Err("--time-scale must be in (0, 100]".into());
     }
-    let mut pacer = Pacer::new(args.rate * args.time_scale);
+    let mut pacer = Pacer::new(args.rate * args.time_scale, std::time::Duration::from_micros(args.spin_us));
     // Status goes out at about 100 Hz whatever the control rate.
     let status_every = (args.rate / 100.0).round().max(1.0) as u64;
     let mut cycle = 0u64;

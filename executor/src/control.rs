@@ -221,6 +221,14 @@ impl Executor {
         if !awaited {
             return Ok(Some(Event::PlanIgnored { id: plan.id, replan_seq: plan.replan_seq }));
         }
+        if plan.success == 0 && self.request.has_tip == 1 {
+            // From where the gripper stopped there may be no plan; from the planner's
+            // usual start (the gripper comes over the objects to it) there may be one.
+            let (why, drift) = (self.request.reason, self.request.drift);
+            let event = self.request_replan(now, why, drift);
+            self.request.has_tip = 0;
+            return Ok(event.or(Some(Event::PlanFailed { id: plan.id })));
+        }
         if plan.success == 0 {
             self.phase = Phase::Failed;
             self.error = Some(format!("the planner found no plan (plan {})", plan.id));

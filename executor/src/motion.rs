@@ -60,7 +60,15 @@ fn distance_to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64
 impl MotionPlanner {
     pub fn new(chain: Chain<7>, options: ExecutorOptions) -> MotionPlanner {
         let segment = SegmentOptions {
-            ik: IkOptions { max_attempts: 1, time_budget: Duration::from_millis(20), ..IkOptions::default() },
+            // One descent from the previous sample (a restart could jump to another
+            // branch), given the iterations that poses at the edge of the workspace need
+            // (S5's grasp, 1.17 m out, ran out of 80 at 1.2e-5 m).
+            ik: IkOptions {
+                max_attempts: 1,
+                max_iterations: 300,
+                time_budget: Duration::from_millis(20),
+                ..IkOptions::default()
+            },
             ..SegmentOptions::default()
         };
         MotionPlanner { chain, options, segment }
@@ -175,8 +183,20 @@ impl MotionPlanner {
         let before = [target[0] - radius - o.grasp_standoff, target[1]];
         let mut q = self.approach(from, before, gripper::CLOSED, &mut out)?;
         out.push(Waypoint { q: q.into(), gripper: gripper::OPEN, dwell: o.gripper_time });
-        let around = [target[0] + o.grasp_depth, target[1]];
-        q = self.line(&q, &push_pose(around, z, 0.0), gripper::OPEN, "reaching around the target", &mut out)?;
+        // Fingers centred on the target; at the edge of the arm's reach, just past its centre.
+        let opened = q;
+        let mut around = [target[0] + o.grasp_depth, target[1]];
+        let mut reached = Vec::new();
+        q = match self.line(&opened, &push_pose(around, z, 0.0), gripper::OPEN, "reaching around the target", &mut reached)
+        {
+            Ok(q) => q,
+            Err(_) => {
+                reached.clear();
+                around[0] = target[0] + o.grasp_depth.min(0.005);
+                self.line(&opened, &push_pose(around, z, 0.0), gripper::OPEN, "reaching around the target", &mut reached)?
+            }
+        };
+        out.extend(reached);
         out.push(Waypoint { q: q.into(), gripper: gripper::CLOSED, dwell: o.gripper_time });
         let lifted = push_pose(around, z + o.lift, 0.0);
         q = self.line(&q, &lifted, gripper::CLOSED, "lifting the target", &mut out)?;

@@ -1,6 +1,12 @@
 //! Absolute-deadline pacing: cycle k starts at `start + k·period`, whatever the cycles
 //! before it took, so that timing errors never accumulate. A cycle that overran its
 //! deadline is counted as missed and the next starts at once; the schedule is not shifted.
+//!
+//! Sleeping alone wakes late by the machine's wake-up latency (about 90 µs at the median
+//! on this VM, milliseconds at the tail): the pacer sleeps until `spin` before the
+//! deadline and spins the rest (without yielding: a yield hands the core away for a
+//! scheduler slice, milliseconds), which trades that much CPU
+//! per cycle for a wake-up on time.
 
 use std::time::{Duration, Instant};
 
@@ -8,13 +14,15 @@ pub struct Pacer {
     start: Instant,
     period: Duration,
     cycle: u64,
+    spin: Duration,
     /// Cycles whose work ran past the next cycle's deadline.
     pub missed: u64,
 }
 
 impl Pacer {
-    pub fn new(rate: f64) -> Pacer {
-        Pacer { start: Instant::now(), period: Duration::from_secs_f64(1.0 / rate), cycle: 0, missed: 0 }
+    /// Cycles at `rate` per second, sleeping until `spin` before each deadline.
+    pub fn new(rate: f64, spin: Duration) -> Pacer {
+        Pacer { start: Instant::now(), period: Duration::from_secs_f64(1.0 / rate), cycle: 0, spin, missed: 0 }
     }
 
     /// Seconds since the first cycle's deadline.
@@ -35,8 +43,13 @@ impl Pacer {
         let now = Instant::now();
         if now > deadline {
             self.missed += 1;
-        } else if !sleep(deadline - now) {
-            return None;
+        } else {
+            if !sleep((deadline - now).saturating_sub(self.spin)) {
+                return None;
+            }
+            while Instant::now() < deadline {
+                std::hint::spin_loop();
+            }
         }
         Some(Instant::now().saturating_duration_since(deadline))
     }

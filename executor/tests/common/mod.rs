@@ -30,6 +30,8 @@ pub struct Setup {
     pub blackout: Option<(f64, f64)>,
     /// Called with true before and false after each call into the executor.
     pub around_executor: Option<fn(bool)>,
+    /// The scene (default: the paper's S2).
+    pub scene: Option<&'static str>,
 }
 
 pub fn run(mode: Mode, rate: f64, disturb: Option<(f64, [f64; 2])>, max_seconds: f64) -> Run {
@@ -45,8 +47,9 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
     };
     let mut config = Config::default();
     config.physics.dt = 1.0 / rate;
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
-    let scene = scene::load(std::path::Path::new(path), &config, LoadOptions::default()).unwrap().scene;
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../");
+    let path = format!("{root}{}", setup.scene.unwrap_or("scenes/paper/S2.txt"));
+    let scene = scene::load(std::path::Path::new(&path), &config, LoadOptions::default()).unwrap().scene;
     let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
     let options = ExecutorOptions { mode, rate, ..ExecutorOptions::default() };
     let motion = MotionPlanner::new(chain.clone(), options);
@@ -107,7 +110,9 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
             eprintln!("{now:.2} tool ({:.3},{:.3},{:.3}) {:?}", t.x, t.y, t.z, g.tags().iter().map(|t| (t.id, (t.x * 1000.0).round() / 1000.0, (t.y * 1000.0).round() / 1000.0)).collect::<Vec<_>>());
         }
         if let Some(e) = out.event {
-            eprintln!("{now:.2}: {e:?}");
+            if std::env::var("PHIM_QUIET").is_err() {
+                eprintln!("{now:.2}: {e:?}");
+            }
             events.push(e);
             times.push(now);
         }
@@ -127,7 +132,7 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
         k += 1;
     }
     if let Some(e) = &executor.error {
-        eprintln!("executor error: {e}");
+        eprintln!("{path}: executor error: {e}");
     }
     Run { events, times, outputs, retrieved, seconds: k as f64 / rate }
 }
