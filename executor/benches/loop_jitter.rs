@@ -56,8 +56,11 @@ fn run(cycles: usize, spin: Duration) {
     let node = process::node().unwrap();
     let commands =
         process::service::<JointCommand>(&node, &services.joint_command).unwrap().publisher_builder().create().unwrap();
-    let status =
-        process::service::<ExecutorStatus>(&node, &services.executor_status).unwrap().publisher_builder().create().unwrap();
+    let status = process::service::<ExecutorStatus>(&node, &services.executor_status)
+        .unwrap()
+        .publisher_builder()
+        .create()
+        .unwrap();
 
     let mut lateness = Vec::with_capacity(cycles);
     let mut work = Vec::with_capacity(cycles);

@@ -50,7 +50,9 @@ pub struct Args {
 fn describe(e: &Event, executor: &Executor) -> String {
     match *e {
         Event::PlanAccepted { id, actions } => format!("plan {id} accepted: {actions} actions"),
-        Event::PlanIgnored { id, replan_seq } => format!("plan {id} (answering request {replan_seq}) not awaited; ignored"),
+        Event::PlanIgnored { id, replan_seq } => {
+            format!("plan {id} (answering request {replan_seq}) not awaited; ignored")
+        }
         Event::PlanFailed { id } => format!("plan {id}: the planner found no plan"),
         Event::MotionReady { actions } => format!("motions ready: {actions} actions"),
         Event::ActionDone { index, drift } => format!("action {} done, drift {:.1} cm", index + 1, drift * 100.0),
@@ -106,8 +108,7 @@ pub fn run(args: &Args) -> Result<bool, String> {
         .buffer_size(process::BUFFER)
         .create()
         .map_err(ipc_error)?;
-    let plan_sub =
-        process::service::<Plan>(&node, &services.plan)?.subscriber_builder().create().map_err(ipc_error)?;
+    let plan_sub = process::service::<Plan>(&node, &services.plan)?.subscriber_builder().create().map_err(ipc_error)?;
     let state_sub = process::service::<JointState>(&node, &services.joint_state)?
         .subscriber_builder()
         .buffer_size(process::BUFFER)
@@ -182,7 +183,6 @@ pub fn run(args: &Args) -> Result<bool, String> {
         }
     }
 }
-
 
 /// The process's exit: 0 once the grasp is done, 1 when it failed or was stopped, 2 with
 /// the message on stderr for bad input or a transport failure.

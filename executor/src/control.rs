@@ -26,18 +26,41 @@ use world::scene::{Scene, Shape, Shelf};
 /// Something worth telling the operator, at most one per cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
-    PlanAccepted { id: u64, actions: u32 },
-    PlanIgnored { id: u64, replan_seq: u64 },
+    PlanAccepted {
+        id: u64,
+        actions: u32,
+    },
+    PlanIgnored {
+        id: u64,
+        replan_seq: u64,
+    },
     /// The planner found no plan.
-    PlanFailed { id: u64 },
-    MotionReady { actions: usize },
-    ActionDone { index: usize, drift: f64 },
-    ReplanRequested { seq: u64, reason: u32, drift: f64 },
-    PathNotClear { obstacles: usize },
+    PlanFailed {
+        id: u64,
+    },
+    MotionReady {
+        actions: usize,
+    },
+    ActionDone {
+        index: usize,
+        drift: f64,
+    },
+    ReplanRequested {
+        seq: u64,
+        reason: u32,
+        drift: f64,
+    },
+    PathNotClear {
+        obstacles: usize,
+    },
     GraspStarted,
-    Holding { hold: u32 },
+    Holding {
+        hold: u32,
+    },
     Resumed,
-    Rejected { message: &'static str },
+    Rejected {
+        message: &'static str,
+    },
     Done,
     Failed,
 }
@@ -67,9 +90,16 @@ enum Phase {
     /// The worker turns the plan into motions.
     Preparing,
     PreparingGrasp,
-    Moving { sequence: Sequence, waypoint: usize, dwell_until: Option<f64> },
+    Moving {
+        sequence: Sequence,
+        waypoint: usize,
+        dwell_until: Option<f64>,
+    },
     /// An action is done; the objects settle before they are compared with the plan.
-    Settle { action: usize, until: f64 },
+    Settle {
+        action: usize,
+        until: f64,
+    },
     Done,
     Failed,
 }
@@ -388,23 +418,26 @@ impl Executor {
     /// A worker result arrived.
     fn on_prepared(&mut self, prepared: Prepared) -> Option<Event> {
         match (prepared, self.phase) {
-            (Prepared::Actions { plan_id, result }, Phase::Preparing) if Some(plan_id) == self.plan_id => match result {
-                Ok(actions) => {
-                    let n = actions.len();
-                    self.actions = actions;
-                    if n == 0 {
-                        self.start_grasp()
-                    } else {
-                        self.phase = Phase::Moving { sequence: Sequence::Action(0), waypoint: 0, dwell_until: None };
-                        Some(Event::MotionReady { actions: n })
+            (Prepared::Actions { plan_id, result }, Phase::Preparing) if Some(plan_id) == self.plan_id => {
+                match result {
+                    Ok(actions) => {
+                        let n = actions.len();
+                        self.actions = actions;
+                        if n == 0 {
+                            self.start_grasp()
+                        } else {
+                            self.phase =
+                                Phase::Moving { sequence: Sequence::Action(0), waypoint: 0, dwell_until: None };
+                            Some(Event::MotionReady { actions: n })
+                        }
+                    }
+                    Err(e) => {
+                        self.error = Some(e);
+                        self.phase = Phase::Failed;
+                        Some(Event::Failed)
                     }
                 }
-                Err(e) => {
-                    self.error = Some(e);
-                    self.phase = Phase::Failed;
-                    Some(Event::Failed)
-                }
-            },
+            }
             (Prepared::Grasp { result }, Phase::PreparingGrasp) => match result {
                 Ok(waypoints) => {
                     self.grasp = waypoints;

@@ -115,7 +115,10 @@ impl MotionPlanner {
     /// Joints that put the tool at `pose`, nearest `seed` (a joint-space move's goal).
     fn reach(&self, pose: &Isometry3<f64>, seed: &Joints, what: &str) -> Result<Joints, MotionError> {
         let ik = IkOptions { time_budget: Duration::from_millis(100), ..IkOptions::default() };
-        self.chain.inverse(pose, seed, &ik).map(|s| s.joints).map_err(|source| MotionError::Ik { what: what.into(), source })
+        self.chain
+            .inverse(pose, seed, &ik)
+            .map(|s| s.joints)
+            .map_err(|source| MotionError::Ik { what: what.into(), source })
     }
 
     /// The height of the tool during pushes.
@@ -145,7 +148,8 @@ impl MotionPlanner {
         let mut q = *from;
         if here.x > out_x && level {
             let high = self.options.table_top_z + self.options.transit_height;
-            q = self.line(&q, &push_pose([here.x, here.y], high, 0.0), gripper_code, "rising above the objects", out)?;
+            q =
+                self.line(&q, &push_pose([here.x, here.y], high, 0.0), gripper_code, "rising above the objects", out)?;
             q = self.line(&q, &push_pose(tip, high, 0.0), gripper_code, "crossing above the objects", out)?;
             return self.line(&q, &push_pose(tip, z, 0.0), gripper_code, "coming down to the push height", out);
         }
@@ -160,7 +164,12 @@ impl MotionPlanner {
     }
 
     /// One push action: to its first waypoint, then along the sweep.
-    pub fn action(&self, from: &Joints, action: &PlanAction, index: usize) -> Result<(Vec<Waypoint>, Joints), MotionError> {
+    pub fn action(
+        &self,
+        from: &Joints,
+        action: &PlanAction,
+        index: usize,
+    ) -> Result<(Vec<Waypoint>, Joints), MotionError> {
         let mut out = Vec::new();
         let n = action.waypoint_count as usize;
         let waypoints = &action.waypoints[..n];
@@ -187,13 +196,24 @@ impl MotionPlanner {
         let opened = q;
         let mut around = [target[0] + o.grasp_depth, target[1]];
         let mut reached = Vec::new();
-        q = match self.line(&opened, &push_pose(around, z, 0.0), gripper::OPEN, "reaching around the target", &mut reached)
-        {
+        q = match self.line(
+            &opened,
+            &push_pose(around, z, 0.0),
+            gripper::OPEN,
+            "reaching around the target",
+            &mut reached,
+        ) {
             Ok(q) => q,
             Err(_) => {
                 reached.clear();
                 around[0] = target[0] + o.grasp_depth.min(0.005);
-                self.line(&opened, &push_pose(around, z, 0.0), gripper::OPEN, "reaching around the target", &mut reached)?
+                self.line(
+                    &opened,
+                    &push_pose(around, z, 0.0),
+                    gripper::OPEN,
+                    "reaching around the target",
+                    &mut reached,
+                )?
             }
         };
         out.extend(reached);

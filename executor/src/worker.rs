@@ -8,8 +8,10 @@
 use crate::motion::{Joints, MotionPlanner, Waypoint};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
 
-/// What to prepare.
+/// What to prepare. The plan travels by value (85 KB) into the channel's one slot, made
+/// at start-up: boxing it would allocate in the loop.
 #[derive(Clone, Copy, Debug)]
+#[allow(clippy::large_enum_variant)]
 pub enum Job {
     /// Every push action of a plan, from the arm's joints `from`.
     Actions { plan: shm_types::Plan, from: [f64; 7] },
@@ -21,8 +23,13 @@ pub enum Job {
 #[derive(Debug)]
 pub enum Prepared {
     /// One waypoint list per action, or why an action cannot be executed.
-    Actions { plan_id: u64, result: Result<Vec<Vec<Waypoint>>, String> },
-    Grasp { result: Result<Vec<Waypoint>, String> },
+    Actions {
+        plan_id: u64,
+        result: Result<Vec<Vec<Waypoint>>, String>,
+    },
+    Grasp {
+        result: Result<Vec<Waypoint>, String>,
+    },
 }
 
 fn prepare(planner: &MotionPlanner, job: &Job) -> Prepared {
@@ -58,15 +65,13 @@ impl Worker {
     pub fn spawn(planner: MotionPlanner) -> std::io::Result<Worker> {
         let (jobs, job_rx) = sync_channel::<Job>(1);
         let (result_tx, results) = sync_channel::<Prepared>(1);
-        std::thread::Builder::new()
-            .name("motion-worker".into())
-            .spawn(move || {
-                while let Ok(job) = job_rx.recv() {
-                    if result_tx.send(prepare(&planner, &job)).is_err() {
-                        break;
-                    }
+        std::thread::Builder::new().name("motion-worker".into()).spawn(move || {
+            while let Ok(job) = job_rx.recv() {
+                if result_tx.send(prepare(&planner, &job)).is_err() {
+                    break;
                 }
-            })?;
+            }
+        })?;
         Ok(Worker { jobs, results })
     }
 

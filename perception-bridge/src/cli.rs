@@ -156,4 +156,3 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     Ok(())
 }
-

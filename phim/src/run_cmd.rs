@@ -158,8 +158,13 @@ impl Record {
             let p = dir.join(name);
             Ok(BufWriter::new(std::fs::File::create(&p).map_err(|e| Failure(format!("{}: {e}", p.display())))?))
         };
-        let mut r =
-            Record { tags: file("tags.log")?, joints: file("joints.csv")?, status: file("status.csv")?, plans: vec![], dir: dir.into() };
+        let mut r = Record {
+            tags: file("tags.log")?,
+            joints: file("joints.csv")?,
+            status: file("status.csv")?,
+            plans: vec![],
+            dir: dir.into(),
+        };
         writeln!(r.tags, "{}", log::HEADER)?;
         let names = |p: &str| (0..7).map(|k| format!("{p}{k}")).collect::<Vec<_>>().join(",");
         writeln!(r.joints, "seq,t,mode,gripper,{},{},{}", names("p"), names("v"), names("a"))?;
@@ -312,7 +317,14 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let mut perception_args = common(&perception);
     perception_args.extend([s("--sigma"), format!("{}", args.sigma), s("--seed"), format!("{}", args.seed)]);
     perception_args.extend([s("--time-scale"), scale.clone()]);
-    let planner_args = common(&[s("--scene"), scene_arg.clone(), s("--method"), args.method.clone(), s("--seed"), format!("{}", args.seed)]);
+    let planner_args = common(&[
+        s("--scene"),
+        scene_arg.clone(),
+        s("--method"),
+        args.method.clone(),
+        s("--seed"),
+        format!("{}", args.seed),
+    ]);
     let executor_args = common(&[
         s("--scene"),
         scene_arg.clone(),
@@ -432,7 +444,12 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
                     say(format!("holding: {}", hold_name(s.hold)));
                 }
                 if s.action_index > before.action_index && s.plan_id == before.plan_id {
-                    say(format!("action {} of {} done, drift {:.1} cm", s.action_index, s.action_count, s.max_drift * 100.0));
+                    say(format!(
+                        "action {} of {} done, drift {:.1} cm",
+                        s.action_index,
+                        s.action_count,
+                        s.max_drift * 100.0
+                    ));
                 }
             }
             let what = match s.state {

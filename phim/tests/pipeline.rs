@@ -49,15 +49,22 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Rows of the recorded joint stream: (seq, positions, velocities, accelerations).
-fn joint_stream(dir: &Path) -> Vec<(u64, [f64; 7], [f64; 7], [f64; 7])> {
+/// One recorded command: seq, positions, velocities, accelerations.
+type Sample = (u64, [f64; 7], [f64; 7], [f64; 7]);
+
+fn joint_stream(dir: &Path) -> Vec<Sample> {
     let text = std::fs::read_to_string(dir.join("joints.csv")).unwrap();
     text.lines()
         .skip(1)
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
             let num = |i: usize| f[i].parse::<f64>().unwrap();
-            (f[0].parse().unwrap(), std::array::from_fn(|k| num(4 + k)), std::array::from_fn(|k| num(11 + k)), std::array::from_fn(|k| num(18 + k)))
+            (
+                f[0].parse().unwrap(),
+                std::array::from_fn(|k| num(4 + k)),
+                std::array::from_fn(|k| num(11 + k)),
+                std::array::from_fn(|k| num(18 + k)),
+            )
         })
         .collect()
 }
@@ -94,7 +101,8 @@ fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
     assert!(stderr(&o).contains("plan 1 received"), "{}", stderr(&o));
     assert_within_limits(&dir, 100.0);
     // The record is what a person (and the replay source) reads.
-    let plans: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("plans.json")).unwrap()).unwrap();
+    let plans: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plans.json")).unwrap()).unwrap();
     assert_eq!(plans.as_array().unwrap().len() as u64, summary["plans"].as_u64().unwrap());
     let tags = std::fs::read_to_string(dir.join("tags.log")).unwrap();
     assert!(!perception_bridge::log::parse(&tags, "tags.log").unwrap().is_empty());
@@ -130,7 +138,8 @@ fn a_disturbance_in_open_loop_is_reported_as_a_failed_retrieval() {
     assert_eq!(summary["replans"], 0, "{summary}");
     // The drift was measured after the action that the disturbance hit, and reported.
     let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
-    let largest = status.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap()).fold(0.0, f64::max);
+    let largest =
+        status.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap()).fold(0.0, f64::max);
     assert!(largest > 0.05, "largest drift reported {largest}");
 }
 
@@ -316,7 +325,7 @@ fn bad_messages_are_rejected_counted_and_hold_the_arm() {
     far.count = 1;
     far.tags[0].x = 1e3; // a kilometre: out of range
     tags.send_copy(far).unwrap();
-    watch.until(Duration::from_secs(5), |t| t.rejected >= s.rejected + 1).expect("the out-of-range frame counted");
+    watch.until(Duration::from_secs(5), |t| t.rejected > s.rejected).expect("the out-of-range frame counted");
     drop(tags);
     // The pipeline carries on once good frames flow again.
     assert_eq!(p.executor_exit(Duration::from_secs(60)), Some(0));

@@ -98,4 +98,3 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     Ok(())
 }
-

@@ -9,9 +9,9 @@
 //! - [`sweep`]: the three-segment sweep that pushes a cluster out of Π.
 //! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
 
-pub mod cli;
 pub mod actions;
 pub mod baselines;
+pub mod cli;
 pub mod cluster;
 pub mod emst;
 pub mod execute;

@@ -132,7 +132,14 @@ impl ExecutorStatus {
             M,
             || "hold".into(),
             self.hold,
-            &[hold::NONE, hold::NO_PLAN, hold::STALE_PERCEPTION, hold::INVALID_MESSAGE, hold::NO_TRAJECTORY, hold::UNREACHABLE],
+            &[
+                hold::NONE,
+                hold::NO_PLAN,
+                hold::STALE_PERCEPTION,
+                hold::INVALID_MESSAGE,
+                hold::NO_TRAJECTORY,
+                hold::UNREACHABLE,
+            ],
         )?;
         finite(M, || "max_drift".into(), &[self.max_drift])
     }

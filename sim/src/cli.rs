@@ -2,12 +2,12 @@
 //! command rate, publishes `JointState` and the objects' ground truth every step; in real
 //! time (absolute deadlines) or, with `--fast`, as fast as it can on its own clock.
 
+use crate::{Twin, TwinOptions, RIGHT};
 use nalgebra::SVector;
 use robot::baxter::{self, Side};
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{JointCommand, JointState, TagPoses};
-use crate::{Twin, TwinOptions, RIGHT};
 use std::path::PathBuf;
 
 use std::time::{Duration, Instant};
@@ -115,4 +115,3 @@ pub fn run(args: &Args) -> Result<(), String> {
     }
     Ok(())
 }
-

@@ -38,7 +38,13 @@ pub struct TwinOptions {
 
 impl Default for TwinOptions {
     fn default() -> Self {
-        TwinOptions { command_timeout: 0.2, finger_half: [0.04, 0.006, 0.04], open_offset: 0.06, forearm_radius: 0.045, hand_radius: 0.04 }
+        TwinOptions {
+            command_timeout: 0.2,
+            finger_half: [0.04, 0.006, 0.04],
+            open_offset: 0.06,
+            forearm_radius: 0.045,
+            hand_radius: 0.04,
+        }
     }
 }
 
@@ -94,9 +100,9 @@ impl Twin {
         let mut world = ShelfWorld::new(scene, config)?;
         world.park_pusher();
         let links = link_poses(&chain, &joints, &options, gripper::CLOSED);
-        let fingers = links.fingers.map(|f| {
-            world.add_kinematic(PartShape::Box { half: options.finger_half }, xyz(&f), parts(&f.rotation))
-        });
+        let fingers = links
+            .fingers
+            .map(|f| world.add_kinematic(PartShape::Box { half: options.finger_half }, xyz(&f), parts(&f.rotation)));
         let target_rest_z = world.object_pose(0).map_or(0.0, |(p, _)| p[2]);
         let mut cylinder = |(pose, half_length): (Isometry3<f64>, f64), radius: f64| {
             world.add_kinematic(PartShape::Cylinder { radius, half_length }, xyz(&pose), parts(&pose.rotation))
@@ -290,7 +296,10 @@ fn link_poses(chain: &Chain<7>, q: &SVector<f64, 7>, o: &TwinOptions, gripper_co
     let tool = chain.pose(q);
     let offset = if gripper_code == gripper::OPEN { o.open_offset } else { o.finger_half[1] };
     let finger = |side: f64| {
-        tool * Isometry3::from_parts(Translation3::new(0.0, side * offset, -o.finger_half[2]), UnitQuaternion::identity())
+        tool * Isometry3::from_parts(
+            Translation3::new(0.0, side * offset, -o.finger_half[2]),
+            UnitQuaternion::identity(),
+        )
     };
     let base = (tool * nalgebra::Point3::new(0.0, 0.0, -2.0 * o.finger_half[2])).coords;
     let (w0, w2) = (frames[4].translation.vector, frames[6].translation.vector);

@@ -81,12 +81,6 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
             planner.on_tags(&tags).unwrap();
         }
         if let Some(Ok(plan)) = planner.poll() {
-            if std::env::var("PHIM_DEBUG").is_ok() {
-                for a in &plan.actions[..plan.count as usize] {
-                    eprintln!("plan {} wp {:?}", plan.id, &a.waypoints[..a.waypoint_count as usize]);
-                    eprintln!("  expected {:?}", a.expected[..a.object_count as usize].iter().map(|e| (e.id, (e.x * 1000.0).round() / 1000.0, (e.y * 1000.0).round() / 1000.0)).collect::<Vec<_>>());
-                }
-            }
             guard(true);
             let event = executor.on_plan(now, &plan).unwrap();
             guard(false);
@@ -103,11 +97,6 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
         }
         if let Some(c) = out.command {
             twin.command(&c).unwrap();
-        }
-        if std::env::var("PHIM_DEBUG").is_ok() && k % 50 == 0 {
-            let t = twin.tool_pose().translation.vector;
-            let g = twin.ground_truth(0);
-            eprintln!("{now:.2} tool ({:.3},{:.3},{:.3}) {:?}", t.x, t.y, t.z, g.tags().iter().map(|t| (t.id, (t.x * 1000.0).round() / 1000.0, (t.y * 1000.0).round() / 1000.0)).collect::<Vec<_>>());
         }
         if let Some(e) = out.event {
             if std::env::var("PHIM_QUIET").is_err() {
@@ -136,4 +125,3 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
     }
     Run { events, times, outputs, retrieved, seconds: k as f64 / rate }
 }
-
