@@ -135,6 +135,7 @@ fn spawn(role: &'static str, args: &[String], log: Option<&Path>, bar: &Progress
                 Some(f) => {
                     let _ = writeln!(f, "{line}");
                 }
+                None if bar.is_hidden() => eprintln!("  [{role}] {line}"),
                 None => bar.println(format!("  [{role}] {line}")),
             }
         }
@@ -289,8 +290,10 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
 
     let bar = if args.headless { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
     bar.set_style(ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"));
+    // Without a terminal the bar is hidden, and so would be what it prints: plain lines then.
+    let plain = args.headless || bar.is_hidden();
     let say = |line: String| {
-        if args.headless {
+        if plain {
             eprintln!("{line}");
         } else {
             bar.println(line);
