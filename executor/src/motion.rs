@@ -8,7 +8,7 @@
 //! planned sweep to within the tolerance, and every sample respects the joint limits.
 
 use crate::options::ExecutorOptions;
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, SVector, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, SVector};
 use robot::cartesian::SegmentOptions;
 use robot::ik::IkOptions;
 use robot::Chain;
@@ -35,13 +35,8 @@ pub enum MotionError {
     Ik { what: String, source: robot::ik::IkError },
 }
 
-/// The gripper horizontal at height `z`, its fingers pointing along `yaw` (0: +x, into
-/// the shelf), opening sideways: the tool's z along the heading, its x pointing down.
-pub fn push_pose(tip: [f64; 2], z: f64, yaw: f64) -> Isometry3<f64> {
-    let level = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[-Vector3::z(), Vector3::y(), Vector3::x()]));
-    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * level;
-    Isometry3::from_parts(Translation3::new(tip[0], tip[1], z), UnitQuaternion::from_rotation_matrix(&r))
-}
+/// The gripper level at a tip position (see [`robot::baxter::level_pose`]).
+pub use robot::baxter::level_pose as push_pose;
 
 /// Turns tool motions into joint waypoints for one arm.
 #[derive(Clone, Debug)]
@@ -61,11 +56,14 @@ impl MotionPlanner {
     pub fn new(chain: Chain<7>, options: ExecutorOptions) -> MotionPlanner {
         let segment = SegmentOptions {
             // One descent from the previous sample (a restart could jump to another
-            // branch), given the iterations that poses at the edge of the workspace need
-            // (S5's grasp, 1.17 m out, ran out of 80 at 1.2e-5 m).
+            // branch), given the iterations that poses with the arm near full stretch need,
+            // to 0.05 mm: there the descent crawls below 1e-4 m (S5, M9 and M10 stalled at
+            // 1.1–1.8e-5 m after 300 iterations). Below 1e-4 m the IK's stall test is off.
             ik: IkOptions {
                 max_attempts: 1,
                 max_iterations: 300,
+                position_tolerance: 5e-5,
+                rotation_tolerance: 5e-4,
                 time_budget: Duration::from_millis(20),
                 ..IkOptions::default()
             },

@@ -325,6 +325,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         scene_arg.clone(),
         s("--method"),
         args.method.clone(),
+        s("--reach"),
+        s("right"),
         s("--seed"),
         format!("{}", args.seed),
     ]);

@@ -29,6 +29,10 @@ pub struct Args {
     /// A config file (see `phim --config`).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Keep every sweep within this Baxter arm's reach (left or right; the electric
+    /// gripper, level at the push height), scanned by IK at start-up, 1 cm inside it.
+    #[arg(long, value_name = "ARM", value_parser = ["left", "right"])]
+    pub reach: Option<String>,
     /// Stop after this long (s); default: run until signalled.
     #[arg(long)]
     pub max_seconds: Option<f64>,
@@ -38,7 +42,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
-    let config = match &args.config {
+    let mut config = match &args.config {
         Some(p) => Config::load(p).map_err(|e| e.to_string())?,
         None => Config::default(),
     };
@@ -47,6 +51,12 @@ pub fn run(args: &Args) -> Result<(), String> {
         Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
         None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
     };
+    if let Some(arm) = &args.reach {
+        config.planner.reach_x = arm_reach(arm, &template)?;
+        let xs = config.planner.reach_x.iter().map(|r| r[1]);
+        let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        eprintln!("phim-planner: the {arm} arm reaches x {lo:.3} to {hi:.3} m across the shelf");
+    }
     let mut node_logic = PlannerNode::new(template, config, method, args.seed);
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
@@ -97,4 +107,20 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Margin kept inside the arm's reach (m): straight segments that end on the edge stall.
+const REACH_MARGIN: f64 = 0.01;
+
+/// The arm's reach across the shelf, every 2 cm of y, at the push height.
+pub fn arm_reach(arm: &str, scene: &Scene) -> Result<Vec<[f64; 2]>, String> {
+    use robot::baxter::{self, Side};
+    let side = if arm == "left" { Side::Left } else { Side::Right };
+    let chain = baxter::arm(side, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
+    let [right, left] = scene.shelf.interior_y;
+    let n = ((left - right) / 0.02).ceil() as usize;
+    let ys: Vec<f64> = (0..=n).map(|k| right + (left - right) * k as f64 / n as f64).collect();
+    let z = scene.shelf.table_top_z + scene.pusher.height;
+    let reach = baxter::level_reach(&chain, z, &ys, scene.shelf.interior_x[0], scene.shelf.interior_x[1]);
+    Ok(reach.into_iter().map(|[y, x]| [y, x - REACH_MARGIN]).collect())
 }

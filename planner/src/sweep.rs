@@ -16,7 +16,7 @@
 //! the stick keeps `wall_clearance` from the side walls with its widest part that reaches
 //! into the shelf at the sweep's depth (the 6 cm back cylinder, once the tip is 18 cm
 //! deep), and the sweep stops one obstacle diameter short of the wall it sweeps toward,
-//! so a can is not crushed into it.
+//! so a can is not crushed into it, and within the arm's reach (`planner.reach_x`).
 //! These are the original's choices (shared/scenes/paper/plans: with its settings S2's
 //! first sweep comes out to 0.1 mm).
 
@@ -113,7 +113,7 @@ pub fn sweep(
     }
     for w in &mut world[1..] {
         w[1] = w[1].clamp(right + margin, left - margin);
-        w[0] = w[0].min(shelf.interior_x[1] - finger - p.wall_clearance);
+        w[0] = w[0].min(shelf.interior_x[1] - finger - p.wall_clearance).min(p.reach_at(w[1]));
     }
     let toward_left = world[last][1] > world[before][1];
     world[last][1] = if toward_left { world[last][1].min(left - room) } else { world[last][1].max(right + room) };

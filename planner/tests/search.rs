@@ -105,3 +105,25 @@ fn robust_selection_keeps_the_shortest_length_and_is_deterministic() {
     assert_eq!(robust.actions.len(), plain.actions.len(), "robustness only breaks ties among the shortest");
     assert_eq!(bytes(&robust), bytes(&mcts::plan(&s, &config, 2).unwrap()));
 }
+
+#[test]
+fn sweeps_stay_within_the_arm_reach_table() {
+    let mut config = Config::default();
+    let scene = load("S2.txt", &config);
+    let free = mcts::plan(&scene, &config, 0).unwrap();
+    let deepest = |p: &Plan| p.actions.iter().flat_map(|a| a.action.waypoints.iter().map(|w| w[0])).fold(0.0, f64::max);
+    assert!(deepest(&free) > 1.0, "without a limit S2's plan sweeps at {}", deepest(&free));
+    // An arm that reaches 1.0 m on the right wall and 0.95 m on the left.
+    config.planner.reach_x = vec![[-0.555, 1.0], [0.025, 0.95]];
+    let limited = mcts::plan(&scene, &config, 0).unwrap();
+    for a in &limited.actions {
+        for w in &a.action.waypoints {
+            assert!(w[0] <= config.planner.reach_at(w[1]) + 1e-12, "waypoint {w:?} beyond the reach");
+        }
+    }
+    assert_eq!(config.planner.reach_at(-0.265), 0.975);
+    assert_eq!(config.planner.reach_at(-1.0), 1.0, "held beyond the ends");
+    // A table out of order is refused by name.
+    config.planner.reach_x = vec![[0.0, 1.0], [-0.1, 1.0]];
+    assert!(config.validate().unwrap_err().contains("planner.reach_x[1]"));
+}

@@ -35,3 +35,54 @@ pub fn arm(side: Side, offset: f64) -> Result<Chain<7>, ModelError> {
     let tool = Isometry3::from_parts(Translation3::new(0.0, 0.0, offset), UnitQuaternion::identity());
     Chain::from_urdf_str(URDF, "robot/urdf/baxter.urdf", "base", &format!("{}_hand", side.name()), tool)
 }
+
+/// The gripper level at height `z` with its fingers pointing along `yaw` (0: +x, into the
+/// shelf) and opening sideways: the tool's z along the heading, its x pointing down. The
+/// pose every push is made in.
+pub fn level_pose(tip: [f64; 2], z: f64, yaw: f64) -> Isometry3<f64> {
+    use nalgebra::{Matrix3, Rotation3, Vector3};
+    let level = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[-Vector3::z(), Vector3::y(), Vector3::x()]));
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw) * level;
+    Isometry3::from_parts(Translation3::new(tip[0], tip[1], z), UnitQuaternion::from_rotation_matrix(&r))
+}
+
+/// How far out (x) the arm reaches with the gripper level at height `z`, for each `y`:
+/// the largest x in `[near, far]` (to 5 mm) whose pose IK solves, found by bisection from
+/// `near` (which must be reachable, else the entry is `near`), each solve seeded with the
+/// previous one's joints.
+pub fn level_reach(chain: &Chain<7>, z: f64, ys: &[f64], near: f64, far: f64) -> Vec<[f64; 2]> {
+    use crate::ik::IkOptions;
+    let options = IkOptions { time_budget: std::time::Duration::from_millis(10), ..IkOptions::default() };
+    let mut seed = nalgebra::SVector::from([0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]);
+    ys.iter()
+        .map(|&y| {
+            let (mut lo, mut hi) = (near, far);
+            let solve = |x: f64, seed: &mut nalgebra::SVector<f64, 7>| match chain.inverse(
+                &level_pose([x, y], z, 0.0),
+                seed,
+                &options,
+            ) {
+                Ok(s) => {
+                    *seed = s.joints;
+                    true
+                }
+                Err(_) => false,
+            };
+            if solve(hi, &mut seed) {
+                return [y, hi];
+            }
+            if !solve(lo, &mut seed) {
+                return [y, near];
+            }
+            while hi - lo > 0.005 {
+                let mid = (lo + hi) / 2.0;
+                if solve(mid, &mut seed) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            [y, lo]
+        })
+        .collect()
+}

@@ -234,6 +234,10 @@ pub struct PlannerConfig {
     pub sweep_reach: f64,
     /// Gap kept between the pusher's finger and the shelf's walls (m).
     pub wall_clearance: f64,
+    /// The arm's reach: (y, largest tip x) samples, in increasing y, linearly interpolated
+    /// (and held beyond the ends); no sweep goes deeper. Empty: no limit (the paper's
+    /// stick). `phim planner --reach right` fills it from the Baxter arm's IK.
+    pub reach_x: Vec<[f64; 2]>,
     /// Planning widens Π by this much on every side but the gripper's (m), so that a plan
     /// still clears the true Π when the objects, the target among them, are not quite where
     /// perception put them. Success is always judged on the true Π; 0 plans on the nominal
@@ -265,6 +269,21 @@ pub struct PlannerConfig {
     pub threads: usize,
 }
 
+impl PlannerConfig {
+    /// The deepest tip x the arm reaches at `y` (∞ without a reach table).
+    pub fn reach_at(&self, y: f64) -> f64 {
+        let r = &self.reach_x;
+        match r.iter().position(|p| p[0] >= y) {
+            None => r.last().map_or(f64::INFINITY, |p| p[1]),
+            Some(0) => r[0][1],
+            Some(k) => {
+                let (a, b) = (r[k - 1], r[k]);
+                a[1] + (b[1] - a[1]) * (y - a[0]) / (b[0] - a[0])
+            }
+        }
+    }
+}
+
 impl Default for PlannerConfig {
     fn default() -> Self {
         PlannerConfig {
@@ -275,6 +294,7 @@ impl Default for PlannerConfig {
             target_clearance_radii: 1.1,
             sweep_reach: 0.2,
             wall_clearance: 0.005,
+            reach_x: Vec::new(),
             robust_margin: 0.015,
             robust_trials: 0,
             robust_noise: 0.03,
@@ -451,6 +471,12 @@ impl Config {
         non_negative("planner.target_clearance_radii", pl.target_clearance_radii)?;
         positive("planner.sweep_reach", pl.sweep_reach)?;
         non_negative("planner.wall_clearance", pl.wall_clearance)?;
+        if let Some((k, r)) = pl.reach_x.iter().enumerate().find(|(_, r)| !(r[0].is_finite() && r[1].is_finite())) {
+            return Err(format!("planner.reach_x[{k}] = {r:?} must be finite"));
+        }
+        if let Some(k) = (1..pl.reach_x.len()).find(|&k| pl.reach_x[k][0] <= pl.reach_x[k - 1][0]) {
+            return Err(format!("planner.reach_x[{k}]: y must increase"));
+        }
         non_negative("planner.robust_margin", pl.robust_margin)?;
         below("planner.robust_margin", pl.robust_margin, 0.2)?;
         non_negative("planner.robust_noise", pl.robust_noise)?;

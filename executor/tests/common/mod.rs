@@ -56,7 +56,9 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
     let start = motion.ready(scene.pusher.tip[1]).unwrap();
     let mut twin = Twin::new(&scene, &config, chain, arm::RIGHT, start, TwinOptions::default()).unwrap();
     let mut executor = Executor::new(motion, arm::RIGHT, &scene, &config).unwrap();
-    let mut planner = PlannerNode::new(scene.clone(), Config::default(), Method::Phim, 0);
+    let mut planning = Config::default();
+    planning.planner.reach_x = planner::cli::arm_reach("right", &scene).unwrap();
+    let mut planner = PlannerNode::new(scene.clone(), planning, Method::Phim, 0);
     let mut events = Vec::new();
     let mut times = Vec::new();
     let mut outputs = Vec::new();
