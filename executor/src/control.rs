@@ -140,6 +140,8 @@ pub struct Executor {
     request: ReplanRequest,
     request_sent_at: Option<f64>,
     rejected: u32,
+    /// Replans asked for because of drift or a blocked path (not the start's requests).
+    replans: u32,
     max_drift: f64,
     holding: Option<(u32, [State; 7])>,
     command_seq: u64,
@@ -193,6 +195,7 @@ impl Executor {
             request: ReplanRequest::default(),
             request_sent_at: None,
             rejected: 0,
+            replans: 0,
             max_drift: 0.0,
             holding: None,
             command_seq: 0,
@@ -304,11 +307,13 @@ impl Executor {
 
     /// Asks for a new plan (or gives up after too many).
     fn request_replan(&mut self, now: f64, why: u32, drift: f64) -> Option<Event> {
-        if self.request.seq >= self.options.max_replans as u64 {
+        let replan = why == reason::DRIFT || why == reason::PATH_NOT_CLEAR;
+        if replan && self.replans >= self.options.max_replans {
             self.phase = Phase::Failed;
-            self.error = Some(format!("gave up after {} replan requests", self.request.seq));
+            self.error = Some(format!("gave up after {} replans", self.replans));
             return Some(Event::Failed);
         }
+        self.replans += replan as u32;
         let tip = self.tip();
         self.request = ReplanRequest {
             seq: self.request.seq + 1,
@@ -559,7 +564,7 @@ impl Executor {
             action_index: self.action_index(),
             action_count: self.plan.count,
             hold: hold_now,
-            replans: self.request.seq as u32,
+            replans: self.replans,
             rejected: self.rejected,
             max_drift: self.max_drift,
         };

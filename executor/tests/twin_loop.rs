@@ -5,6 +5,7 @@ mod common;
 
 use common::{run, Run};
 use executor::{Event, Mode};
+use shm_types::reason::NO_PLAN;
 use shm_types::state;
 
 #[test]
@@ -18,7 +19,11 @@ fn closed_loop_retrieves_the_target_on_s2() {
 fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     let r = run(Mode::OpenLoop, 100.0, None, 120.0);
     assert!(r.retrieved, "events: {:?}", r.events);
-    assert!(!r.events.iter().any(|e| matches!(e, Event::ReplanRequested { .. })), "{:?}", r.events);
+    assert!(
+        !r.events.iter().any(|e| matches!(e, Event::ReplanRequested { reason, .. } if *reason != NO_PLAN)),
+        "{:?}",
+        r.events
+    );
 }
 
 /// Every object moved 6 cm toward the right wall during the plan's last action: the
@@ -30,7 +35,7 @@ fn replans_after(r: &Run, t: f64) -> Vec<f64> {
         .iter()
         .zip(&r.times)
         .filter_map(|(e, &at)| match e {
-            Event::ReplanRequested { drift, .. } if at > t => Some(*drift),
+            Event::ReplanRequested { drift, reason, .. } if at > t && *reason != NO_PLAN => Some(*drift),
             _ => None,
         })
         .collect()

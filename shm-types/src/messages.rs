@@ -198,7 +198,7 @@ pub struct ExecutorStatus {
     pub action_count: u32,
     /// A [`hold`] code: why the arm holds (when `state` is HOLDING).
     pub hold: u32,
-    /// Replan requests sent so far.
+    /// Replans asked for so far (drift or a blocked path; not the requests for a first plan).
     pub replans: u32,
     /// Messages rejected by validation so far.
     pub rejected: u32,
