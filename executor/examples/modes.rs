@@ -16,11 +16,15 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     let mut totals = [0, 0];
     for name in scenes {
-        let path: &'static str = Box::leak(format!("scenes/paper/{name}.txt").into_boxed_str());
-        let setup = Setup { scene: Some(path), ..Setup::default() };
+        let path = format!("scenes/paper/{name}.txt");
+        let setup = Setup { scene: Some(&path), ..Setup::default() };
         let closed = run_with(Mode::ClosedLoop, 100.0, 240.0, setup);
         let open = run_with(Mode::OpenLoop, 100.0, 240.0, setup);
-        let replans = closed.events.iter().filter(|e| matches!(e, Event::ReplanRequested { .. })).count();
+        let replans = closed
+            .events
+            .iter()
+            .filter(|e| matches!(e, Event::ReplanRequested { reason, .. } if *reason != shm_types::reason::NO_PLAN))
+            .count();
         let mark = |r: bool| if r { "retrieved" } else { "**not**" };
         totals[0] += closed.retrieved as usize;
         totals[1] += open.retrieved as usize;

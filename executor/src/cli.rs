@@ -11,9 +11,6 @@ use shm_types::services::Services;
 use shm_types::{arm, reason, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
 use std::path::PathBuf;
 
-use world::scene::{self, LoadOptions};
-use world::{Config, Scene};
-
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Service name prefix (one pipeline per prefix).
@@ -28,7 +25,7 @@ pub struct Args {
     /// closed-loop (replan on drift) or open-loop (execute the plan as planned).
     #[arg(long, default_value = "closed-loop")]
     pub mode: String,
-    /// Control cycles per second (100 to 1000).
+    /// Control cycles per second (10 to 1000).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
     /// Drift that triggers a replan in closed loop (m).
@@ -65,29 +62,20 @@ fn describe(e: &Event, executor: &Executor) -> String {
             };
             format!("replan request {seq} ({why}, drift {:.1} cm)", drift * 100.0)
         }
-        Event::PathNotClear { obstacles } => format!("{obstacles} obstacles still in the path"),
         Event::GraspStarted => "grasping the target".into(),
         Event::Holding { hold } => format!("holding (hold code {hold})"),
         Event::Resumed => "resumed".into(),
-        Event::Rejected { message } => format!("rejected a {message} ({} so far)", executor.rejected()),
         Event::Done => "done: target grasped and lifted".into(),
         Event::Failed => format!("failed: {}", executor.error.as_deref().unwrap_or("unknown")),
     }
 }
 
 pub fn run(args: &Args) -> Result<bool, String> {
-    let config = match &args.config {
-        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
-        None => Config::default(),
-    };
+    let (config, scene) = planner::cli::config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
     let mode = Mode::parse(&args.mode).ok_or_else(|| format!("--mode: `{}`: closed-loop or open-loop", args.mode))?;
     if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
         return Err("--drift-threshold must be a positive distance (m)".into());
     }
-    let scene = match &args.scene {
-        Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
-        None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
-    };
     let options = ExecutorOptions {
         mode,
         rate: args.rate,
@@ -128,9 +116,7 @@ pub fn run(args: &Args) -> Result<bool, String> {
         .map_err(ipc_error)?;
 
     let log = |text: String| eprintln!("phim-executor: {text}");
-    if !(args.time_scale.is_finite() && args.time_scale > 0.0 && args.time_scale <= 100.0) {
-        return Err("--time-scale must be in (0, 100]".into());
-    }
+    process::check_time_scale(args.time_scale)?;
     let mut pacer = Pacer::new(args.rate * args.time_scale, std::time::Duration::from_micros(args.spin_us));
     // Status goes out at about 100 Hz whatever the control rate.
     let status_every = (args.rate / 100.0).round().max(1.0) as u64;

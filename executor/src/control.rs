@@ -50,17 +50,11 @@ pub enum Event {
         reason: u32,
         drift: f64,
     },
-    PathNotClear {
-        obstacles: usize,
-    },
     GraspStarted,
     Holding {
         hold: u32,
     },
     Resumed,
-    Rejected {
-        message: &'static str,
-    },
     Done,
     Failed,
 }
@@ -107,7 +101,7 @@ enum Phase {
 /// Why the executor cannot be built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ExecutorError {
-    #[error("--rate {0}: 10 to 1000 cycles per second")]
+    #[error("rate {0}: 10 to 1000 cycles per second")]
     Rate(f64),
     #[error("{0}")]
     Otg(#[from] otg::OtgError),
@@ -253,14 +247,6 @@ impl Executor {
                 || (plan.replan_seq == 0 && !self.had_plan));
         if !awaited {
             return Ok(Some(Event::PlanIgnored { id: plan.id, replan_seq: plan.replan_seq }));
-        }
-        if plan.success == 0 && self.request.has_tip == 1 {
-            // From where the gripper stopped there may be no plan; from the planner's
-            // usual start (the gripper comes over the objects to it) there may be one.
-            let (why, drift) = (self.request.reason, self.request.drift);
-            let event = self.request_replan(now, why, drift);
-            self.request.has_tip = 0;
-            return Ok(event.or(Some(Event::PlanFailed { id: plan.id })));
         }
         if plan.success == 0 {
             self.phase = Phase::Failed;

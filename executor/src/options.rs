@@ -30,7 +30,7 @@ impl Mode {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExecutorOptions {
     pub mode: Mode,
-    /// Control cycles per second (100 to 1000).
+    /// Control cycles per second (10 to 1000).
     pub rate: f64,
     /// An object farther than this from where the plan expected it is drift (m).
     pub drift_threshold: f64,

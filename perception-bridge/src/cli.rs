@@ -110,9 +110,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     };
     let mut latest_truth: Option<TagPoses> = None;
 
-    if !(args.time_scale.is_finite() && args.time_scale > 0.0 && args.time_scale <= 100.0) {
-        return bad("--time-scale must be in (0, 100]");
-    }
+    process::check_time_scale(args.time_scale)?;
     let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
     let started = Instant::now();
     let mut tick: u32 = 0;

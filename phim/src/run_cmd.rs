@@ -43,7 +43,7 @@ pub struct RunArgs {
     /// Planning method: phim, phis, phia, ooa, grtc-h.
     #[arg(long, default_value = "phim")]
     pub method: String,
-    /// Control rate of the executor and the twin (cycles per second, 100 to 1000).
+    /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
     /// Write tags.log, plans.json, joints.csv, status.csv, summary.json and the
@@ -259,9 +259,7 @@ fn hold_name(code: u32) -> &'static str {
 const RETRIEVED_LIFT: f64 = 0.03;
 
 pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
-    if !(args.time_scale.is_finite() && args.time_scale > 0.0 && args.time_scale <= 100.0) {
-        return Err(Failure("--time-scale must be in (0, 100]".into()));
-    }
+    process::check_time_scale(args.time_scale).map_err(Failure)?;
     if !(args.max_seconds.is_finite() && args.max_seconds > 0.0) {
         return Err(Failure("--max-seconds must be positive".into()));
     }

@@ -124,10 +124,22 @@ const DISTURB: [&str; 4] = ["--disturb-at", "18", "--disturb-offset", "0,-0.06"]
 
 #[test]
 fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
-    let (o, summary, _) = phim_run("disturbed-closed", &DISTURB);
+    let (o, summary, dir) = phim_run("disturbed-closed", &DISTURB);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
-    assert!(summary["replans"].as_u64().unwrap() >= 1, "{summary}");
+    // A replan after the disturbance, for a drift larger than the model mismatch leaves.
+    let replans = replans_in(&dir);
+    assert!(replans.iter().any(|&(t, drift)| t > 18.0 && drift > 0.05), "replans (time, drift): {replans:?}");
+}
+
+/// (time, drift) of each replan in a recorded status stream: the rows where the count rose.
+fn replans_in(dir: &Path) -> Vec<(f64, f64)> {
+    let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
+    let rows: Vec<Vec<String>> = status.lines().skip(1).map(|l| l.split(',').map(str::to_string).collect()).collect();
+    rows.windows(2)
+        .filter(|w| w[1][6].parse::<u32>().unwrap() > w[0][6].parse::<u32>().unwrap())
+        .map(|w| (w[1][0].parse().unwrap(), w[1][8].parse().unwrap()))
+        .collect()
 }
 
 #[test]

@@ -6,7 +6,7 @@ use crate::node::PlannerNode;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use std::time::{Duration, Instant};
 use world::scene::{self, LoadOptions};
@@ -41,21 +41,29 @@ pub struct Args {
     pub exit_after: Option<usize>,
 }
 
-pub fn run(args: &Args) -> Result<(), String> {
-    let mut config = match &args.config {
+/// A process's `--config` (default: the paper's constants) and `--scene`: the scene whose
+/// shelf, pusher start and object shapes the messages refer to (default: the original
+/// shelf with its cylinders).
+pub fn config_and_scene(config: Option<&Path>, scene: Option<&Path>) -> Result<(Config, Scene), String> {
+    let config = match config {
         Some(p) => Config::load(p).map_err(|e| e.to_string())?,
         None => Config::default(),
     };
-    let method = Method::parse(&args.method).ok_or_else(|| format!("--method: unknown method `{}`", args.method))?;
-    let template = match &args.scene {
+    let scene = match scene {
         Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
         None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
     };
+    Ok((config, scene))
+}
+
+pub fn run(args: &Args) -> Result<(), String> {
+    let (mut config, template) = config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
+    let method = Method::parse(&args.method).ok_or_else(|| format!("--method: unknown method `{}`", args.method))?;
     if let Some(arm) = &args.reach {
         config.planner.reach_x = arm_reach(arm, &template)?;
         let xs = config.planner.reach_x.iter().map(|r| r[1]);
         let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-        eprintln!("phim-planner: the {arm} arm reaches x {lo:.3} to {hi:.3} m across the shelf");
+        eprintln!("phim-planner: sweeps kept within x {lo:.3} to {hi:.3} m across the shelf, 1 cm inside the {arm} arm's reach");
     }
     let mut node_logic = PlannerNode::new(template, config, method, args.seed);
     let services = Services::with_prefix(&args.prefix);

@@ -161,14 +161,21 @@ impl PlannerNode {
         let tags = self.latest?;
         let request = self.replan.take();
         // The new plan starts where the gripper is, unless the stick would start inside an
-        // object there (the planner's stick is wider than the real finger): then from the
-        // template's start, and the executor moves the gripper there first.
+        // object there (the planner's stick is wider than the real finger) or no plan
+        // starts there: then from the template's start, and the executor moves the
+        // gripper there first.
         let from_tip = request.filter(|r| r.has_tip == 1).and_then(|r| {
             let mut template = self.template.clone();
             template.pusher.tip = r.tip;
-            scene_from_tags(&template, &tags, &self.config).ok()
+            let scene = scene_from_tags(&template, &tags, &self.config).ok()?;
+            let plan = baselines::plan(self.method, &scene, &self.config, self.seed).ok()?;
+            plan.success.then_some(plan)
         });
-        let scene = match from_tip.map_or_else(|| scene_from_tags(&self.template, &tags, &self.config), Ok) {
+        if let Some(plan) = from_tip {
+            self.planned = true;
+            return Some(Ok(self.publish(&plan, tags.seq, request)));
+        }
+        let scene = match scene_from_tags(&self.template, &tags, &self.config) {
             Ok(s) => s,
             Err(e) => {
                 // This frame cannot be planned on; wait for the next one, the request
@@ -183,14 +190,19 @@ impl PlannerNode {
             Ok(p) => p,
             Err(e) => return Some(Err(FrameError::Scene { seq: tags.seq, why: e.to_string() })),
         };
+        Some(Ok(self.publish(&plan, tags.seq, request)))
+    }
+
+    /// The wire form of `plan` under the next id, answering `request`.
+    fn publish(&mut self, plan: &Plan, perception_seq: u64, request: Option<ReplanRequest>) -> Box<shm_types::Plan> {
         let id = self.next_id;
         self.next_id += 1;
-        let mut wire = to_wire(&plan, id, tags.seq);
+        let mut wire = to_wire(plan, id, perception_seq);
         if let Some(r) = request {
             wire.replan_seq = r.seq;
             self.answered = Some(r.seq);
         }
-        Some(Ok(wire))
+        wire
     }
 }
 

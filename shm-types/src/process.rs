@@ -37,6 +37,16 @@ pub fn ipc_error(e: impl Debug) -> String {
     format!("iceoryx2: {e:?}")
 }
 
+/// Checks a `--time-scale`: how many times faster than real time a pipeline runs (every
+/// process of it with the same value).
+pub fn check_time_scale(scale: f64) -> Result<(), String> {
+    if scale.is_finite() && scale > 0.0 && scale <= 100.0 {
+        Ok(())
+    } else {
+        Err(format!("--time-scale {scale}: must be in (0, 100]"))
+    }
+}
+
 /// The process's node. iceoryx2 logs errors only (unless IOX2_LOG_LEVEL says otherwise):
 /// its warning that no config file was found is noise for phim, which configures nothing.
 pub fn node() -> Result<Node, String> {

@@ -84,9 +84,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let truth_pub =
         process::service::<TagPoses>(&node, &services.ground_truth)?.publisher_builder().create().map_err(ipc_error)?;
 
-    if !(args.time_scale.is_finite() && args.time_scale > 0.0 && args.time_scale <= 100.0) {
-        return Err("--time-scale must be in (0, 100]".into());
-    }
+    process::check_time_scale(args.time_scale)?;
     let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
     let started = Instant::now();
     let mut seq = 0u64;

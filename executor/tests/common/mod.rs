@@ -23,7 +23,7 @@ pub struct Run {
 
 /// What to do to a run.
 #[derive(Clone, Copy, Default)]
-pub struct Setup {
+pub struct Setup<'a> {
     /// At this twin time, move every object by the offset.
     pub disturb: Option<(f64, [f64; 2])>,
     /// Perception frames withheld in this interval of twin time.
@@ -31,7 +31,7 @@ pub struct Setup {
     /// Called with true before and false after each call into the executor.
     pub around_executor: Option<fn(bool)>,
     /// The scene (default: the paper's S2).
-    pub scene: Option<&'static str>,
+    pub scene: Option<&'a str>,
 }
 
 pub fn run(mode: Mode, rate: f64, disturb: Option<(f64, [f64; 2])>, max_seconds: f64) -> Run {
