@@ -6,8 +6,10 @@
 //! - [`ik`]: damped least squares with joint limits, restarts within a time budget.
 //! - [`cartesian`]: straight gripper motions as joint paths.
 //! - [`baxter`]: the Baxter URDF shipped here and its arms.
+//! - [`body`]: the arm's pushing body (forearm, wrist, hand, gripper) as convex parts.
 
 pub mod baxter;
+pub mod body;
 pub mod cartesian;
 pub mod chain;
 pub mod error;

@@ -107,15 +107,22 @@ impl ShelfWorld {
     fn pusher_blocked(&self) -> Option<Infeasibility> {
         let limit = self.config.feasibility.blocked_penetration;
         let np = &self.physics.narrow_phase;
-        for pair in np.contact_pairs_with(self.pusher_collider) {
+        let pushers = std::iter::once(self.pusher_collider).chain(self.kinematic.iter().map(|&(_, c)| c));
+        for pusher in pushers {
+          for pair in np.contact_pairs_with(pusher) {
             let Some((_, contact)) = pair.find_deepest_contact() else { continue };
             let penetration = -contact.dist as f64;
             if penetration > limit {
-                let other = if pair.collider1 == self.pusher_collider { pair.collider2 } else { pair.collider1 };
+                let other = if pair.collider1 == pusher { pair.collider2 } else { pair.collider1 };
                 let parent = self.physics.colliders.get(other).and_then(|c| c.parent());
                 let id = self.objects.iter().find(|o| Some(o.handle) == parent).map_or(u32::MAX, |o| o.id);
+                if id == u32::MAX && self.walls.iter().all(|w| Some(w.handle) != parent) {
+                    // Another pusher part or the table: not an object the push drives.
+                    continue;
+                }
                 return Some(Infeasibility::PusherBlocked { id, penetration });
             }
+          }
         }
         None
     }

@@ -112,13 +112,23 @@ impl ShelfWorld {
             self.tip = to;
             from = to;
         }
+        Ok(self.settle_and_report(&start, steps, failure))
+    }
+
+    /// Lets the scene settle (unless the push already failed) and reports the outcome.
+    fn settle_and_report(
+        &mut self,
+        start: &super::feasibility::WallCorners,
+        mut steps: usize,
+        mut failure: Option<Infeasibility>,
+    ) -> PushOutcome {
         if failure.is_none() {
             let max_settle = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
             let mut settled = false;
             for _ in 0..max_settle {
                 self.step();
                 steps += 1;
-                failure = self.check_feasibility(&start);
+                failure = self.check_feasibility(start);
                 if failure.is_some() {
                     break;
                 }
@@ -134,10 +144,10 @@ impl ShelfWorld {
         let walls = self
             .walls
             .iter()
-            .zip(self.wall_displacements(&start))
+            .zip(self.wall_displacements(start))
             .map(|(w, displacement)| WallPose { name: w.name.clone(), displacement })
             .collect();
-        Ok(PushOutcome {
+        PushOutcome {
             feasible: failure.is_none(),
             infeasibility: failure,
             objects: self.object_poses(),
@@ -145,6 +155,61 @@ impl ShelfWorld {
             tip: self.tip,
             steps,
             simulated_seconds: steps as f64 * self.dt(),
+        }
+    }
+
+    /// Runs a motion of the kinematic bodies (an arm) one physics step at a time, then
+    /// lets the scene settle. Before each step `next` says where the bodies are to be
+    /// after it ([`ShelfWorld::move_kinematic`]) and returns false when the motion is
+    /// over. A step in which no kinematic body comes near an object or a wall, while
+    /// everything is at rest, is not simulated: the bodies are put there at once. Stops
+    /// at the first infeasibility.
+    pub fn drive(&mut self, mut next: impl FnMut(&mut ShelfWorld) -> bool) -> PushOutcome {
+        let start = self.wall_corners();
+        let mut steps = 0;
+        let mut failure = None;
+        while next(self) {
+            if self.kinematic_clear() {
+                for &(h, _) in &self.kinematic {
+                    let body = &mut self.physics.bodies[h];
+                    let pose = *body.next_position();
+                    body.set_position(pose, false);
+                }
+                continue;
+            }
+            self.step();
+            steps += 1;
+            failure = self.check_feasibility(&start);
+            if failure.is_some() {
+                break;
+            }
+        }
+        self.settle_and_report(&start, steps, failure)
+    }
+
+    /// Whether every object is at rest and every kinematic body, where it is and where it
+    /// is to be next, stays `FREE_MARGIN` clear of every object and wall (bounding boxes).
+    fn kinematic_clear(&self) -> bool {
+        if !self.settled() {
+            return false;
+        }
+        let margin = FREE_MARGIN as f32;
+        let p = &self.physics;
+        let boxes: Vec<_> = self
+            .objects
+            .iter()
+            .map(|o| o.handle)
+            .chain(self.walls.iter().map(|w| w.handle))
+            .flat_map(|h| p.bodies[h].colliders().iter().map(|&c| p.colliders[c].compute_aabb()))
+            .collect();
+        self.kinematic.iter().all(|&(h, c)| {
+            let collider = &p.colliders[c];
+            let local = collider.position_wrt_parent().copied().unwrap_or_default();
+            let next = *p.bodies[h].next_position() * local;
+            let mut swept = collider.compute_swept_aabb(&next);
+            swept.mins -= rapier3d::prelude::Vector::splat(margin);
+            swept.maxs += rapier3d::prelude::Vector::splat(margin);
+            boxes.iter().all(|b| !rapier3d::parry::bounding_volume::BoundingVolume::intersects(b, &swept))
         })
     }
 

@@ -26,6 +26,7 @@ pub enum PartShape {
     Box { half: [f64; 3] },
     /// A cylinder along the part's z axis.
     Cylinder { radius: f64, half_length: f64 },
+    Ball { radius: f64 },
 }
 
 fn pose_of(position: [f64; 3], rotation: [f64; 4]) -> Pose {
@@ -68,7 +69,7 @@ pub struct ShelfWorld {
     pub(crate) tip_offset: f64,
     pub(crate) config: Config,
     /// Bodies the caller moves (the simulated arm's links), in the order added.
-    pub(crate) kinematic: Vec<RigidBodyHandle>,
+    pub(crate) kinematic: Vec<(RigidBodyHandle, ColliderHandle)>,
     pub(crate) table_x: [f64; 2],
     pub(crate) table_y: [f64; 2],
 }
@@ -247,20 +248,37 @@ impl ShelfWorld {
             // rapier's cylinders run along y: turn it onto the part's z axis.
             PartShape::Cylinder { radius, half_length } => ColliderBuilder::cylinder(half_length as f32, radius as f32)
                 .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2))),
+            PartShape::Ball { radius } => ColliderBuilder::ball(radius as f32),
         };
-        let (handle, _) = self.physics.insert(
+        let (handle, collider) = self.physics.insert(
             RigidBodyBuilder::kinematic_position_based().pose(pose_of(position, rotation)),
             collider.friction(self.config.pusher.friction as f32).friction_combine_rule(CoefficientCombineRule::Min),
         );
-        self.kinematic.push(handle);
+        self.kinematic.push((handle, collider));
         KinematicId(self.kinematic.len() - 1)
     }
 
     /// Where a kinematic body is to be after the next step.
     pub fn move_kinematic(&mut self, id: KinematicId, position: [f64; 3], rotation: [f64; 4]) {
-        if let Some(body) = self.kinematic.get(id.0).and_then(|&h| self.physics.bodies.get_mut(h)) {
+        if let Some(body) = self.kinematic.get(id.0).and_then(|&(h, _)| self.physics.bodies.get_mut(h)) {
             body.set_next_kinematic_position(pose_of(position, rotation));
         }
+    }
+
+    /// Puts a kinematic body at a pose at once, without simulating the way there.
+    pub fn place_kinematic(&mut self, id: KinematicId, position: [f64; 3], rotation: [f64; 4]) {
+        if let Some(body) = self.kinematic.get(id.0).and_then(|&(h, _)| self.physics.bodies.get_mut(h)) {
+            let pose = pose_of(position, rotation);
+            body.set_position(pose, false);
+            body.set_next_kinematic_position(pose);
+        }
+    }
+
+    /// A kinematic body's pose now: position and unit quaternion (x, y, z, w).
+    pub fn kinematic_pose(&self, id: KinematicId) -> Option<([f64; 3], [f64; 4])> {
+        let b = self.physics.bodies.get(self.kinematic.get(id.0)?.0)?;
+        let (t, r) = (b.translation(), b.rotation());
+        Some(([t.x as f64, t.y as f64, t.z as f64], [r.x as f64, r.y as f64, r.z as f64, r.w as f64]))
     }
 
     /// The `k`-th object's pose (the target is 0): position and unit quaternion (x, y, z, w).

@@ -1,0 +1,280 @@
+//! The arm's moves around a shelf: how a push action, the way out of the shelf and the
+//! grasp become motions. The planner simulates exactly these motions and the executor
+//! commands exactly these, so a plan is a prediction of what the arm will do.
+//!
+//! - A push enters from outside the shelf: a joint-space move (outside, in free space)
+//!   to the joints that hold the gripper level at push height at the sweep's entry
+//!   point, solved from one fixed seed so that the entry depends on the point alone;
+//!   then the sweep as one continuous tool path at push speed, corners rounded.
+//! - Between pushes the arm leaves the shelf: straight up above the objects, then back out
+//!   above them to just outside the front. Nothing is dragged back along the table.
+//! - The grasp comes in along the path region, level at push height, opens in front of
+//!   the target, closes around it, lifts it and carries it out the way it came.
+
+use crate::joint_path::{JointPath, Joints, Limits3, PathError, PathOptions};
+use crate::segment::{JointLimits, Segment};
+use crate::tool_path::{split_sharp, ToolPath};
+use nalgebra::{Isometry3, Vector3};
+use robot::baxter::level_pose;
+use robot::ik::{IkError, IkOptions};
+use robot::Chain;
+use std::time::Duration;
+
+/// The arm's moves' settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionOptions {
+    /// The table top's height in the base frame, and the tool's height above it when
+    /// pushing (m).
+    pub table_top_z: f64,
+    pub push_height: f64,
+    /// The shelf's open front (m, base x); the gripper waits this far in front of it.
+    pub front_x: f64,
+    pub front_clearance: f64,
+    /// The tool's height above the table top when it moves above the objects (m).
+    pub transit_height: f64,
+    /// Tool speed along a sweep (m/s): the planner's push speed.
+    pub push_speed: f64,
+    /// Tool speed on the way out of the shelf and during the grasp (m/s).
+    pub transit_speed: f64,
+    /// The tool's acceleration (m/s²) and jerk (m/s³) along its path.
+    pub tool_acceleration: f64,
+    pub tool_jerk: f64,
+    /// Radius of a sweep's rounded corners (m).
+    pub corner_radius: f64,
+    pub path: PathOptions,
+    /// Grasp: stop this far in front of the target to open (m); the tool's depth past the
+    /// target's centre when closing (m); the lift (m); the gripper's open/close time (s).
+    pub grasp_standoff: f64,
+    pub grasp_depth: f64,
+    pub lift: f64,
+    pub gripper_time: f64,
+    /// The ready pose: this far in front of the waiting line (m).
+    pub retract: f64,
+}
+
+impl Default for MotionOptions {
+    fn default() -> Self {
+        MotionOptions {
+            table_top_z: 0.0,
+            push_height: 0.117,
+            front_x: 0.68,
+            front_clearance: 0.03,
+            transit_height: 0.32,
+            push_speed: 0.1,
+            transit_speed: 0.25,
+            tool_acceleration: 0.5,
+            tool_jerk: 5.0,
+            corner_radius: 0.02,
+            path: PathOptions::default(),
+            grasp_standoff: 0.05,
+            grasp_depth: 0.03,
+            lift: 0.06,
+            gripper_time: 0.4,
+            retract: 0.1,
+        }
+    }
+}
+
+/// Why a move cannot be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MotionError {
+    #[error("{what}: {source}")]
+    Path { what: String, source: PathError },
+    #[error("{what}: {source}")]
+    Ik { what: String, source: IkError },
+}
+
+/// The seed of every canonical IK solve: the right arm bent, the gripper forward.
+const SEED: [f64; 7] = [0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0];
+
+/// The arm, its limits, and the moves.
+#[derive(Clone, Debug)]
+pub struct Policy {
+    pub chain: Chain<7>,
+    pub options: MotionOptions,
+    /// Per joint velocity, acceleration and jerk limits.
+    pub joint_limits: [Limits3; 7],
+}
+
+impl Policy {
+    /// `limits` per joint: (velocity, acceleration, jerk).
+    pub fn new(chain: Chain<7>, options: MotionOptions, limits: [[f64; 3]; 7]) -> Policy {
+        let joint_limits = limits.map(|[v, a, j]| Limits3 { v, a, j });
+        Policy { chain, options, joint_limits }
+    }
+
+    /// The limits as the trajectory generator takes them.
+    pub fn otg_limits(&self) -> JointLimits {
+        JointLimits {
+            limits: self.joint_limits.map(|l| otg::Limits::symmetric(l.v, l.a, l.j)),
+            position_min: std::array::from_fn(|k| self.chain.joints[k].lower),
+            position_max: std::array::from_fn(|k| self.chain.joints[k].upper),
+        }
+    }
+
+    /// The tool's height while pushing.
+    pub fn push_z(&self) -> f64 {
+        self.options.table_top_z + self.options.push_height
+    }
+
+    /// The line in front of the shelf where the gripper waits (base x).
+    pub fn out_x(&self) -> f64 {
+        self.options.front_x - self.options.front_clearance
+    }
+
+    /// Where the gripper waits for the first push at `y`: just outside the shelf.
+    pub fn home(&self, y: f64) -> [f64; 2] {
+        [self.out_x(), y]
+    }
+
+    /// Whether a tool position is inside the shelf (beyond the waiting line).
+    pub fn inside(&self, x: f64) -> bool {
+        x > self.out_x() + 0.005
+    }
+
+    /// The joints that put the gripper level at `tip`, height `z`, heading `yaw`: solved
+    /// from one fixed seed, so they depend on the pose alone.
+    pub fn canonical(&self, tip: [f64; 2], z: f64, yaw: f64, what: &str) -> Result<Joints, MotionError> {
+        let ik = IkOptions { time_budget: Duration::from_secs(3600), ..IkOptions::default() };
+        self.chain
+            .inverse(&level_pose(tip, z, yaw), &Joints::from(SEED), &ik)
+            .map(|s| s.joints)
+            .map_err(|source| MotionError::Ik { what: what.into(), source })
+    }
+
+    /// The arm's ready pose: level at push height, in front of the waiting line at `y`.
+    pub fn ready(&self, y: f64) -> Result<Joints, MotionError> {
+        self.canonical([self.out_x() - self.options.retract, y], self.push_z(), 0.0, "the ready pose")
+    }
+
+    fn tool(&self, speed: f64) -> Limits3 {
+        Limits3 { v: speed, a: self.options.tool_acceleration, j: self.options.tool_jerk }
+    }
+
+    /// Straight or rounded tool motion through `points` at the rotation of the pose at
+    /// `from`, split at sharp corners; appended to `out`. Returns the end joints.
+    fn tool_path(
+        &self,
+        from: &Joints,
+        points: &[Vector3<f64>],
+        speed: f64,
+        flags: (bool, bool),
+        what: &str,
+        out: &mut Vec<Segment>,
+    ) -> Result<Joints, MotionError> {
+        let rotation = self.chain.pose(from).rotation;
+        let mut q = *from;
+        for run in split_sharp(points) {
+            let path = ToolPath::through(&run, self.options.corner_radius, rotation);
+            if path.length() < 1e-6 {
+                continue;
+            }
+            let joint_path =
+                JointPath::along(&self.chain, &path, &q, self.tool(speed), &self.joint_limits, &self.options.path)
+                    .map_err(|source| MotionError::Path { what: what.into(), source })?;
+            q = joint_path.spline.last();
+            out.push(Segment::Path { path: joint_path, open: flags.0, push: flags.1 });
+        }
+        Ok(q)
+    }
+
+    fn position(&self, q: &Joints) -> Vector3<f64> {
+        self.chain.pose(q).translation.vector
+    }
+
+    /// Out of the shelf from `from` (nothing when the tool is outside): straight up above
+    /// the objects, then back out to the waiting line above them.
+    pub fn retreat(&self, from: &Joints, open: bool, out: &mut Vec<Segment>) -> Result<Joints, MotionError> {
+        let p = self.position(from);
+        if !self.inside(p.x) {
+            return Ok(*from);
+        }
+        let high = (self.options.table_top_z + self.options.transit_height).max(p.z);
+        let up = Vector3::new(p.x, p.y, high);
+        let speed = self.options.transit_speed;
+        let q = self.tool_path(from, &[p, up], speed, (open, false), "rising above the objects", out)?;
+        // Back out at that height as far as the arm reaches (close to its shoulder a
+        // level gripper held high may not reach the waiting line; the joint move that
+        // follows takes it out and down).
+        let outside = Vector3::new(self.out_x(), p.y, high);
+        let what = "leaving the shelf above the objects";
+        let mut tried = Vec::new();
+        match self.tool_path(&q, &[up, outside], speed, (open, false), what, &mut tried) {
+            Ok(q) => {
+                out.extend(tried);
+                Ok(q)
+            }
+            Err(MotionError::Path { source: PathError::Unreachable { s, .. }, .. }) if s > 0.03 => {
+                let shorter = up + (outside - up).normalize() * (s - 0.02);
+                self.tool_path(&q, &[up, shorter], speed, (open, false), what, out)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// One push action from the joints `from`: out of the shelf if inside, a joint move to
+    /// the entry, then along the sweep through the tip `waypoints` at heading `yaw`.
+    pub fn push(&self, from: &Joints, waypoints: &[[f64; 2]], yaw: f64) -> Result<(Vec<Segment>, Joints), MotionError> {
+        let mut out = Vec::new();
+        let mut q = self.retreat(from, false, &mut out)?;
+        let Some(&first) = waypoints.first() else { return Ok((out, q)) };
+        // Enter at the last waypoint outside the shelf before the first inside it.
+        let entry = waypoints.iter().position(|w| self.inside(w[0])).map_or(0, |i| i.saturating_sub(1));
+        let z = self.push_z();
+        let start = waypoints[entry];
+        let mut points: Vec<Vector3<f64>> = Vec::with_capacity(waypoints.len() + 1);
+        let entry_q = if self.inside(start[0]) {
+            // A sweep that starts inside the shelf is entered straight from the waiting line.
+            let front = [self.out_x(), first[1]];
+            points.push(Vector3::new(front[0], front[1], z));
+            self.canonical(front, z, yaw, "the entry in front of the shelf")?
+        } else {
+            self.canonical(start, z, yaw, "the sweep's entry")?
+        };
+        out.push(Segment::Joints { from: q, to: entry_q, open: false });
+        q = entry_q;
+        points.extend(waypoints[entry..].iter().map(|w| Vector3::new(w[0], w[1], z)));
+        q = self.tool_path(&q, &points, self.options.push_speed, (false, true), "the sweep", &mut out)?;
+        Ok((out, q))
+    }
+
+    /// The grasp of a target of `radius` at `target`, approached from `home` along the
+    /// line to it: in, open in front of it, in around it, close, lift, carry out.
+    pub fn grasp(
+        &self,
+        from: &Joints,
+        home: [f64; 2],
+        target: [f64; 2],
+        radius: f64,
+    ) -> Result<Vec<Segment>, MotionError> {
+        let o = &self.options;
+        let mut out = Vec::new();
+        let mut q = self.retreat(from, false, &mut out)?;
+        let (dx, dy) = (target[0] - home[0], target[1] - home[1]);
+        let distance = dx.hypot(dy).max(1e-9);
+        let (ux, uy) = (dx / distance, dy / distance);
+        let yaw = uy.atan2(ux);
+        let z = self.push_z();
+        let at = |d: f64| Vector3::new(target[0] + ux * d, target[1] + uy * d, z);
+        let entry = self.canonical(home, z, yaw, "the grasp's entry")?;
+        out.push(Segment::Joints { from: q, to: entry, open: false });
+        q = entry;
+        let start = Vector3::new(home[0], home[1], z);
+        let before = at(-(radius + o.grasp_standoff));
+        q = self.tool_path(&q, &[start, before], o.transit_speed, (false, false), "to the target", &mut out)?;
+        out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: true });
+        let around = at(o.grasp_depth);
+        q = self.tool_path(&q, &[before, around], o.push_speed, (true, false), "around the target", &mut out)?;
+        out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: false });
+        let lifted = around + Vector3::new(0.0, 0.0, o.lift);
+        q = self.tool_path(&q, &[around, lifted], o.push_speed, (false, false), "lifting the target", &mut out)?;
+        let back = Vector3::new(home[0] - o.retract, home[1], z + o.lift);
+        self.tool_path(&q, &[lifted, back], o.transit_speed, (false, false), "carrying it out", &mut out)?;
+        Ok(out)
+    }
+
+    /// The tool's pose for joints.
+    pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
+        self.chain.pose(q)
+    }
+}

@@ -1,0 +1,152 @@
+//! A motion: segments the arm runs one after the other, each from rest to rest, and their
+//! timing — the one definition of "how the arm moves" that the planner simulates and the
+//! executor commands.
+//!
+//! A [`Segment::Path`] follows a joint path with its parameter s(t) a time-optimal
+//! jerk-limited profile from rest at 0 to rest at the path's end (otg, one degree of
+//! freedom); a [`Segment::Joints`] is a phase-synchronised joint-space move (a straight
+//! line in joint space); a [`Segment::Dwell`] waits at rest while the gripper moves. The
+//! executor runs the same profiles online at its rate; [`Sampler`] runs them offline at
+//! any step, for the planner's physics.
+
+use crate::joint_path::{JointPath, Joints, Limits3};
+use otg::{Limits, OtgError, Problem, State, Synchronization, Trajectory};
+
+/// One piece of a motion.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Segment {
+    /// Along a joint path, rest to rest; `push` marks the sweeps that push objects.
+    Path { path: JointPath, open: bool, push: bool },
+    /// A joint-space move, rest to rest.
+    Joints { from: Joints, to: Joints, open: bool },
+    /// At rest while the gripper opens or closes.
+    Dwell { at: Joints, seconds: f64, open: bool },
+}
+
+impl Segment {
+    /// Whether the gripper is open during the segment.
+    pub fn open(&self) -> bool {
+        match *self {
+            Segment::Path { open, .. } | Segment::Joints { open, .. } | Segment::Dwell { open, .. } => open,
+        }
+    }
+
+    /// The joints at the segment's end.
+    pub fn end(&self) -> Joints {
+        match self {
+            Segment::Path { path, .. } => path.spline.last(),
+            Segment::Joints { to, .. } => *to,
+            Segment::Dwell { at, .. } => *at,
+        }
+    }
+}
+
+/// The path parameter's limits as otg's.
+pub fn path_parameter_limits(l: Limits3) -> Limits {
+    Limits::symmetric(l.v, l.a, l.j)
+}
+
+/// The rest-to-rest problem of a joint path's parameter.
+pub fn path_problem(path: &JointPath) -> Problem<1> {
+    Problem::new([State::new(0.0, 0.0, 0.0)], [State::new(path.length(), 0.0, 0.0)], [path_parameter_limits(path.limits)])
+}
+
+/// The joint limits of the arm as otg's, with the position bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    pub limits: [Limits; 7],
+    pub position_min: [f64; 7],
+    pub position_max: [f64; 7],
+}
+
+impl JointLimits {
+    /// The rest-to-rest, phase-synchronised problem from `from` to `to`.
+    pub fn problem(&self, from: &Joints, to: &Joints) -> Problem<7> {
+        let mut p = Problem::new(
+            std::array::from_fn(|k| State::new(from[k], 0.0, 0.0)),
+            std::array::from_fn(|k| State::new(to[k], 0.0, 0.0)),
+            self.limits,
+        );
+        p.synchronization = Synchronization::Phase;
+        p.position_min = self.position_min;
+        p.position_max = self.position_max;
+        p
+    }
+}
+
+/// A motion sampled at a fixed step: the joints and the gripper after each step.
+pub struct Sampler<'a> {
+    segments: &'a [Segment],
+    limits: JointLimits,
+    dt: f64,
+    index: usize,
+    cycle: u64,
+    current: Option<Timed>,
+}
+
+enum Timed {
+    Path(Trajectory<1>),
+    Joints(Trajectory<7>),
+    Dwell(f64),
+}
+
+/// One sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub q: Joints,
+    pub open: bool,
+    /// The segment it belongs to, and whether that segment pushes.
+    pub segment: usize,
+    pub push: bool,
+}
+
+impl<'a> Sampler<'a> {
+    pub fn new(segments: &'a [Segment], limits: JointLimits, dt: f64) -> Sampler<'a> {
+        Sampler { segments, limits, dt, index: 0, cycle: 0, current: None }
+    }
+
+    /// The next sample, None after the last segment's end; an error when a joint move has
+    /// no trajectory.
+    pub fn next_sample(&mut self) -> Result<Option<Sample>, OtgError> {
+        loop {
+            let Some(segment) = self.segments.get(self.index) else { return Ok(None) };
+            if self.current.is_none() {
+                self.current = Some(match segment {
+                    Segment::Path { path, .. } => Timed::Path(Trajectory::calculate(&path_problem(path))?),
+                    Segment::Joints { from, to, .. } => {
+                        Timed::Joints(Trajectory::calculate(&self.limits.problem(from, to))?)
+                    }
+                    Segment::Dwell { seconds, .. } => Timed::Dwell(*seconds),
+                });
+                self.cycle = 0;
+            }
+            self.cycle += 1;
+            let t = self.cycle as f64 * self.dt;
+            let (duration, q) = match (self.current.as_ref().expect("set above"), segment) {
+                (Timed::Path(traj), Segment::Path { path, .. }) => {
+                    let s = if t >= traj.duration - 1e-12 { path.length() } else { traj.at_time(t)[0].p };
+                    (traj.duration, path.spline.eval(s)[0])
+                }
+                (Timed::Joints(traj), Segment::Joints { to, .. }) => {
+                    let q = if t >= traj.duration - 1e-12 {
+                        *to
+                    } else {
+                        let states = traj.at_time(t);
+                        Joints::from(std::array::from_fn::<f64, 7, _>(|k| states[k].p))
+                    };
+                    (traj.duration, q)
+                }
+                (Timed::Dwell(seconds), s) => (*seconds, s.end()),
+                _ => unreachable!("the timing matches its segment"),
+            };
+            if self.cycle > 1 && t - self.dt >= duration - 1e-12 {
+                // The previous sample was this segment's end: on to the next.
+                self.index += 1;
+                self.current = None;
+                continue;
+            }
+            let push = matches!(segment, Segment::Path { push: true, .. });
+            return Ok(Some(Sample { q, open: segment.open(), segment: self.index, push }));
+        }
+    }
+}

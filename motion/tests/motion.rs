@@ -1,0 +1,156 @@
+//! The arm's moves on the Baxter's right arm: a sweep is one continuous motion at push
+//! speed along its tool path, within every joint limit at every sample.
+
+use motion::{MotionOptions, Policy, Sampler, Segment};
+use robot::baxter::{self, Side};
+use robot::body::{ArmBody, Mount};
+
+fn policy() -> Policy {
+    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+    let limits: [[f64; 3]; 7] = std::array::from_fn(|k| [chain.joints[k].velocity, 2.0, 10.0]);
+    Policy::new(chain, MotionOptions::default(), limits)
+}
+
+/// Distance from p to the polyline through `points` (2-D).
+fn off_polyline(p: [f64; 2], points: &[[f64; 2]]) -> f64 {
+    points
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let ab = [b[0] - a[0], b[1] - a[1]];
+            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+            let t = if l2 > 0.0 { (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            (p[0] - a[0] - ab[0] * t).hypot(p[1] - a[1] - ab[1] * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
+    let policy = policy();
+    let start = policy.ready(-0.3).unwrap();
+    // An S2-like sweep: in beside the cluster, forward, across.
+    let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
+    let (segments, end) = policy.push(&start, &waypoints, 0.0).unwrap();
+    assert!(matches!(segments[0], Segment::Joints { .. }), "enters by a joint move from outside");
+    let sweeps: Vec<usize> =
+        segments.iter().enumerate().filter(|(_, s)| matches!(s, Segment::Path { push: true, .. })).map(|(i, _)| i).collect();
+    assert_eq!(sweeps.len(), 1, "the sweep's 90° corners are rounded, not stopped at");
+    let tip = policy.tool_pose(&end).translation.vector;
+    assert!((tip.x - 0.95).abs() < 1e-4 && (tip.y + 0.15).abs() < 1e-4, "ends at the last waypoint: {tip:?}");
+
+    let dt = 0.001;
+    let limits = policy.otg_limits();
+    let mut sampler = Sampler::new(&segments, limits, dt);
+    let mut q = Vec::new();
+    let mut in_sweep = Vec::new();
+    while let Some(s) = sampler.next_sample().unwrap() {
+        q.push(s.q);
+        in_sweep.push(s.push);
+    }
+    // Every joint within its velocity, acceleration and jerk limits (finite differences,
+    // 1 % for the differencing).
+    for k in 3..q.len() {
+        for j in 0..7 {
+            let v = (q[k][j] - q[k - 1][j]) / dt;
+            let a = (q[k][j] - 2.0 * q[k - 1][j] + q[k - 2][j]) / (dt * dt);
+            let jerk = (q[k][j] - 3.0 * q[k - 1][j] + 3.0 * q[k - 2][j] - q[k - 3][j]) / (dt * dt * dt);
+            let l = &policy.joint_limits[j];
+            assert!(v.abs() <= l.v * 1.01, "joint {j} velocity {v} at {k}");
+            assert!(a.abs() <= l.a * 1.01, "joint {j} acceleration {a} at {k}");
+            assert!(jerk.abs() <= l.j * 1.05, "joint {j} jerk {jerk} at {k}");
+        }
+    }
+    // Inside the sweep the tool keeps to the waypoints' polyline (corners cut by the
+    // rounding) and never stops between its first and last centimetre.
+    let sweep: Vec<[f64; 3]> = q
+        .iter()
+        .zip(&in_sweep)
+        .filter(|(_, &s)| s)
+        .map(|(q, _)| {
+            let t = policy.tool_pose(q).translation.vector;
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    let first = sweep[0];
+    let last = *sweep.last().unwrap();
+    let mut slowest_inside = f64::INFINITY;
+    let mut fastest = 0.0f64;
+    for w in sweep.windows(2) {
+        let speed = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / dt;
+        fastest = fastest.max(speed);
+        let from_ends = (w[0][0] - first[0]).hypot(w[0][1] - first[1]).min((w[0][0] - last[0]).hypot(w[0][1] - last[1]));
+        if from_ends > 0.01 {
+            slowest_inside = slowest_inside.min(speed);
+        }
+        assert!(off_polyline([w[0][0], w[0][1]], &waypoints) < 0.01, "off the sweep at {:?}", w[0]);
+        assert!((w[0][2] - policy.push_z()).abs() < 1e-3, "the tool leaves the push height: {}", w[0][2]);
+    }
+    assert!(fastest <= 0.1 * 1.001, "faster than the push speed: {fastest}");
+    assert!(slowest_inside > 0.02, "the tool nearly stops inside the sweep: {slowest_inside} m/s");
+}
+
+#[test]
+fn the_way_out_rises_before_it_leaves_the_shelf() {
+    let policy = policy();
+    let start = policy.ready(-0.3).unwrap();
+    let (segments, end) = policy.push(&start, &[[0.65, -0.3], [1.0, -0.3]], 0.0).unwrap();
+    let mut out = Vec::new();
+    let outside = policy.retreat(&end, false, &mut out).unwrap();
+    assert_eq!(out.len(), 2, "up, then out");
+    let p = policy.tool_pose(&outside).translation.vector;
+    // Out to the waiting line, or as far as a level gripper held high reaches, the
+    // fingers (8 cm) at most past the front.
+    assert!(p.x <= policy.options.front_x + 0.08 && p.z >= policy.options.transit_height - 1e-4, "{p:?}");
+    // Up first: the first segment ends above where the sweep ended.
+    let up = policy.tool_pose(&out[0].end()).translation.vector;
+    assert!((up.x - 1.0).abs() < 1e-4 && up.z > 0.3, "{up:?}");
+    assert!(!segments.is_empty());
+    // Outside already: no retreat.
+    let mut none = Vec::new();
+    policy.retreat(&outside, false, &mut none).unwrap();
+    assert!(none.is_empty());
+}
+
+#[test]
+fn the_same_sweep_gives_the_same_joints_bit_for_bit() {
+    let policy = policy();
+    let start = policy.ready(-0.25).unwrap();
+    let w = [[0.65, -0.25], [0.65, -0.45], [1.05, -0.45], [1.05, -0.1]];
+    let a = policy.push(&start, &w, 0.0).unwrap();
+    let b = policy.push(&start, &w, 0.0).unwrap();
+    assert_eq!(a.1, b.1);
+    assert_eq!(a.0, b.0);
+}
+
+#[test]
+fn a_sweep_beyond_reach_is_refused_with_where() {
+    let policy = policy();
+    let start = policy.ready(-0.3).unwrap();
+    let e = policy.push(&start, &[[0.65, -0.3], [1.6, -0.3]], 0.0).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains("the sweep") && text.contains("unreachable"), "{text}");
+}
+
+#[test]
+fn the_baxter_body_has_the_forearm_wrist_hand_and_gripper() {
+    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+    let body = ArmBody::baxter(&chain).unwrap();
+    let names: Vec<&str> = body.parts.iter().map(|p| p.name.as_str()).collect();
+    for link in ["right_upper_forearm", "right_lower_forearm", "right_wrist", "right_hand", "gripper", "finger"] {
+        assert!(names.contains(&link), "{link} missing from {names:?}");
+    }
+    assert!(!names.iter().any(|n| n.starts_with("left_") || n.contains("elbow")), "{names:?}");
+    // The fingers end at the tool frame.
+    let q = nalgebra::SVector::from([0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]);
+    let mut poses = vec![nalgebra::Isometry3::identity(); body.parts.len()];
+    body.poses(&chain, &q, false, &mut poses);
+    let tool = chain.pose(&q);
+    for (part, pose) in body.parts.iter().zip(&poses) {
+        if let Mount::Finger(_) = part.mount {
+            let tip = pose * nalgebra::Point3::new(0.0, 0.0, body.gripper.finger_half[2]);
+            let along = tool.inverse() * tip;
+            assert!(along.z.abs() < 1e-12, "finger tip {along:?}");
+        }
+    }
+}
