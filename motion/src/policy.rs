@@ -192,7 +192,11 @@ impl Policy {
         let high = (self.options.table_top_z + self.options.transit_height).max(p.z);
         let up = Vector3::new(p.x, p.y, high);
         let speed = self.options.transit_speed;
-        let q = self.tool_path(from, &[p, up], speed, (open, false), "rising above the objects", out)?;
+        let q = if p.z < high - 1e-3 {
+            self.tool_path(from, &[p, up], speed, (open, false), "rising above the objects", out)?
+        } else {
+            *from
+        };
         // Back out at that height as far as the arm reaches (close to its shoulder a
         // level gripper held high may not reach the waiting line; the joint move that
         // follows takes it out and down).
@@ -208,6 +212,8 @@ impl Policy {
                 let shorter = up + (outside - up).normalize() * (s - 0.02);
                 self.tool_path(&q, &[up, shorter], speed, (open, false), what, out)
             }
+            // Already as far out as it reaches up there.
+            Err(MotionError::Path { source: PathError::Unreachable { .. }, .. }) => Ok(q),
             Err(e) => Err(e),
         }
     }
