@@ -11,10 +11,10 @@
 //! cargo bench -p executor --bench loop_jitter [-- CYCLES [SPIN_US ...]]
 
 use executor::pacing::Pacer;
-use executor::{Executor, ExecutorOptions, Mode, MotionPlanner};
+use executor::{Executor, ExecutorOptions, Mode};
 use planner::baselines::Method;
 use planner::node::{tags_of, PlannerNode};
-use robot::baxter::{self, Side};
+use robot::baxter::Side;
 use shm_types::process;
 use shm_types::services::Services;
 use shm_types::{arm, ExecutorStatus, JointCommand, JointState};
@@ -40,11 +40,10 @@ fn run(cycles: usize, spin: Duration) {
     let config = Config::default();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
     let scene = scene::load(std::path::Path::new(path), &config, LoadOptions::default()).unwrap().scene;
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
     let options = ExecutorOptions { mode: Mode::OpenLoop, rate, ..ExecutorOptions::default() };
-    let motion = MotionPlanner::new(chain, options);
-    let start = motion.ready(scene.pusher.tip[1]).unwrap();
-    let mut executor = Executor::new(motion, arm::RIGHT, &scene, &config).unwrap();
+    let policy = motion::Policy::baxter(Side::Right, &scene, &config).unwrap();
+    let start = policy.ready(scene.pusher.tip[1]).unwrap();
+    let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).unwrap();
     let tags = tags_of(&scene, 1, 0);
     let mut planner = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
     planner.on_tags(&tags).unwrap();

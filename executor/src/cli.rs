@@ -4,8 +4,8 @@
 
 use crate::control::Event;
 use crate::pacing::Pacer;
-use crate::{Executor, ExecutorOptions, Mode, MotionPlanner};
-use robot::baxter::{self, Side};
+use crate::{Executor, ExecutorOptions, Mode};
+use robot::baxter::Side;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{arm, reason, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
@@ -76,18 +76,10 @@ pub fn run(args: &Args) -> Result<bool, String> {
     if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
         return Err("--drift-threshold must be a positive distance (m)".into());
     }
-    let options = ExecutorOptions {
-        mode,
-        rate: args.rate,
-        drift_threshold: args.drift_threshold,
-        table_top_z: scene.shelf.table_top_z,
-        push_height: scene.pusher.height,
-        front_x: scene.shelf.interior_x[0],
-        ..ExecutorOptions::default()
-    };
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
-    let mut executor =
-        Executor::new(MotionPlanner::new(chain, options), arm::RIGHT, &scene, &config).map_err(|e| e.to_string())?;
+    let options =
+        ExecutorOptions { mode, rate: args.rate, drift_threshold: args.drift_threshold, ..ExecutorOptions::default() };
+    let policy = motion::Policy::baxter(Side::Right, &scene, &config).map_err(|e| e.to_string())?;
+    let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).map_err(|e| e.to_string())?;
 
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;

@@ -2,17 +2,19 @@
 //! feeds it from iceoryx2, the tests feed it directly.
 //!
 //! Per cycle: pick up a prepared motion from the worker, decide whether the arm may move
-//! (fresh perception, no recent bad message, a plan), advance the trajectory generator one
-//! cycle toward the current waypoint — or toward a stop within the jerk limits when it may
-//! not move — and return the command, the status and any replan request. After each push
+//! (fresh perception, no recent bad message, a plan), advance the current segment of the
+//! motion one cycle — along a sweep's joint path with its path parameter's jerk-limited
+//! profile (the same profile the planner simulated; a hold brakes along the path), or a
+//! joint move with the trajectory generator — and return the command, the status and any replan request. After each push
 //! action it waits for the objects to settle, measures how far they drifted from what the
 //! plan expected, and in closed loop asks for a new plan when they drifted too far or Π is
 //! not clear at the end. Nothing here allocates once the executor is built: messages are
 //! copied into buffers made at start-up, motions are prepared by the worker thread.
 
-use crate::motion::{MotionPlanner, Waypoint};
 use crate::options::{ExecutorOptions, Mode};
 use crate::worker::{Job, Prepared, Worker};
+use motion::segment::{path_parameter_limits, JointLimits};
+use motion::{JointPath, Policy, Segment};
 use otg::{Limits, Otg, Problem, State, Status, Synchronization};
 use planner::path_region::PathRegion;
 use shm_types::{
@@ -125,8 +127,13 @@ pub struct Executor {
     plan: Box<Plan>,
     plan_id: Option<u64>,
     had_plan: bool,
-    actions: Vec<Vec<Waypoint>>,
-    grasp: Vec<Waypoint>,
+    actions: Vec<Vec<Segment>>,
+    grasp: Vec<Segment>,
+    /// The path parameter of the sweep or path being followed, and its generator.
+    path_state: State,
+    path_otg: Otg<1>,
+    /// Where the gripper waits outside the shelf: the grasp comes in from there.
+    home: [f64; 2],
     tags: Box<TagPoses>,
     tags_at: Option<f64>,
     invalid_until: f64,
@@ -152,20 +159,23 @@ pub struct Executor {
 impl Executor {
     /// An executor for one arm (`side` an [`shm_types::arm`] code), pushing in `scene`'s
     /// shelf, with the config's joint limits.
-    pub fn new(motion: MotionPlanner, side: u32, scene: &Scene, config: &Config) -> Result<Executor, ExecutorError> {
-        let options = motion.options.clone();
+    pub fn new(
+        policy: Policy,
+        options: ExecutorOptions,
+        side: u32,
+        scene: &Scene,
+        config: &Config,
+    ) -> Result<Executor, ExecutorError> {
         if !(options.rate.is_finite() && (10.0..=1000.0).contains(&options.rate)) {
             return Err(ExecutorError::Rate(options.rate));
         }
-        let urdf_velocity: [f64; 7] = std::array::from_fn(|k| motion.chain.joints[k].velocity);
-        let l = config.executor.joint_limits(&urdf_velocity);
-        let limits = std::array::from_fn(|k| Limits::symmetric(l[k][0], l[k][1], l[k][2]));
-        let position_min = std::array::from_fn(|k| motion.chain.joints[k].lower);
-        let position_max = std::array::from_fn(|k| motion.chain.joints[k].upper);
+        let JointLimits { limits, position_min, position_max } = policy.otg_limits();
         let mut exact = config.clone();
         exact.planner.robust_margin = 0.0;
-        let chain = motion.chain.clone();
-        let worker = Worker::spawn(motion).map_err(|e| ExecutorError::Thread(e.to_string()))?;
+        let chain = policy.chain.clone();
+        let home = policy.home(scene.pusher.tip[1]);
+        let worker = Worker::spawn(policy).map_err(|e| ExecutorError::Thread(e.to_string()))?;
+        let rate = options.rate;
         Ok(Executor {
             limits,
             position_min,
@@ -183,6 +193,9 @@ impl Executor {
             had_plan: false,
             actions: Vec::new(),
             grasp: Vec::new(),
+            path_state: State::default(),
+            path_otg: Otg::new(1.0 / rate)?,
+            home,
             tags: Box::new(TagPoses::empty(0, 0)),
             tags_at: None,
             invalid_until: f64::NEG_INFINITY,
@@ -367,7 +380,7 @@ impl Executor {
             Shape::Cylinder { radius, .. } => radius,
             Shape::Box { size } => size[0].max(size[1]) / 2.0,
         };
-        Job::Grasp { target, radius, from: self.joints() }
+        Job::Grasp { target, radius, home: self.home, from: self.joints() }
     }
 
     fn start_grasp(&mut self) -> Option<Event> {
@@ -399,7 +412,7 @@ impl Executor {
         Some(Event::ActionDone { index: k, drift })
     }
 
-    fn waypoints(&self, sequence: Sequence) -> &[Waypoint] {
+    fn waypoints(&self, sequence: Sequence) -> &[Segment] {
         match sequence {
             Sequence::Action(k) => self.actions.get(k).map_or(&[], |w| w.as_slice()),
             Sequence::Grasp => &self.grasp,
@@ -519,19 +532,56 @@ impl Executor {
             _ => {}
         }
 
-        // The target of this cycle.
-        let (target, sync) = match (self.holding, self.phase) {
-            (Some((_, stop)), _) => (stop, Synchronization::None),
-            (None, Phase::Moving { sequence, waypoint, .. }) => match self.waypoints(sequence).get(waypoint).copied() {
-                Some(w) => {
-                    self.gripper = w.gripper;
-                    (std::array::from_fn(|k| State::new(w.q[k], 0.0, 0.0)), Synchronization::Phase)
-                }
-                None => (self.rest_here(), Synchronization::None),
-            },
-            _ => (self.rest_here(), Synchronization::None),
+        // This cycle's step: along the current segment, or to a stop.
+        let segment = match self.phase {
+            Phase::Moving { sequence: Sequence::Action(k), waypoint, .. } => {
+                self.actions.get(k).and_then(|a| a.get(waypoint))
+            }
+            Phase::Moving { sequence: Sequence::Grasp, waypoint, .. } => self.grasp.get(waypoint),
+            _ => None,
         };
-        let finished = self.step_toward(target, sync);
+        let finished = match segment {
+            Some(Segment::Path { path, open, .. }) => {
+                self.gripper = if *open { gripper::OPEN } else { gripper::CLOSED };
+                let bounds = (&self.position_min, &self.position_max);
+                match follow_path(path, &mut self.path_otg, &mut self.path_state, self.holding.is_some(), bounds) {
+                    Ok((states, done)) => {
+                        self.state = states;
+                        done
+                    }
+                    Err(_) => {
+                        let stop = self.stop_state();
+                        self.holding = Some((hold::NO_TRAJECTORY, stop));
+                        false
+                    }
+                }
+            }
+            Some(&Segment::Joints { to, open, .. }) => {
+                self.gripper = if open { gripper::OPEN } else { gripper::CLOSED };
+                match self.holding {
+                    Some((_, stop)) => self.step_toward(stop, Synchronization::None) && false,
+                    None => {
+                        self.step_toward(std::array::from_fn(|k| State::new(to[k], 0.0, 0.0)), Synchronization::Phase)
+                    }
+                }
+            }
+            Some(&Segment::Dwell { open, .. }) => {
+                self.gripper = if open { gripper::OPEN } else { gripper::CLOSED };
+                let target = match self.holding {
+                    Some((_, stop)) => stop,
+                    None => self.rest_here(),
+                };
+                self.step_toward(target, Synchronization::None)
+            }
+            None => {
+                let target = match self.holding {
+                    Some((_, stop)) => stop,
+                    None => self.rest_here(),
+                };
+                self.step_toward(target, Synchronization::None);
+                false
+            }
+        };
 
         if moving && self.holding.is_none() && finished {
             event = self.advance(now).or(event);
@@ -610,7 +660,10 @@ impl Executor {
     /// The waypoint is reached: dwell, then the next one, the end of an action or the end.
     fn advance(&mut self, now: f64) -> Option<Event> {
         let Phase::Moving { sequence, waypoint, dwell_until } = self.phase else { return None };
-        let dwell = self.waypoints(sequence).get(waypoint).map_or(0.0, |w| w.dwell);
+        let dwell = match self.waypoints(sequence).get(waypoint) {
+            Some(Segment::Dwell { seconds, .. }) => *seconds,
+            _ => 0.0,
+        };
         if dwell > 0.0 {
             match dwell_until {
                 None => {
@@ -622,6 +675,7 @@ impl Executor {
             }
         }
         let next = waypoint + 1;
+        self.path_state = State::default();
         if next < self.waypoints(sequence).len() {
             self.phase = Phase::Moving { sequence, waypoint: next, dwell_until: None };
             return None;
@@ -637,6 +691,32 @@ impl Executor {
             }
         }
     }
+}
+
+/// One cycle along a joint path: the path parameter advanced by its generator toward the
+/// path's end (or, when `stop`, toward the nearest rest along the path), the joints and
+/// their velocities and accelerations from the spline (positions held within `bounds`:
+/// between knots solved at a joint limit the spline may overshoot it by a hair). True once
+/// the end is reached.
+fn follow_path(
+    path: &JointPath,
+    generator: &mut Otg<1>,
+    s: &mut State,
+    stop: bool,
+    bounds: (&[f64; 7], &[f64; 7]),
+) -> Result<([State; 7], bool), otg::OtgError> {
+    let limits = path_parameter_limits(path.limits);
+    let end = path.length();
+    let target = if stop { stopping_position(*s, &limits).clamp(0.0, end) } else { end };
+    let problem = Problem::new([*s], [State::new(target, 0.0, 0.0)], [limits]);
+    let mut out = [*s];
+    let status = generator.update(&problem, &mut out)?;
+    *s = out[0];
+    let [q, dq, ddq] = path.spline.eval(s.p);
+    let states = std::array::from_fn(|k| {
+        State::new(q[k].clamp(bounds.0[k], bounds.1[k]), dq[k] * s.v, ddq[k] * s.v * s.v + dq[k] * s.a)
+    });
+    Ok((states, status == Status::Finished && !stop))
 }
 
 fn footprint(shape: Shape, center: [f64; 2], yaw: f64) -> Footprint {

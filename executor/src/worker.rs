@@ -1,11 +1,11 @@
-//! The motion worker: a thread that turns plans into joint waypoints (IK, which takes
-//! milliseconds and allocates), so that the control loop keeps its rate and allocates
+//! The motion worker: a thread that turns plans into motions (`motion::Policy`: IK along
+//! the sweeps, which takes milliseconds and allocates), so that the control loop keeps its rate and allocates
 //! nothing while a motion is prepared.
 //!
 //! The loop hands a job over with `try_send` on a one-slot channel (the slot allocated at
 //! start-up) and picks the result up with `try_recv`: it never waits for the worker.
 
-use crate::motion::{Joints, MotionPlanner, Waypoint};
+use motion::{Joints, Policy, Segment};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
 
 /// What to prepare. The plan travels by value (85 KB) into the channel's one slot, made
@@ -15,42 +15,43 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendE
 pub enum Job {
     /// Every push action of a plan, from the arm's joints `from`.
     Actions { plan: shm_types::Plan, from: [f64; 7] },
-    /// The grasp of the target at `target` (of radius `radius`), from `from`.
-    Grasp { target: [f64; 2], radius: f64, from: [f64; 7] },
+    /// The grasp of the target at `target` (of radius `radius`), from `from`, approached
+    /// from the waiting point `home`.
+    Grasp { target: [f64; 2], radius: f64, home: [f64; 2], from: [f64; 7] },
 }
 
 /// A finished job.
 #[derive(Debug)]
 pub enum Prepared {
-    /// One waypoint list per action, or why an action cannot be executed.
+    /// One motion per action, or why an action cannot be executed.
     Actions {
         plan_id: u64,
-        result: Result<Vec<Vec<Waypoint>>, String>,
+        result: Result<Vec<Vec<Segment>>, String>,
     },
     Grasp {
-        result: Result<Vec<Waypoint>, String>,
+        result: Result<Vec<Segment>, String>,
     },
 }
 
-fn prepare(planner: &MotionPlanner, job: &Job) -> Prepared {
+fn prepare(policy: &Policy, job: &Job) -> Prepared {
     match job {
         Job::Actions { plan, from } => {
             let mut q = Joints::from(*from);
             let mut actions = Vec::with_capacity(plan.count as usize);
             for (k, a) in plan.actions[..plan.count as usize].iter().enumerate() {
-                match planner.action(&q, a, k) {
-                    Ok((waypoints, end)) => {
-                        actions.push(waypoints);
+                match policy.push(&q, &a.waypoints[..a.waypoint_count as usize], a.yaw) {
+                    Ok((segments, end)) => {
+                        actions.push(segments);
                         q = end;
                     }
-                    Err(e) => return Prepared::Actions { plan_id: plan.id, result: Err(e.to_string()) },
+                    Err(e) => return Prepared::Actions { plan_id: plan.id, result: Err(format!("action {k}: {e}")) },
                 }
             }
             Prepared::Actions { plan_id: plan.id, result: Ok(actions) }
         }
-        Job::Grasp { target, radius, from } => {
-            Prepared::Grasp { result: planner.grasp(&Joints::from(*from), *target, *radius).map_err(|e| e.to_string()) }
-        }
+        Job::Grasp { target, radius, home, from } => Prepared::Grasp {
+            result: policy.grasp(&Joints::from(*from), *home, *target, *radius).map_err(|e| e.to_string()),
+        },
     }
 }
 
@@ -62,12 +63,12 @@ pub struct Worker {
 
 impl Worker {
     /// Starts the thread; it ends when the `Worker` is dropped.
-    pub fn spawn(planner: MotionPlanner) -> std::io::Result<Worker> {
+    pub fn spawn(policy: Policy) -> std::io::Result<Worker> {
         let (jobs, job_rx) = sync_channel::<Job>(1);
         let (result_tx, results) = sync_channel::<Prepared>(1);
         std::thread::Builder::new().name("motion-worker".into()).spawn(move || {
             while let Ok(job) = job_rx.recv() {
-                if result_tx.send(prepare(&planner, &job)).is_err() {
+                if result_tx.send(prepare(&policy, &job)).is_err() {
                     break;
                 }
             }

@@ -106,7 +106,8 @@ impl JointPath {
                     PathError::Unreachable { s, point: [p.x, p.y, p.z], source }
                 })?;
                 let step = solved.joints - q;
-                let (joint, jump) = step.iter().enumerate().fold((0, 0.0), |m, (k, &d)| if d.abs() > m.1 { (k, d.abs()) } else { m });
+                let (joint, jump) =
+                    step.iter().enumerate().fold((0, 0.0), |m, (k, &d)| if d.abs() > m.1 { (k, d.abs()) } else { m });
                 if jump > options.max_joint_step {
                     return Err(PathError::BranchJump { s, joint, step: jump });
                 }

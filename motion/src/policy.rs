@@ -274,7 +274,7 @@ impl Policy {
         out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: false });
         let lifted = around + Vector3::new(0.0, 0.0, o.lift);
         q = self.tool_path(&q, &[around, lifted], o.push_speed, (false, false), "lifting the target", &mut out)?;
-        let back = Vector3::new(home[0] - o.retract, home[1], z + o.lift);
+        let back = Vector3::new(home[0], home[1], z + o.lift);
         self.tool_path(&q, &[lifted, back], o.transit_speed, (false, false), "carrying it out", &mut out)?;
         Ok(out)
     }
@@ -282,5 +282,32 @@ impl Policy {
     /// The tool's pose for joints.
     pub fn tool_pose(&self, q: &Joints) -> Isometry3<f64> {
         self.chain.pose(q)
+    }
+}
+
+impl Policy {
+    /// The Baxter arm `side` with the electric gripper, pushing in `scene`'s shelf with
+    /// the config's push speed and joint limits: the one policy the planner simulates and
+    /// the executor runs.
+    pub fn baxter(
+        side: robot::baxter::Side,
+        scene: &world::Scene,
+        config: &world::Config,
+    ) -> Result<Policy, robot::ModelError> {
+        let chain = robot::baxter::arm(side, robot::baxter::ELECTRIC_GRIPPER)?;
+        let urdf_velocity: [f64; 7] = std::array::from_fn(|k| chain.joints[k].velocity);
+        let limits = config.executor.joint_limits(&urdf_velocity);
+        let tallest = scene.objects().map(|o| o.shape.height()).fold(0.0, f64::max);
+        let defaults = MotionOptions::default();
+        let options = MotionOptions {
+            table_top_z: scene.shelf.table_top_z,
+            push_height: scene.pusher.height,
+            front_x: scene.shelf.interior_x[0],
+            push_speed: config.pusher.speed,
+            // Above the tallest object by the fingers' half height and 4 cm.
+            transit_height: defaults.transit_height.max(tallest + 0.08),
+            ..defaults
+        };
+        Ok(Policy::new(chain, options, limits))
     }
 }

@@ -48,7 +48,11 @@ pub fn path_parameter_limits(l: Limits3) -> Limits {
 
 /// The rest-to-rest problem of a joint path's parameter.
 pub fn path_problem(path: &JointPath) -> Problem<1> {
-    Problem::new([State::new(0.0, 0.0, 0.0)], [State::new(path.length(), 0.0, 0.0)], [path_parameter_limits(path.limits)])
+    Problem::new(
+        [State::new(0.0, 0.0, 0.0)],
+        [State::new(path.length(), 0.0, 0.0)],
+        [path_parameter_limits(path.limits)],
+    )
 }
 
 /// The joint limits of the arm as otg's, with the position bounds.

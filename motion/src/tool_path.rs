@@ -14,9 +14,19 @@ pub const MAX_BLEND_ANGLE: f64 = 2.1;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Piece {
-    Line { from: Vector3<f64>, direction: Vector3<f64>, length: f64 },
+    Line {
+        from: Vector3<f64>,
+        direction: Vector3<f64>,
+        length: f64,
+    },
     /// Position at angle φ: centre + radius·(−n cos φ + d sin φ), φ from 0 to `angle`.
-    Arc { centre: Vector3<f64>, n: Vector3<f64>, d: Vector3<f64>, radius: f64, angle: f64 },
+    Arc {
+        centre: Vector3<f64>,
+        n: Vector3<f64>,
+        d: Vector3<f64>,
+        radius: f64,
+        angle: f64,
+    },
 }
 
 impl Piece {

@@ -33,8 +33,12 @@ fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
     let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
     let (segments, end) = policy.push(&start, &waypoints, 0.0).unwrap();
     assert!(matches!(segments[0], Segment::Joints { .. }), "enters by a joint move from outside");
-    let sweeps: Vec<usize> =
-        segments.iter().enumerate().filter(|(_, s)| matches!(s, Segment::Path { push: true, .. })).map(|(i, _)| i).collect();
+    let sweeps: Vec<usize> = segments
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| matches!(s, Segment::Path { push: true, .. }))
+        .map(|(i, _)| i)
+        .collect();
     assert_eq!(sweeps.len(), 1, "the sweep's 90° corners are rounded, not stopped at");
     let tip = policy.tool_pose(&end).translation.vector;
     assert!((tip.x - 0.95).abs() < 1e-4 && (tip.y + 0.15).abs() < 1e-4, "ends at the last waypoint: {tip:?}");
@@ -79,7 +83,8 @@ fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
     for w in sweep.windows(2) {
         let speed = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / dt;
         fastest = fastest.max(speed);
-        let from_ends = (w[0][0] - first[0]).hypot(w[0][1] - first[1]).min((w[0][0] - last[0]).hypot(w[0][1] - last[1]));
+        let from_ends =
+            (w[0][0] - first[0]).hypot(w[0][1] - first[1]).min((w[0][0] - last[0]).hypot(w[0][1] - last[1]));
         if from_ends > 0.01 {
             slowest_inside = slowest_inside.min(speed);
         }

@@ -9,10 +9,9 @@
 //! leaves no orphans. It succeeds only when the twin shows the target grasped and lifted.
 
 use crate::Failure;
-use executor::{ExecutorOptions, MotionPlanner};
 use indicatif::{ProgressBar, ProgressStyle};
 use perception_bridge::log;
-use robot::baxter::{self, Side};
+use robot::baxter::Side;
 use serde_json::json;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
@@ -276,14 +275,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     };
     let prefix = args.prefix.clone().unwrap_or_else(|| format!("phim-run-{}", std::process::id()));
     // The arm starts level in front of the shelf, across from the pusher's start.
-    let options = ExecutorOptions {
-        table_top_z: scene.shelf.table_top_z,
-        push_height: scene.pusher.height,
-        front_x: scene.shelf.interior_x[0],
-        ..ExecutorOptions::default()
-    };
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER)?;
-    let ready = MotionPlanner::new(chain, options).ready(scene.pusher.tip[1])?;
+    let ready = motion::Policy::baxter(Side::Right, &scene, config)?.ready(scene.pusher.tip[1])?;
     let joints = ready.iter().map(|q| format!("{q}")).collect::<Vec<_>>().join(",");
 
     let bar = if args.headless { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
@@ -323,8 +315,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         scene_arg.clone(),
         s("--method"),
         args.method.clone(),
-        s("--reach"),
-        s("right"),
+        s("--pusher"),
+        s("arm"),
         s("--seed"),
         format!("{}", args.seed),
     ]);

@@ -233,9 +233,15 @@ impl Drop for Pipeline {
 }
 
 fn ready_joints() -> String {
-    let options = executor::ExecutorOptions::default();
-    let chain = robot::baxter::arm(robot::baxter::Side::Right, robot::baxter::ELECTRIC_GRIPPER).unwrap();
-    let q = executor::MotionPlanner::new(chain, options).ready(-0.3).unwrap();
+    let config = world::Config::default();
+    let scene = world::scene::load(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt")),
+        &config,
+        world::scene::LoadOptions::default(),
+    )
+    .unwrap()
+    .scene;
+    let q = motion::Policy::baxter(robot::baxter::Side::Right, &scene, &config).unwrap().ready(-0.3).unwrap();
     q.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
 }
 

@@ -33,6 +33,10 @@ pub struct Args {
     /// gripper, level at the push height), scanned by IK at start-up, 1 cm inside it.
     #[arg(long, value_name = "ARM", value_parser = ["left", "right"])]
     pub reach: Option<String>,
+    /// What the planner pushes with: `arm` (the arm that executes, moved as the executor
+    /// moves it) or `stick` (the original's); default: the config's `pusher.model`.
+    #[arg(long, value_name = "MODEL", value_parser = ["arm", "stick"])]
+    pub pusher: Option<String>,
     /// Stop after this long (s); default: run until signalled.
     #[arg(long)]
     pub max_seconds: Option<f64>,
@@ -59,6 +63,11 @@ pub fn config_and_scene(config: Option<&Path>, scene: Option<&Path>) -> Result<(
 pub fn run(args: &Args) -> Result<(), String> {
     let (mut config, template) = config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
     let method = Method::parse(&args.method).ok_or_else(|| format!("--method: unknown method `{}`", args.method))?;
+    match args.pusher.as_deref() {
+        Some("arm") => config.pusher.model = world::config::PusherModel::Arm,
+        Some(_) => config.pusher.model = world::config::PusherModel::Stick,
+        None => {}
+    }
     if let Some(arm) = &args.reach {
         config.planner.reach_x = arm_reach(arm, &template)?;
         let xs = config.planner.reach_x.iter().map(|r| r[1]);

@@ -10,7 +10,7 @@ use world::config::Config;
 use world::physics::Infeasibility;
 use world::rng::Rng;
 use world::scene::{reconcile, validate};
-use world::{Scene, ShelfWorld};
+use world::Scene;
 
 /// How the objects' displacements are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -120,7 +120,8 @@ pub fn open_loop(
     noise: &Noise,
     seed: u64,
 ) -> Result<Execution, PlanError> {
-    let mut world = ShelfWorld::new(actual, config)?;
+    let actual = &*crate::pusher::planning_scene(actual, config);
+    let mut world = crate::pusher::SimWorld::new(actual, config)?;
     let mut rng = Rng::new(seed ^ 0x7061_7468);
     let mut poses = actions::scene_poses(actual);
     for (k, a) in plan.iter().enumerate() {
@@ -130,9 +131,9 @@ pub fn open_loop(
                 *w = add(*w, [noise.path_sigma * gaussian(&mut rng), noise.path_sigma * gaussian(&mut rng)]);
             }
         }
-        world.place_pusher(waypoints[0], a.action.yaw);
-        let outcome =
-            world.push(&waypoints[1..], config.pusher.speed).map_err(|source| PlanError::Push { action: k, source })?;
+        let outcome = world
+            .push(&waypoints, a.action.yaw, config.pusher.speed)
+            .map_err(|source| PlanError::Push { action: k, source })?;
         poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
         if !outcome.feasible {
             let left = actions::in_true_region(actual, &poses, config);

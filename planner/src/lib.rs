@@ -7,6 +7,7 @@
 //! - [`cluster`]: the obstacles in Π clustered at a radius, the closest cluster, its
 //!   circumscribed rectangle.
 //! - [`sweep`]: the three-segment sweep that pushes a cluster out of Π.
+//! - [`pusher`]: the planning world with the stick or the arm, one way to simulate an action.
 //! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
 
 pub mod actions;
@@ -21,4 +22,5 @@ pub mod node;
 pub mod path_region;
 pub mod persistence;
 pub mod plan;
+pub mod pusher;
 pub mod sweep;

@@ -23,12 +23,13 @@
 
 use crate::actions::{self, Action, Poses};
 use crate::plan::{Plan, PlannedAction, Stop};
+use crate::pusher::{planning_scene, SimSnapshot, SimWorld};
 use std::time::Instant;
 use world::config::Config;
 use world::footprint::Vec2;
 use world::physics::{Infeasibility, PushError, PushOutcome, WorldError};
 use world::rng::Rng;
-use world::{Scene, ShelfWorld, Snapshot};
+use world::Scene;
 
 /// Why a plan or a replay could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -37,6 +38,8 @@ pub enum PlanError {
     World(#[from] WorldError),
     #[error("action {action}: {source}")]
     Push { action: usize, source: PushError },
+    #[error("the arm: {0}")]
+    Arm(String),
 }
 
 struct Node {
@@ -44,7 +47,7 @@ struct Node {
     depth: usize,
     action: Option<Action>,
     outcome: Option<PushOutcome>,
-    snapshot: Snapshot,
+    snapshot: SimSnapshot,
     poses: Poses,
     in_region: usize,
     reward: f64,
@@ -61,7 +64,7 @@ struct Node {
 
 impl Node {
     /// A node just simulated: one visit, no reward yet, not expanded.
-    fn new(parent: Option<usize>, depth: usize, snapshot: Snapshot, poses: Poses) -> Node {
+    fn new(parent: Option<usize>, depth: usize, snapshot: SimSnapshot, poses: Poses) -> Node {
         Node {
             parent,
             depth,
@@ -87,10 +90,11 @@ impl Node {
 /// Plans with PHIM.
 pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
     let started = Instant::now();
+    let scene = &*planning_scene(scene, config);
     let p = &config.planner;
     let tip = scene.pusher.tip;
     let threads = p.threads.max(1);
-    let mut worlds: Vec<ShelfWorld> = (0..threads).map(|_| ShelfWorld::new(scene, config)).collect::<Result<_, _>>()?;
+    let mut worlds: Vec<SimWorld> = (0..threads).map(|_| SimWorld::new(scene, config)).collect::<Result<_, _>>()?;
     let mut rng = Rng::new(seed);
 
     let root_poses = actions::scene_poses(scene);
@@ -289,23 +293,18 @@ fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usi
     }
 }
 
-type Simulated = Result<(PushOutcome, Snapshot), PushError>;
+type Simulated = Result<(PushOutcome, SimSnapshot), PushError>;
 
 /// Simulates each action from `snapshot`, spread over the worlds (one thread each); the
 /// results come back in the actions' order. An error names the action's index.
 fn simulate(
-    worlds: &mut [ShelfWorld],
-    snapshot: &Snapshot,
+    worlds: &mut [SimWorld],
+    snapshot: &SimSnapshot,
     candidates: &[Action],
     speed: f64,
-) -> Result<Vec<(PushOutcome, Snapshot)>, (usize, PushError)> {
+) -> Result<Vec<(PushOutcome, SimSnapshot)>, (usize, PushError)> {
     let threads = worlds.len().min(candidates.len()).max(1);
-    let run = |world: &mut ShelfWorld, action: &Action| -> Simulated {
-        world.restore(snapshot);
-        world.place_pusher(action.waypoints[0], action.yaw);
-        let outcome = world.push(&action.waypoints[1..], speed)?;
-        Ok((outcome, world.snapshot()))
-    };
+    let run = |world: &mut SimWorld, action: &Action| -> Simulated { world.try_action(snapshot, action, speed) };
     let collect =
         |results: Vec<Simulated>| results.into_iter().enumerate().map(|(i, r)| r.map_err(|e| (i, e))).collect();
     if threads == 1 {
@@ -337,12 +336,11 @@ fn simulate(
 
 /// Replays a plan's actions in a fresh world of the scene; returns the final poses.
 pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Result<Vec<PushOutcome>, PlanError> {
-    let mut world = ShelfWorld::new(scene, config)?;
+    let mut world = SimWorld::new(&planning_scene(scene, config), config)?;
     let mut outcomes = Vec::new();
     for (k, a) in actions.iter().enumerate() {
-        world.place_pusher(a.action.waypoints[0], a.action.yaw);
         let outcome = world
-            .push(&a.action.waypoints[1..], config.pusher.speed)
+            .push(&a.action.waypoints, a.action.yaw, config.pusher.speed)
             .map_err(|source| PlanError::Push { action: k, source })?;
         outcomes.push(outcome);
     }

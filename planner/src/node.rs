@@ -164,7 +164,10 @@ impl PlannerNode {
         // object there (the planner's stick is wider than the real finger) or no plan
         // starts there: then from the template's start, and the executor moves the
         // gripper there first.
-        let from_tip = request.filter(|r| r.has_tip == 1).and_then(|r| {
+        // With the arm, every plan starts from the waiting point outside the shelf: the
+        // executor's motions take the arm out of the shelf first.
+        let stick = self.config.pusher.model == world::config::PusherModel::Stick;
+        let from_tip = request.filter(|r| r.has_tip == 1 && stick).and_then(|r| {
             let mut template = self.template.clone();
             template.pusher.tip = r.tip;
             let scene = scene_from_tags(&template, &tags, &self.config).ok()?;

@@ -54,6 +54,29 @@ pub fn stick_half_width_inside(pusher: &world::config::PusherConfig, tip_x: f64,
     parts.iter().filter(|(far_end, _)| origin + far_end > front_x).map(|&(_, half)| half).fold(0.0, f64::max)
 }
 
+/// Half the width of the arm's widest part inside the shelf when the tool is at depth
+/// `tip_x`: the fingers (8 cm long, 2.4 cm wide together), then the electric gripper's
+/// body (to 15.8 cm behind the tip, 9 cm wide), then the wrist (12 cm across), as
+/// `robot::body::ArmBody::baxter` has them.
+pub fn arm_half_width_inside(tip_x: f64, front_x: f64) -> f64 {
+    let depth = tip_x - front_x;
+    if depth > 0.158 {
+        0.06
+    } else if depth > 0.08 {
+        0.045
+    } else {
+        0.012
+    }
+}
+
+/// Half the width of the pusher's widest part inside the shelf at tip depth `tip_x`.
+pub fn pusher_half_width_inside(config: &Config, tip_x: f64, front_x: f64) -> f64 {
+    match config.pusher.model {
+        world::config::PusherModel::Stick => stick_half_width_inside(&config.pusher, tip_x, front_x),
+        world::config::PusherModel::Arm => arm_half_width_inside(tip_x, front_x),
+    }
+}
+
 /// The shortest sweep across Π worth simulating (m).
 const MIN_SWEEP: f64 = 0.01;
 
@@ -104,7 +127,7 @@ pub fn sweep(
     // plus the clearance. The sweep itself stops a can's diameter before the wall it
     // sweeps toward, so a can ahead of the finger is not crushed into it.
     let deepest = world.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
-    let margin = stick_half_width_inside(&config.pusher, deepest, shelf.interior_x[0]) + p.wall_clearance;
+    let margin = pusher_half_width_inside(config, deepest, shelf.interior_x[0]) + p.wall_clearance;
     let finger = config.pusher.finger_width / 2.0;
     let room = (2.0 * r + finger + p.wall_clearance).max(margin);
     let [right, left] = shelf.interior_y;

@@ -20,10 +20,17 @@ use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PartShape {
     /// A box of these half extents.
-    Box { half: [f64; 3] },
+    Box {
+        half: [f64; 3],
+    },
     /// A cylinder along the part's z axis.
-    Cylinder { radius: f64, half_length: f64 },
-    Ball { radius: f64 },
+    Cylinder {
+        radius: f64,
+        half_length: f64,
+    },
+    Ball {
+        radius: f64,
+    },
 }
 
 impl PartShape {
@@ -201,13 +208,7 @@ impl ArmBody {
 
     /// Every part's pose for the joints `q` and the gripper `open` or closed, into `out`
     /// (one per part, in order). Allocation-free.
-    pub fn poses<const N: usize>(
-        &self,
-        chain: &Chain<N>,
-        q: &SVector<f64, N>,
-        open: bool,
-        out: &mut [Isometry3<f64>],
-    ) {
+    pub fn poses<const N: usize>(&self, chain: &Chain<N>, q: &SVector<f64, N>, open: bool, out: &mut [Isometry3<f64>]) {
         let frames = chain.frames(q);
         let tool = frames.last().map_or(chain.tip_offset, |f| f * chain.tip_offset);
         let offset = self.gripper.finger_offset(open);

@@ -1,6 +1,7 @@
 //! The digital twin of the robot and the shelf: the shelf's rapier world in which the
-//! Baxter arm's gripper and forearm are kinematic bodies placed, every step, by forward
-//! kinematics of the joints.
+//! arm's body — forearm, wrist, hand, gripper and fingers, `robot::body::ArmBody`, the
+//! same body the planner pushes with — is placed, every step, by forward kinematics of
+//! the joints.
 //!
 //! The joints follow the commanded positions as Baxter's position controller does: each
 //! joint moves toward its command at no more than its URDF velocity limit. Like the real
@@ -8,16 +9,17 @@
 //! (0.2 s) is no longer chased, the arm holds where it is. Time is the caller's: `step`
 //! advances the twin by the physics time step, so a test can run it faster than real time.
 //!
-//! The gripper is two finger boxes that close together (the pushing finger) or open apart.
+//! The gripper's two finger boxes close together (the pushing finger) or open apart.
 //! Closing with the target between the open fingers grasps it: the target becomes a body
 //! the hand carries (rapier's contact model does not hold an object by friction between
 //! two kinematic fingers). Opening again releases it.
 
 pub mod cli;
-use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion, Vector3};
+use motion::ArmInWorld;
+use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion};
+use robot::body::ArmBody;
 use robot::Chain;
 use shm_types::{arm, gripper, mode, role, JointCommand, JointState, TagPoses, WireError};
-use world::physics::{KinematicId, PartShape};
 use world::{Config, Scene, ShelfWorld};
 
 /// The twin's tunables.
@@ -25,26 +27,11 @@ use world::{Config, Scene, ShelfWorld};
 pub struct TwinOptions {
     /// A command older than this is no longer followed (s): Baxter's command timeout.
     pub command_timeout: f64,
-    /// One finger as a box ending at the tool frame: half extents along the tool's x, y, z
-    /// (z along the finger, y the direction in which the fingers open).
-    pub finger_half: [f64; 3],
-    /// Each finger's centre off the tool's axis along y when open (closed: touching).
-    pub open_offset: f64,
-    /// The forearm as a cylinder from the w0 joint to the w2 joint.
-    pub forearm_radius: f64,
-    /// The wrist and the gripper's body as a cylinder from the w2 joint to the fingers.
-    pub hand_radius: f64,
 }
 
 impl Default for TwinOptions {
     fn default() -> Self {
-        TwinOptions {
-            command_timeout: 0.2,
-            finger_half: [0.04, 0.006, 0.04],
-            open_offset: 0.06,
-            forearm_radius: 0.045,
-            hand_radius: 0.04,
-        }
+        TwinOptions { command_timeout: 0.2 }
     }
 }
 
@@ -55,6 +42,8 @@ pub enum TwinError {
     World(#[from] world::physics::WorldError),
     #[error("the initial joint {joint} = {value} is outside its limits")]
     JointOutOfLimits { joint: String, value: f64 },
+    #[error("the arm's body: {0}")]
+    Body(#[from] robot::body::BodyError),
 }
 
 pub struct Twin {
@@ -68,9 +57,7 @@ pub struct Twin {
     /// Twin time (s) and when the last command arrived.
     now: f64,
     commanded_at: Option<f64>,
-    fingers: [KinematicId; 2],
-    forearm: KinematicId,
-    hand: KinematicId,
+    body: ArmInWorld,
     gripper: u32,
     /// The target's pose in the tool frame while grasped.
     grasp: Option<Isometry3<f64>>,
@@ -99,16 +86,8 @@ impl Twin {
         }
         let mut world = ShelfWorld::new(scene, config)?;
         world.park_pusher();
-        let links = link_poses(&chain, &joints, &options, gripper::CLOSED);
-        let fingers = links
-            .fingers
-            .map(|f| world.add_kinematic(PartShape::Box { half: options.finger_half }, xyz(&f), parts(&f.rotation)));
+        let body = ArmInWorld::add(&mut world, chain.clone(), ArmBody::baxter(&chain)?, &joints, false);
         let target_rest_z = world.object_pose(0).map_or(0.0, |(p, _)| p[2]);
-        let mut cylinder = |(pose, half_length): (Isometry3<f64>, f64), radius: f64| {
-            world.add_kinematic(PartShape::Cylinder { radius, half_length }, xyz(&pose), parts(&pose.rotation))
-        };
-        let forearm = cylinder(links.forearm, options.forearm_radius);
-        let hand = cylinder(links.hand, options.hand_radius);
         Ok(Twin {
             world,
             arm: chain,
@@ -119,9 +98,7 @@ impl Twin {
             target: joints,
             now: 0.0,
             commanded_at: None,
-            fingers,
-            forearm,
-            hand,
+            body,
             gripper: gripper::CLOSED,
             grasp: None,
             target_rest_z,
@@ -161,10 +138,10 @@ impl Twin {
         );
         let local = tool.inverse() * target;
         let c = local.translation.vector;
-        let o = &self.options;
-        let between = c.y.abs() < o.open_offset - o.finger_half[1];
-        let along = c.z <= 0.0 && c.z >= -2.0 * o.finger_half[2];
-        let level = c.x.abs() < o.finger_half[0];
+        let g = &self.body.body.gripper;
+        let between = c.y.abs() < g.open_offset - g.finger_half[1];
+        let along = c.z <= 0.0 && c.z >= -2.0 * g.finger_half[2];
+        let level = c.x.abs() < g.finger_half[0];
         if between && along && level {
             self.grasp = Some(local);
             self.world.carry_object(0, true);
@@ -199,13 +176,7 @@ impl Twin {
             }
         }
         self.velocities = (self.joints - before) / dt;
-        let links = link_poses(&self.arm, &self.joints, &self.options, self.gripper);
-        for (id, pose) in self.fingers.iter().zip(&links.fingers) {
-            self.world.move_kinematic(*id, xyz(pose), parts(&pose.rotation));
-        }
-        for (id, (pose, _)) in [(self.forearm, links.forearm), (self.hand, links.hand)] {
-            self.world.move_kinematic(id, xyz(&pose), parts(&pose.rotation));
-        }
+        self.body.move_to(&mut self.world, &self.joints, self.gripper == gripper::OPEN);
         if let Some(local) = self.grasp {
             let carried = self.arm.pose(&self.joints) * local;
             self.world.move_object(0, xyz(&carried), parts(&carried.rotation));
@@ -260,6 +231,12 @@ impl Twin {
         f
     }
 
+    /// Every part of the arm's body as the twin's world holds it now: position and unit
+    /// quaternion (x, y, z, w), in the body's order.
+    pub fn body_poses(&self) -> Vec<([f64; 3], [f64; 4])> {
+        self.body.ids().iter().filter_map(|&id| self.world.kinematic_pose(id)).collect()
+    }
+
     /// Moves every object by `offset` (a disturbance, for tests).
     pub fn disturb(&mut self, offset: [f64; 2]) {
         self.world.displace_objects(offset);
@@ -271,37 +248,4 @@ pub const RIGHT: u32 = arm::RIGHT;
 
 fn xyz(p: &Isometry3<f64>) -> [f64; 3] {
     [p.translation.x, p.translation.y, p.translation.z]
-}
-
-/// Where the arm's collision parts are.
-struct Links {
-    /// The fingers' boxes: ending at the tool frame, apart along its y by the opening.
-    fingers: [Isometry3<f64>; 2],
-    /// Cylinders (pose with the axis along the part's z, half length): the forearm from
-    /// the w0 joint to the w2 joint, the hand from the w2 joint to the fingers' base.
-    forearm: (Isometry3<f64>, f64),
-    hand: (Isometry3<f64>, f64),
-}
-
-fn cylinder_between(a: Vector3<f64>, b: Vector3<f64>) -> (Isometry3<f64>, f64) {
-    let axis = b - a;
-    let length = axis.norm().max(1e-6);
-    let rotation =
-        UnitQuaternion::rotation_between(&Vector3::z(), &(axis / length)).unwrap_or_else(UnitQuaternion::identity);
-    (Isometry3::from_parts(Translation3::from((a + b) / 2.0), rotation), length / 2.0)
-}
-
-fn link_poses(chain: &Chain<7>, q: &SVector<f64, 7>, o: &TwinOptions, gripper_code: u32) -> Links {
-    let frames = chain.frames(q);
-    let tool = chain.pose(q);
-    let offset = if gripper_code == gripper::OPEN { o.open_offset } else { o.finger_half[1] };
-    let finger = |side: f64| {
-        tool * Isometry3::from_parts(
-            Translation3::new(0.0, side * offset, -o.finger_half[2]),
-            UnitQuaternion::identity(),
-        )
-    };
-    let base = (tool * nalgebra::Point3::new(0.0, 0.0, -2.0 * o.finger_half[2])).coords;
-    let (w0, w2) = (frames[4].translation.vector, frames[6].translation.vector);
-    Links { fingers: [finger(1.0), finger(-1.0)], forearm: cylinder_between(w0, w2), hand: cylinder_between(w2, base) }
 }

@@ -93,10 +93,24 @@ impl Default for ObjectDefaults {
     }
 }
 
-/// The pusher: the original's kinematic stick, its axis horizontal.
+/// What the planner pushes with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PusherModel {
+    /// The original's stick (the paper's reproduction).
+    #[default]
+    Stick,
+    /// The arm that executes: its forearm, wrist, hand and gripper, moved as the
+    /// executor moves them (crate `motion`).
+    Arm,
+}
+
+/// The pusher: the original's kinematic stick, its axis horizontal, or the arm.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PusherConfig {
+    /// `stick` (the original's) or `arm` (the Baxter arm that executes the plan).
+    pub model: PusherModel,
     /// Where the tip starts when a scene does not say (the original's (0.72, −0.30)).
     pub start: [f64; 2],
     /// Height of the stick's axis above the table top: the S objects' mid-height (0.117 m).
@@ -121,6 +135,7 @@ pub struct PusherConfig {
 impl Default for PusherConfig {
     fn default() -> Self {
         PusherConfig {
+            model: PusherModel::Stick,
             start: [0.72, -0.30],
             height: 0.117,
             tip_offset: 0.3575,

@@ -3,10 +3,10 @@
 
 #![allow(dead_code)]
 
-use executor::{Event, Executor, ExecutorOptions, Mode, MotionPlanner, Output};
+use executor::{Event, Executor, ExecutorOptions, Mode, Output};
 use planner::baselines::Method;
 use planner::node::PlannerNode;
-use robot::baxter::{self, Side};
+use robot::baxter::Side;
 use shm_types::{arm, state};
 use sim::{Twin, TwinOptions};
 use world::scene::{self, LoadOptions};
@@ -45,20 +45,20 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
             f(on)
         }
     };
+    // One model: the twin steps the planner's physics at the planner's time step, the
+    // planner pushes with the arm's body moved as the executor moves it.
     let mut config = Config::default();
-    config.physics.dt = 1.0 / rate;
+    config.pusher.model = world::config::PusherModel::Arm;
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../");
     let path = format!("{root}{}", setup.scene.unwrap_or("scenes/paper/S2.txt"));
     let scene = scene::load(std::path::Path::new(&path), &config, LoadOptions::default()).unwrap().scene;
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
     let options = ExecutorOptions { mode, rate, ..ExecutorOptions::default() };
-    let motion = MotionPlanner::new(chain.clone(), options);
-    let start = motion.ready(scene.pusher.tip[1]).unwrap();
+    let policy = motion::Policy::baxter(Side::Right, &scene, &config).unwrap();
+    let start = policy.ready(scene.pusher.tip[1]).unwrap();
+    let chain = policy.chain.clone();
     let mut twin = Twin::new(&scene, &config, chain, arm::RIGHT, start, TwinOptions::default()).unwrap();
-    let mut executor = Executor::new(motion, arm::RIGHT, &scene, &config).unwrap();
-    let mut planning = Config::default();
-    planning.planner.reach_x = planner::cli::arm_reach("right", &scene).unwrap();
-    let mut planner = PlannerNode::new(scene.clone(), planning, Method::Phim, 0);
+    let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).unwrap();
+    let mut planner = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
     let mut events = Vec::new();
     let mut times = Vec::new();
     let mut outputs = Vec::new();
@@ -114,7 +114,10 @@ pub fn run_with(mode: Mode, rate: f64, max_seconds: f64, setup: Setup) -> Run {
                 disturbed = true;
             }
         }
-        twin.step();
+        // The twin keeps pace with the executor's clock in its own time steps.
+        while twin.now() + 1e-9 < now + 1.0 / rate {
+            twin.step();
+        }
         outputs.push(out);
         retrieved |= twin.holding() && twin.target_lift() > 0.03;
         if matches!(out.status.state, state::DONE | state::FAILED) {

@@ -18,11 +18,12 @@ pub mod phis;
 use crate::actions::{self, Action, Poses, View};
 use crate::mcts::{self, PlanError};
 use crate::plan::{Plan, PlannedAction, Stop};
+use crate::pusher::{SimSnapshot, SimWorld};
 use std::time::Instant;
 use world::config::Config;
 use world::footprint::Vec2;
 use world::physics::PushOutcome;
-use world::{Scene, ShelfWorld, Snapshot};
+use world::Scene;
 
 /// A planning method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -61,6 +62,7 @@ impl std::fmt::Display for Method {
 
 /// Plans with the given method.
 pub fn plan(method: Method, scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
+    let scene = &*crate::pusher::planning_scene(scene, config);
     match method {
         Method::Phim => mcts::plan(scene, config, seed),
         Method::Phis => phis::plan(scene, config, seed),
@@ -73,7 +75,7 @@ pub fn plan(method: Method, scene: &Scene, config: &Config, seed: u64) -> Result
 /// One simulated try of an action from the current state.
 pub(crate) struct Trial {
     pub outcome: PushOutcome,
-    pub snapshot: Snapshot,
+    pub snapshot: SimSnapshot,
     pub after: View,
 }
 
@@ -89,8 +91,8 @@ pub(crate) struct Rollout<'a> {
     pub scene: &'a Scene,
     pub config: &'a Config,
     pub tip: Vec2,
-    world: ShelfWorld,
-    snapshot: Snapshot,
+    world: SimWorld,
+    snapshot: SimSnapshot,
     pub poses: Poses,
     pub view: View,
     pub actions: Vec<PlannedAction>,
@@ -101,7 +103,7 @@ pub(crate) struct Rollout<'a> {
 
 impl<'a> Rollout<'a> {
     pub fn new(scene: &'a Scene, config: &'a Config) -> Result<Rollout<'a>, PlanError> {
-        let world = ShelfWorld::new(scene, config)?;
+        let world = SimWorld::new(scene, config)?;
         let tip = scene.pusher.tip;
         let poses = actions::scene_poses(scene);
         let view = actions::view(scene, &poses, tip, config);
@@ -139,15 +141,13 @@ impl<'a> Rollout<'a> {
     /// Simulates `action` from the current state (which stays current).
     pub fn try_action(&mut self, action: &Action) -> Result<Trial, PlanError> {
         self.iterations += 1;
-        self.world.restore(&self.snapshot);
-        self.world.place_pusher(action.waypoints[0], action.yaw);
-        let outcome = self
+        let (outcome, snapshot) = self
             .world
-            .push(&action.waypoints[1..], self.config.pusher.speed)
+            .try_action(&self.snapshot, action, self.config.pusher.speed)
             .map_err(|source| PlanError::Push { action: self.actions.len(), source })?;
         let poses: Poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
         let after = actions::view(self.scene, &poses, self.tip, self.config);
-        Ok(Trial { outcome, snapshot: self.world.snapshot(), after })
+        Ok(Trial { outcome, snapshot, after })
     }
 
     /// Makes a tried action part of the plan and its result the current state.

@@ -6,16 +6,17 @@ use super::Method;
 use crate::actions::{self, Action, Poses};
 use crate::mcts::PlanError;
 use crate::plan::{Plan, PlannedAction, Stop};
+use crate::pusher::{SimSnapshot, SimWorld};
 use std::collections::VecDeque;
 use std::time::Instant;
 use world::config::Config;
 use world::physics::PushOutcome;
-use world::{Scene, ShelfWorld, Snapshot};
+use world::Scene;
 
 struct Node {
     parent: Option<usize>,
     depth: usize,
-    snapshot: Snapshot,
+    snapshot: SimSnapshot,
     poses: Poses,
     action: Option<(Action, PushOutcome)>,
 }
@@ -24,7 +25,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     let started = Instant::now();
     let p = &config.planner;
     let tip = scene.pusher.tip;
-    let mut world = ShelfWorld::new(scene, config)?;
+    let mut world = SimWorld::new(scene, config)?;
     let root_poses = actions::scene_poses(scene);
     let initial_in_region = actions::view(scene, &root_poses, tip, config).in_region.len();
     let mut nodes = vec![Node { parent: None, depth: 0, snapshot: world.snapshot(), poses: root_poses, action: None }];
@@ -48,10 +49,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 break 'search;
             }
             iterations += 1;
-            world.restore(&nodes[at].snapshot);
-            world.place_pusher(action.waypoints[0], action.yaw);
-            let outcome = world
-                .push(&action.waypoints[1..], config.pusher.speed)
+            let (outcome, snapshot) = world
+                .try_action(&nodes[at].snapshot, &action, config.pusher.speed)
                 .map_err(|source| PlanError::Push { action: nodes[at].depth, source })?;
             if !outcome.feasible {
                 continue;
@@ -62,7 +61,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             nodes.push(Node {
                 parent: Some(at),
                 depth: nodes[at].depth + 1,
-                snapshot: world.snapshot(),
+                snapshot,
                 poses,
                 action: Some((action, outcome)),
             });

@@ -18,10 +18,12 @@ pub enum Infeasibility {
     PusherBlocked { id: u32, penetration: f64 },
     /// The objects were still moving when the settling time ran out (s).
     NotSettled { after: f64 },
+    /// The arm cannot make the motion (out of reach, a joint limit, a branch change).
+    Unreachable { why: String },
 }
 
 impl Infeasibility {
-    /// The reason's name, as in JSON: wall_moved, object_fell, object_toppled, pusher_blocked, not_settled.
+    /// The reason's name, as in JSON: wall_moved, object_fell, object_toppled, pusher_blocked, not_settled, unreachable.
     pub fn kind(&self) -> &'static str {
         match self {
             Infeasibility::WallMoved { .. } => "wall_moved",
@@ -29,6 +31,7 @@ impl Infeasibility {
             Infeasibility::ObjectToppled { .. } => "object_toppled",
             Infeasibility::PusherBlocked { .. } => "pusher_blocked",
             Infeasibility::NotSettled { .. } => "not_settled",
+            Infeasibility::Unreachable { .. } => "unreachable",
         }
     }
 }
@@ -45,6 +48,7 @@ impl std::fmt::Display for Infeasibility {
                 write!(f, "the pusher was blocked by object {id} ({:.1} mm overlap)", penetration * 1e3)
             }
             Infeasibility::NotSettled { after } => write!(f, "objects still moving after {after:.1} s of settling"),
+            Infeasibility::Unreachable { why } => write!(f, "the arm cannot make the motion: {why}"),
         }
     }
 }
@@ -109,20 +113,20 @@ impl ShelfWorld {
         let np = &self.physics.narrow_phase;
         let pushers = std::iter::once(self.pusher_collider).chain(self.kinematic.iter().map(|&(_, c)| c));
         for pusher in pushers {
-          for pair in np.contact_pairs_with(pusher) {
-            let Some((_, contact)) = pair.find_deepest_contact() else { continue };
-            let penetration = -contact.dist as f64;
-            if penetration > limit {
-                let other = if pair.collider1 == pusher { pair.collider2 } else { pair.collider1 };
-                let parent = self.physics.colliders.get(other).and_then(|c| c.parent());
-                let id = self.objects.iter().find(|o| Some(o.handle) == parent).map_or(u32::MAX, |o| o.id);
-                if id == u32::MAX && self.walls.iter().all(|w| Some(w.handle) != parent) {
-                    // Another pusher part or the table: not an object the push drives.
-                    continue;
+            for pair in np.contact_pairs_with(pusher) {
+                let Some((_, contact)) = pair.find_deepest_contact() else { continue };
+                let penetration = -contact.dist as f64;
+                if penetration > limit {
+                    let other = if pair.collider1 == pusher { pair.collider2 } else { pair.collider1 };
+                    let parent = self.physics.colliders.get(other).and_then(|c| c.parent());
+                    let id = self.objects.iter().find(|o| Some(o.handle) == parent).map_or(u32::MAX, |o| o.id);
+                    if id == u32::MAX && self.walls.iter().all(|w| Some(w.handle) != parent) {
+                        // Another pusher part or the table: not an object the push drives.
+                        continue;
+                    }
+                    return Some(Infeasibility::PusherBlocked { id, penetration });
                 }
-                return Some(Infeasibility::PusherBlocked { id, penetration });
             }
-          }
         }
         None
     }

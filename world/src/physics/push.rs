@@ -169,7 +169,7 @@ impl ShelfWorld {
         let mut steps = 0;
         let mut failure = None;
         while next(self) {
-            if self.kinematic_clear() {
+            if self.kinematic_clear() && self.at_rest() {
                 for &(h, _) in &self.kinematic {
                     let body = &mut self.physics.bodies[h];
                     let pose = *body.next_position();
@@ -185,6 +185,16 @@ impl ShelfWorld {
             }
         }
         self.settle_and_report(&start, steps, failure)
+    }
+
+    /// Whether no object moves at all (asleep or exactly still): only then does skipping
+    /// a step change nothing (objects creeping below the settling thresholds would move on
+    /// in the real world, and do in the twin).
+    fn at_rest(&self) -> bool {
+        self.objects.iter().all(|o| {
+            let b = &self.physics.bodies[o.handle];
+            b.is_sleeping() || (b.linvel().length() == 0.0 && b.angvel().length() == 0.0)
+        })
     }
 
     /// Whether every object is at rest and every kinematic body, where it is and where it

@@ -23,10 +23,17 @@ pub struct KinematicId(usize);
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PartShape {
     /// A box of these half extents.
-    Box { half: [f64; 3] },
+    Box {
+        half: [f64; 3],
+    },
     /// A cylinder along the part's z axis.
-    Cylinder { radius: f64, half_length: f64 },
-    Ball { radius: f64 },
+    Cylinder {
+        radius: f64,
+        half_length: f64,
+    },
+    Ball {
+        radius: f64,
+    },
 }
 
 fn pose_of(position: [f64; 3], rotation: [f64; 4]) -> Pose {

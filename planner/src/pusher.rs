@@ -1,0 +1,130 @@
+//! The planner's world: the shelf's physics with the pusher the config names — the
+//! original's stick, or the arm that executes the plan (its body moved by the same
+//! motions the executor will command, crate `motion`) — and the one way an action is
+//! simulated from a state: restore, move the pusher, push, snapshot.
+
+use crate::actions::Action;
+use crate::mcts::PlanError;
+use motion::{ArmInWorld, Joints, Policy};
+use robot::baxter::Side;
+use robot::body::ArmBody;
+use std::borrow::Cow;
+use world::config::{Config, PusherModel};
+use world::physics::{Infeasibility, PushError, PushOutcome};
+use world::{Scene, ShelfWorld, Snapshot};
+
+/// The arm's state in a planning world.
+#[derive(Clone)]
+struct Arm {
+    policy: Policy,
+    body: ArmInWorld,
+    q: Joints,
+}
+
+/// A planning world.
+pub struct SimWorld {
+    pub world: ShelfWorld,
+    arm: Option<Arm>,
+}
+
+/// A planning world's state: the physics and where the arm is.
+#[derive(Clone)]
+pub struct SimSnapshot {
+    world: Snapshot,
+    q: Joints,
+}
+
+/// The scene as the planner plans it: with the arm, the pusher starts outside the shelf
+/// (at the arm's waiting line, at the scene's start y), so Π reaches the front and a can
+/// right at the front is in the way, not under the pusher.
+pub fn planning_scene<'a>(scene: &'a Scene, config: &Config) -> Cow<'a, Scene> {
+    match config.pusher.model {
+        PusherModel::Stick => Cow::Borrowed(scene),
+        PusherModel::Arm => {
+            let mut s = scene.clone();
+            let front = scene.shelf.interior_x[0] - motion::MotionOptions::default().front_clearance;
+            s.pusher.tip = [front, scene.pusher.tip[1]];
+            Cow::Owned(s)
+        }
+    }
+}
+
+impl SimWorld {
+    /// The world of `scene` (a planning scene: see [`planning_scene`]).
+    pub fn new(scene: &Scene, config: &Config) -> Result<SimWorld, PlanError> {
+        let mut world = ShelfWorld::new(scene, config)?;
+        let arm = match config.pusher.model {
+            PusherModel::Stick => None,
+            PusherModel::Arm => {
+                let arm_error = |e: String| PlanError::Arm(e);
+                let policy = Policy::baxter(Side::Right, scene, config).map_err(|e| arm_error(e.to_string()))?;
+                let body = ArmBody::baxter(&policy.chain).map_err(|e| arm_error(e.to_string()))?;
+                let q = policy.ready(scene.pusher.tip[1]).map_err(|e| arm_error(e.to_string()))?;
+                world.park_pusher();
+                let body = ArmInWorld::add(&mut world, policy.chain.clone(), body, &q, false);
+                Some(Arm { policy, body, q })
+            }
+        };
+        Ok(SimWorld { world, arm })
+    }
+
+    pub fn snapshot(&self) -> SimSnapshot {
+        SimSnapshot { world: self.world.snapshot(), q: self.arm.as_ref().map_or(Joints::zeros(), |a| a.q) }
+    }
+
+    pub fn restore(&mut self, s: &SimSnapshot) {
+        self.world.restore(&s.world);
+        if let Some(arm) = &mut self.arm {
+            arm.q = s.q;
+        }
+    }
+
+    /// Simulates one push along `waypoints` (the tip's start, then the segments' ends)
+    /// at heading `yaw`: the stick placed at the start and pushed at `speed`, or the arm
+    /// moved out of the shelf, in to the sweep and along it. A sweep the arm cannot follow
+    /// is an infeasible push that moved nothing.
+    pub fn push(&mut self, waypoints: &[[f64; 2]], yaw: f64, speed: f64) -> Result<PushOutcome, PushError> {
+        let Some(arm) = &mut self.arm else {
+            self.world.place_pusher(waypoints[0], yaw);
+            return self.world.push(&waypoints[1..], speed);
+        };
+        if let Some((index, &point)) =
+            waypoints.iter().enumerate().find(|(_, w)| !(w[0].is_finite() && w[1].is_finite()))
+        {
+            return Err(PushError::NonFiniteWaypoint { index, point });
+        }
+        let infeasible = |world: &ShelfWorld, why: String| PushOutcome {
+            feasible: false,
+            infeasibility: Some(Infeasibility::Unreachable { why }),
+            objects: world.object_poses(),
+            walls: Vec::new(),
+            tip: waypoints[0],
+            steps: 0,
+            simulated_seconds: 0.0,
+        };
+        let (segments, end) = match arm.policy.push(&arm.q, waypoints, yaw) {
+            Ok(m) => m,
+            Err(e) => return Ok(infeasible(&self.world, e.to_string())),
+        };
+        let mut outcome = match arm.body.run(&mut self.world, &segments, arm.policy.otg_limits()) {
+            Ok(o) => o,
+            Err(e) => return Ok(infeasible(&self.world, e.to_string())),
+        };
+        arm.q = end;
+        let p = arm.policy.tool_pose(&end).translation.vector;
+        outcome.tip = [p.x, p.y];
+        Ok(outcome)
+    }
+
+    /// Simulates `action` from `from`; returns the outcome and the state after it.
+    pub fn try_action(
+        &mut self,
+        from: &SimSnapshot,
+        action: &Action,
+        speed: f64,
+    ) -> Result<(PushOutcome, SimSnapshot), PushError> {
+        self.restore(from);
+        let outcome = self.push(&action.waypoints, action.yaw, speed)?;
+        Ok((outcome, self.snapshot()))
+    }
+}
