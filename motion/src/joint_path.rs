@@ -40,7 +40,7 @@ impl Default for PathOptions {
     fn default() -> Self {
         PathOptions {
             knot_spacing: 0.01,
-            max_joint_step: 0.15,
+            max_joint_step: 0.3,
             // One descent from the previous knot, converged far below the tolerances a push
             // needs (the spline's curvature would amplify residual noise). No wall-time
             // budget: the same path gives the same joints on any machine and load.
