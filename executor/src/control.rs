@@ -5,8 +5,8 @@
 //! (fresh perception, no recent bad message, a plan), advance the current segment of the
 //! motion one cycle — along a sweep's joint path with its path parameter's jerk-limited
 //! profile (the same profile the planner simulated; a hold brakes along the path), or a
-//! joint move with the trajectory generator — and return the command, the status and any replan request. After each push
-//! action it waits for the objects to settle, measures how far they drifted from what the
+//! joint move with the trajectory generator — and return the command, the status and any
+//! replan request. After each push action it waits for the objects to settle, measures how far they drifted from what the
 //! plan expected, and in closed loop asks for a new plan when they drifted too far or Π is
 //! not clear at the end. Nothing here allocates once the executor is built: messages are
 //! copied into buffers made at start-up, motions are prepared by the worker thread.
@@ -540,11 +540,13 @@ impl Executor {
             Phase::Moving { sequence: Sequence::Grasp, waypoint, .. } => self.grasp.get(waypoint),
             _ => None,
         };
-        let finished = match segment {
-            Some(Segment::Path { path, open, .. }) => {
-                self.gripper = if *open { gripper::OPEN } else { gripper::CLOSED };
+        if let Some(segment) = segment {
+            self.gripper = if segment.open() { gripper::OPEN } else { gripper::CLOSED };
+        }
+        let finished = match (segment, self.holding) {
+            (Some(Segment::Path { path, .. }), holding) => {
                 let bounds = (&self.position_min, &self.position_max);
-                match follow_path(path, &mut self.path_otg, &mut self.path_state, self.holding.is_some(), bounds) {
+                match follow_path(path, &mut self.path_otg, &mut self.path_state, holding.is_some(), bounds) {
                     Ok((states, done)) => {
                         self.state = states;
                         done
@@ -556,30 +558,14 @@ impl Executor {
                     }
                 }
             }
-            Some(&Segment::Joints { to, open, .. }) => {
-                self.gripper = if open { gripper::OPEN } else { gripper::CLOSED };
-                match self.holding {
-                    Some((_, stop)) => self.step_toward(stop, Synchronization::None) && false,
-                    None => {
-                        self.step_toward(std::array::from_fn(|k| State::new(to[k], 0.0, 0.0)), Synchronization::Phase)
-                    }
-                }
+            (_, Some((_, stop))) => self.step_toward(stop, Synchronization::None),
+            (Some(Segment::Joints { to, .. }), None) => {
+                let to = *to;
+                self.step_toward(std::array::from_fn(|k| State::new(to[k], 0.0, 0.0)), Synchronization::Phase)
             }
-            Some(&Segment::Dwell { open, .. }) => {
-                self.gripper = if open { gripper::OPEN } else { gripper::CLOSED };
-                let target = match self.holding {
-                    Some((_, stop)) => stop,
-                    None => self.rest_here(),
-                };
-                self.step_toward(target, Synchronization::None)
-            }
-            None => {
-                let target = match self.holding {
-                    Some((_, stop)) => stop,
-                    None => self.rest_here(),
-                };
-                self.step_toward(target, Synchronization::None);
-                false
+            (_, None) => {
+                let here = self.rest_here();
+                self.step_toward(here, Synchronization::None)
             }
         };
 

@@ -67,6 +67,16 @@ pub enum PathError {
     StartOffPath { distance: f64 },
 }
 
+impl PathError {
+    /// How far along the path the arm stopped following it (None: it did not start).
+    pub fn at(&self) -> Option<f64> {
+        match *self {
+            PathError::Unreachable { s, .. } | PathError::BranchJump { s, .. } => Some(s),
+            PathError::StartOffPath { .. } => None,
+        }
+    }
+}
+
 /// A joint path along a tool path, with the limits of its path parameter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPath {

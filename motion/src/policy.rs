@@ -75,6 +75,28 @@ impl Default for MotionOptions {
     }
 }
 
+impl MotionOptions {
+    /// The defaults, fitted to `scene`'s shelf and objects and the config's push speed.
+    pub fn for_scene(scene: &world::Scene, config: &world::Config) -> MotionOptions {
+        let tallest = scene.objects().map(|o| o.shape.height()).fold(0.0, f64::max);
+        let defaults = MotionOptions::default();
+        MotionOptions {
+            table_top_z: scene.shelf.table_top_z,
+            push_height: scene.pusher.height,
+            front_x: scene.shelf.interior_x[0],
+            push_speed: config.pusher.speed,
+            // Above the tallest object by the fingers' half height and 4 cm.
+            transit_height: defaults.transit_height.max(tallest + 0.08),
+            ..defaults
+        }
+    }
+
+    /// The line in front of the shelf where the gripper waits (base x).
+    pub fn waiting_x(&self) -> f64 {
+        self.front_x - self.front_clearance
+    }
+}
+
 /// Why a move cannot be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum MotionError {
@@ -119,7 +141,7 @@ impl Policy {
 
     /// The line in front of the shelf where the gripper waits (base x).
     pub fn out_x(&self) -> f64 {
-        self.options.front_x - self.options.front_clearance
+        self.options.waiting_x()
     }
 
     /// Where the gripper waits for the first push at `y`: just outside the shelf.
@@ -127,9 +149,9 @@ impl Policy {
         [self.out_x(), y]
     }
 
-    /// Whether a tool position is inside the shelf (beyond the waiting line).
+    /// Whether a tool position is inside the shelf (the finger tips past its front).
     pub fn inside(&self, x: f64) -> bool {
-        x > self.out_x() + 0.005
+        x > self.options.front_x
     }
 
     /// The joints that put the gripper level at `tip`, height `z`, heading `yaw`: solved
@@ -197,10 +219,10 @@ impl Policy {
         } else {
             *from
         };
-        // Back out at that height as far as the arm reaches (close to its shoulder a
-        // level gripper held high may not reach the waiting line; the joint move that
-        // follows takes it out and down).
-        let outside = Vector3::new(self.out_x(), p.y, high);
+        // Back out at that height until the fingers are out of the shelf, as far as the arm
+        // follows: near its shoulder a level gripper held high meets the edge of its reach
+        // and a wrist singularity. The joint move that follows takes it out and down.
+        let outside = Vector3::new(self.options.front_x - 0.01, p.y, high);
         let what = "leaving the shelf above the objects";
         let mut tried = Vec::new();
         match self.tool_path(&q, &[up, outside], speed, (open, false), what, &mut tried) {
@@ -208,12 +230,15 @@ impl Policy {
                 out.extend(tried);
                 Ok(q)
             }
-            Err(MotionError::Path { source: PathError::Unreachable { s, .. }, .. }) if s > 0.03 => {
-                let shorter = up + (outside - up).normalize() * (s - 0.02);
-                self.tool_path(&q, &[up, shorter], speed, (open, false), what, out)
-            }
-            // Already as far out as it reaches up there.
-            Err(MotionError::Path { source: PathError::Unreachable { .. }, .. }) => Ok(q),
+            Err(MotionError::Path { source, .. }) => match source.at() {
+                Some(s) if s > 0.03 => {
+                    let shorter = up + (outside - up).normalize() * (s - 0.02);
+                    self.tool_path(&q, &[up, shorter], speed, (open, false), what, out)
+                }
+                // Already as far out as it goes up there.
+                Some(_) => Ok(q),
+                None => Err(MotionError::Path { what: what.into(), source }),
+            },
             Err(e) => Err(e),
         }
     }
@@ -297,17 +322,7 @@ impl Policy {
         let chain = robot::baxter::arm(side, robot::baxter::ELECTRIC_GRIPPER)?;
         let urdf_velocity: [f64; 7] = std::array::from_fn(|k| chain.joints[k].velocity);
         let limits = config.executor.joint_limits(&urdf_velocity);
-        let tallest = scene.objects().map(|o| o.shape.height()).fold(0.0, f64::max);
-        let defaults = MotionOptions::default();
-        let options = MotionOptions {
-            table_top_z: scene.shelf.table_top_z,
-            push_height: scene.pusher.height,
-            front_x: scene.shelf.interior_x[0],
-            push_speed: config.pusher.speed,
-            // Above the tallest object by the fingers' half height and 4 cm.
-            transit_height: defaults.transit_height.max(tallest + 0.08),
-            ..defaults
-        };
+        let options = MotionOptions::for_scene(scene, config);
         Ok(Policy::new(chain, options, limits))
     }
 }

@@ -42,8 +42,7 @@ pub fn planning_scene<'a>(scene: &'a Scene, config: &Config) -> Cow<'a, Scene> {
         PusherModel::Stick => Cow::Borrowed(scene),
         PusherModel::Arm => {
             let mut s = scene.clone();
-            let front = scene.shelf.interior_x[0] - motion::MotionOptions::default().front_clearance;
-            s.pusher.tip = [front, scene.pusher.tip[1]];
+            s.pusher.tip = [motion::MotionOptions::for_scene(scene, config).waiting_x(), scene.pusher.tip[1]];
             Cow::Owned(s)
         }
     }

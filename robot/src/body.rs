@@ -16,7 +16,8 @@ use crate::chain::{origin_transform, Chain};
 use crate::error::ModelError;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion};
 
-/// A convex part's shape in its own frame.
+/// A convex part's shape in its own frame. (The physics world has a shape type of its
+/// own, as it links no robot model; `motion::arm_world` maps one onto the other.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PartShape {
     /// A box of these half extents.

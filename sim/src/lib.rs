@@ -48,7 +48,6 @@ pub enum TwinError {
 
 pub struct Twin {
     world: ShelfWorld,
-    arm: Chain<7>,
     side: u32,
     options: TwinOptions,
     joints: SVector<f64, 7>,
@@ -86,11 +85,11 @@ impl Twin {
         }
         let mut world = ShelfWorld::new(scene, config)?;
         world.park_pusher();
-        let body = ArmInWorld::add(&mut world, chain.clone(), ArmBody::baxter(&chain)?, &joints, false);
+        let body = ArmBody::baxter(&chain)?;
+        let body = ArmInWorld::add(&mut world, chain, body, &joints, false);
         let target_rest_z = world.object_pose(0).map_or(0.0, |(p, _)| p[2]);
         Ok(Twin {
             world,
-            arm: chain,
             side,
             options,
             joints,
@@ -113,8 +112,11 @@ impl Twin {
             self.rejected += 1;
             return Ok(());
         }
-        self.target =
-            if c.mode == mode::HOLD { self.joints } else { self.arm.clamp_to_limits(SVector::from(c.positions)) };
+        self.target = if c.mode == mode::HOLD {
+            self.joints
+        } else {
+            self.body.chain.clamp_to_limits(SVector::from(c.positions))
+        };
         self.commanded_at = Some(self.now);
         if c.gripper != self.gripper {
             self.gripper = c.gripper;
@@ -131,7 +133,7 @@ impl Twin {
     /// their length, within half its height of the fingers' mid-plane.
     fn try_grasp(&mut self) {
         let Some((p, r)) = self.world.object_pose(0) else { return };
-        let tool = self.arm.pose(&self.joints);
+        let tool = self.body.chain.pose(&self.joints);
         let target = Isometry3::from_parts(
             Translation3::new(p[0], p[1], p[2]),
             UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r[3], r[0], r[1], r[2])),
@@ -171,14 +173,14 @@ impl Twin {
         let before = self.joints;
         if fresh {
             for k in 0..7 {
-                let limit = self.arm.joints[k].velocity * dt;
+                let limit = self.body.chain.joints[k].velocity * dt;
                 self.joints[k] += (self.target[k] - self.joints[k]).clamp(-limit, limit);
             }
         }
         self.velocities = (self.joints - before) / dt;
         self.body.move_to(&mut self.world, &self.joints, self.gripper == gripper::OPEN);
         if let Some(local) = self.grasp {
-            let carried = self.arm.pose(&self.joints) * local;
+            let carried = self.body.chain.pose(&self.joints) * local;
             self.world.move_object(0, xyz(&carried), parts(&carried.rotation));
         }
         self.world.step();
@@ -196,7 +198,7 @@ impl Twin {
 
     /// The tool frame's pose now.
     pub fn tool_pose(&self) -> Isometry3<f64> {
-        self.arm.pose(&self.joints)
+        self.body.chain.pose(&self.joints)
     }
 
     pub fn joint_state(&self, seq: u64) -> JointState {

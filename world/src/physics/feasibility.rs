@@ -120,10 +120,6 @@ impl ShelfWorld {
                     let other = if pair.collider1 == pusher { pair.collider2 } else { pair.collider1 };
                     let parent = self.physics.colliders.get(other).and_then(|c| c.parent());
                     let id = self.objects.iter().find(|o| Some(o.handle) == parent).map_or(u32::MAX, |o| o.id);
-                    if id == u32::MAX && self.walls.iter().all(|w| Some(w.handle) != parent) {
-                        // Another pusher part or the table: not an object the push drives.
-                        continue;
-                    }
                     return Some(Infeasibility::PusherBlocked { id, penetration });
                 }
             }

@@ -161,15 +161,15 @@ impl ShelfWorld {
     /// Runs a motion of the kinematic bodies (an arm) one physics step at a time, then
     /// lets the scene settle. Before each step `next` says where the bodies are to be
     /// after it ([`ShelfWorld::move_kinematic`]) and returns false when the motion is
-    /// over. A step in which no kinematic body comes near an object or a wall, while
-    /// everything is at rest, is not simulated: the bodies are put there at once. Stops
+    /// over. A step in which no kinematic body comes near an object or a wall, while no
+    /// object moves at all, is not simulated: the bodies are put there at once. Stops
     /// at the first infeasibility.
     pub fn drive(&mut self, mut next: impl FnMut(&mut ShelfWorld) -> bool) -> PushOutcome {
         let start = self.wall_corners();
         let mut steps = 0;
         let mut failure = None;
         while next(self) {
-            if self.kinematic_clear() && self.at_rest() {
+            if self.at_rest() && self.kinematic_clear() {
                 for &(h, _) in &self.kinematic {
                     let body = &mut self.physics.bodies[h];
                     let pose = *body.next_position();
@@ -197,12 +197,9 @@ impl ShelfWorld {
         })
     }
 
-    /// Whether every object is at rest and every kinematic body, where it is and where it
-    /// is to be next, stays `FREE_MARGIN` clear of every object and wall (bounding boxes).
+    /// Whether every kinematic body, where it is and where it is to be next, stays
+    /// `FREE_MARGIN` clear of every object and wall (bounding boxes).
     fn kinematic_clear(&self) -> bool {
-        if !self.settled() {
-            return false;
-        }
         let margin = FREE_MARGIN as f32;
         let p = &self.physics;
         let boxes: Vec<_> = self
