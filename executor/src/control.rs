@@ -174,7 +174,11 @@ impl Executor {
         exact.planner.robust_margin = 0.0;
         let chain = policy.chain.clone();
         let home = policy.home(scene.pusher.tip[1]);
-        let worker = Worker::spawn(policy).map_err(|e| ExecutorError::Thread(e.to_string()))?;
+        let worker = if options.inline_worker {
+            Worker::inline(policy)
+        } else {
+            Worker::spawn(policy).map_err(|e| ExecutorError::Thread(e.to_string()))?
+        };
         let rate = options.rate;
         Ok(Executor {
             limits,

@@ -44,6 +44,10 @@ pub struct ExecutorOptions {
     pub request_every: f64,
     /// Give up after this many replans.
     pub max_replans: u32,
+    /// Prepare motions in the cycle that asks for them, on the loop's thread: the same
+    /// inputs give the same run, cycle for cycle (trials on the twin's clock). Off for a
+    /// real-time loop, which must never wait for IK.
+    pub inline_worker: bool,
 }
 
 impl Default for ExecutorOptions {
@@ -57,6 +61,7 @@ impl Default for ExecutorOptions {
             settle: 0.5,
             request_every: 1.0,
             max_replans: 8,
+            inline_worker: false,
         }
     }
 }

@@ -55,10 +55,13 @@ fn prepare(policy: &Policy, job: &Job) -> Prepared {
     }
 }
 
-/// The worker thread's two ends, held by the control loop.
-pub struct Worker {
-    jobs: SyncSender<Job>,
-    results: Receiver<Prepared>,
+/// Where motions are prepared: on a thread of their own (the real-time loop), or inline
+/// (a trial on the twin's clock: the result is there on the next cycle, whatever the
+/// machine's load, so a seed gives the same run; the cycle that prepares takes
+/// milliseconds and allocates).
+pub enum Worker {
+    Thread { jobs: SyncSender<Job>, results: Receiver<Prepared> },
+    Inline { policy: Box<Policy>, ready: Option<Prepared> },
 }
 
 impl Worker {
@@ -73,22 +76,39 @@ impl Worker {
                 }
             }
         })?;
-        Ok(Worker { jobs, results })
+        Ok(Worker::Thread { jobs, results })
+    }
+
+    /// Prepares on the caller's thread.
+    pub fn inline(policy: Policy) -> Worker {
+        Worker::Inline { policy: Box::new(policy), ready: None }
     }
 
     /// Hands a job over; false when the worker is still busy with the last one.
-    pub fn submit(&self, job: Job) -> bool {
-        match self.jobs.try_send(job) {
-            Ok(()) => true,
-            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+    pub fn submit(&mut self, job: Job) -> bool {
+        match self {
+            Worker::Thread { jobs, .. } => match jobs.try_send(job) {
+                Ok(()) => true,
+                Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
+            },
+            Worker::Inline { policy, ready } => {
+                if ready.is_some() {
+                    return false;
+                }
+                *ready = Some(prepare(policy, &job));
+                true
+            }
         }
     }
 
     /// A finished job, if one is ready.
-    pub fn poll(&self) -> Option<Prepared> {
-        match self.results.try_recv() {
-            Ok(p) => Some(p),
-            Err(TryRecvError::Empty) | Err(TryRecvError::Disconnected) => None,
+    pub fn poll(&mut self) -> Option<Prepared> {
+        match self {
+            Worker::Thread { results, .. } => match results.try_recv() {
+                Ok(p) => Some(p),
+                Err(TryRecvError::Empty) | Err(TryRecvError::Disconnected) => None,
+            },
+            Worker::Inline { ready, .. } => ready.take(),
         }
     }
 }

@@ -1,12 +1,26 @@
 //! The executor around the twin, in one process on the twin's clock: both modes retrieve
 //! the target on S2; a disturbance makes closed loop replan and open loop miss.
 
-mod common;
-
-use common::{run, Run};
 use executor::{Event, Mode};
 use shm_types::reason::NO_PLAN;
 use shm_types::state;
+use trial::{Run, Setup};
+
+fn s2() -> (world::Scene, world::Config) {
+    let config = trial::with_arm(&world::Config::default());
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
+    let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
+    (scene, config)
+}
+
+fn run_with(setup: Setup) -> Run {
+    let (scene, config) = s2();
+    trial::run(&scene, &config, &setup).unwrap()
+}
+
+fn run(mode: Mode, rate: f64, disturb: Option<(f64, [f64; 2])>, max_seconds: f64) -> Run {
+    run_with(Setup { mode, rate, disturb, max_seconds, ..Setup::default() })
+}
 
 #[test]
 fn closed_loop_retrieves_the_target_on_s2() {
@@ -79,9 +93,8 @@ fn check_limits(r: &Run, rate: f64, limits: &[otg::Limits; 7], lower: &[f64; 7],
 
 #[test]
 fn a_perception_blackout_holds_the_arm_within_half_a_second_and_it_resumes() {
-    use common::{run_with, Setup};
     let (rate, from, to) = (100.0, 6.0, 8.0);
-    let r = run_with(Mode::ClosedLoop, rate, 150.0, Setup { blackout: Some((from, to)), ..Setup::default() });
+    let r = run_with(Setup { rate, max_seconds: 150.0, blackout: Some((from, to)), ..Setup::default() });
     assert!(r.retrieved, "{:?}", r.events);
     let held = r.outputs.iter().position(|o| o.status.hold == shm_types::hold::STALE_PERCEPTION).unwrap();
     let held_at = held as f64 / rate;
@@ -98,4 +111,46 @@ fn a_perception_blackout_holds_the_arm_within_half_a_second_and_it_resumes() {
     let lower = std::array::from_fn(|k| chain.joints[k].lower);
     let upper = std::array::from_fn(|k| chain.joints[k].upper);
     check_limits(&r, rate, &limits, &lower, &upper);
+}
+
+#[test]
+fn a_trial_is_the_same_run_cycle_for_cycle() {
+    let a = run(Mode::ClosedLoop, 100.0, None, 120.0);
+    let b = run(Mode::ClosedLoop, 100.0, None, 120.0);
+    assert_eq!(a.summary(), b.summary());
+    let commands = |r: &Run| r.outputs.iter().filter_map(|o| o.command).map(|c| c.positions).collect::<Vec<_>>();
+    assert_eq!(commands(&a), commands(&b));
+}
+
+/// Inside the shelf at push height the tool comes to rest only where a sweep ends (and
+/// where the grasp opens and closes its gripper), never between a sweep's waypoints: the
+/// three-segment sweeps run through their corners.
+#[test]
+fn the_tool_stops_only_at_the_end_of_each_sweep() {
+    let (scene, config) = s2();
+    let r = trial::run(&scene, &config, &Setup { mode: Mode::OpenLoop, ..Setup::default() }).unwrap();
+    assert!(r.retrieved, "{:?}", r.events);
+    let policy = motion::Policy::baxter(robot::baxter::Side::Right, &scene, &config).unwrap();
+    let tool: Vec<[f64; 3]> = r
+        .outputs
+        .iter()
+        .filter_map(|o| o.command)
+        .map(|c| {
+            let t = policy.tool_pose(&nalgebra::SVector::from(c.positions)).translation.vector;
+            [t.x, t.y, t.z]
+        })
+        .collect();
+    let mut stops = 0;
+    let mut stopped = false;
+    for w in tool.windows(2) {
+        let in_sweep = w[1][0] > scene.shelf.interior_x[0] && (w[1][2] - policy.push_z()).abs() < 1e-3;
+        let still = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) < 1e-6;
+        if in_sweep && still && !stopped {
+            stops += 1;
+        }
+        stopped = in_sweep && still;
+    }
+    let actions = r.events.iter().filter(|e| matches!(e, Event::ActionDone { .. })).count();
+    assert!(actions >= 1, "{:?}", r.events);
+    assert!(stops <= actions + 2, "{stops} stops for {actions} sweeps and the grasp");
 }

@@ -4,14 +4,11 @@
 //! replan requests, the grasp) and a perception blackout that holds the arm. The worker
 //! thread's allocations (IK) are not the loop's and are not counted.
 
-mod common;
-
-use common::{run_with, Setup};
-use executor::Mode;
 use shm_types::state;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use trial::Setup;
 
 struct Counting;
 
@@ -50,8 +47,19 @@ fn counting(on: bool) {
 
 #[test]
 fn a_whole_retrieval_allocates_nothing_in_the_loop() {
-    let setup = Setup { blackout: Some((5.0, 6.0)), around_executor: Some(counting), ..Setup::default() };
-    let r = run_with(Mode::ClosedLoop, 500.0, 120.0, setup);
+    // The worker on its own thread, as in the real-time loop: its IK is not the loop's.
+    let setup = Setup {
+        rate: 500.0,
+        max_seconds: 120.0,
+        blackout: Some((5.0, 6.0)),
+        around_executor: Some(counting),
+        inline_worker: false,
+        ..Setup::default()
+    };
+    let config = trial::with_arm(&world::Config::default());
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
+    let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
+    let r = trial::run(&scene, &config, &setup).unwrap();
     assert_eq!(r.outputs.last().unwrap().status.state, state::DONE, "{:?}", r.events);
     let cycles = r.outputs.len();
     assert!(cycles > 10_000, "{cycles} cycles");

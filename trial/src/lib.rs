@@ -1,0 +1,210 @@
+//! A trial: the executor's loop closed around the twin in one process, on the twin's
+//! clock. Plans come from the planner node's logic, perception from the twin's ground
+//! truth at 30 Hz; the twin steps its physics at the planner's time step, so that what the
+//! planner simulated and what the twin does are the same model. With the motion worker
+//! inline (the default here) a scene, a config and a seed give the same run, cycle for
+//! cycle, on any machine.
+//!
+//! With `noise`, the twin's world is the scene with every object moved that far in a
+//! seeded random direction (the paper's 3 cm test), while the first plan is made on the
+//! scene as given: open loop executes it as planned, closed loop sees the truth after
+//! each action.
+
+use executor::{Event, Executor, ExecutorOptions, Mode, Output};
+use planner::baselines::Method;
+use planner::execute::Noise;
+use planner::node::{tags_of, PlannerNode};
+use robot::baxter::Side;
+use serde::Serialize;
+use shm_types::{arm, reason, state};
+use sim::{Twin, TwinOptions};
+use world::{Config, Scene};
+
+/// What to run and what to do to the run.
+#[derive(Clone, Copy, Debug)]
+pub struct Setup {
+    pub mode: Mode,
+    /// The executor's rate (cycles per second).
+    pub rate: f64,
+    /// Twin seconds before the run is given up.
+    pub max_seconds: f64,
+    pub method: Method,
+    /// The planner's seed, and the noise's.
+    pub seed: u64,
+    /// Object displacement of the twin's world against the planned scene (m); 0 for none.
+    pub noise: f64,
+    /// At this twin time, move every object by the offset.
+    pub disturb: Option<(f64, [f64; 2])>,
+    /// Perception frames withheld in this interval of twin time.
+    pub blackout: Option<(f64, f64)>,
+    /// Called with true before and false after each call into the executor.
+    pub around_executor: Option<fn(bool)>,
+    /// Prepare motions inline (deterministic) or on the executor's worker thread.
+    pub inline_worker: bool,
+}
+
+impl Default for Setup {
+    fn default() -> Self {
+        Setup {
+            mode: Mode::ClosedLoop,
+            rate: 100.0,
+            max_seconds: 240.0,
+            method: Method::Phim,
+            seed: 0,
+            noise: 0.0,
+            disturb: None,
+            blackout: None,
+            around_executor: None,
+            inline_worker: true,
+        }
+    }
+}
+
+/// What happened.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub events: Vec<Event>,
+    /// Twin time of each event.
+    pub times: Vec<f64>,
+    pub outputs: Vec<Output>,
+    /// The twin's target in the hand and lifted more than 3 cm.
+    pub retrieved: bool,
+    pub seconds: f64,
+    /// Why the executor failed, when it did.
+    pub error: Option<String>,
+}
+
+/// One run's figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub retrieved: bool,
+    /// Plans taken, and replans asked for (drift or a blocked path).
+    pub plans: usize,
+    pub replans: u32,
+    /// Per action executed: the largest distance of an object from where the plan
+    /// expected it, once the objects settled (m).
+    pub drift: Vec<f64>,
+    /// Twin time (s).
+    pub seconds: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+impl Run {
+    pub fn summary(&self) -> Summary {
+        let plans = self.events.iter().filter(|e| matches!(e, Event::PlanAccepted { .. })).count();
+        let replans = self
+            .events
+            .iter()
+            .filter(|e| matches!(e, Event::ReplanRequested { reason, .. } if *reason != reason::NO_PLAN))
+            .count() as u32;
+        let drift = self
+            .events
+            .iter()
+            .filter_map(|e| match *e {
+                Event::ActionDone { drift, .. } => Some(drift),
+                Event::ReplanRequested { drift, reason, .. } if reason == reason::DRIFT => Some(drift),
+                _ => None,
+            })
+            .collect();
+        Summary { retrieved: self.retrieved, plans, replans, drift, seconds: self.seconds, error: self.error.clone() }
+    }
+}
+
+/// Runs the executor around the twin of `scene`. `config` is used as given (the pipeline
+/// plans with `pusher.model = "arm"`); its physics time step is the twin's.
+pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String> {
+    let guard = |on: bool| {
+        if let Some(f) = setup.around_executor {
+            f(on)
+        }
+    };
+    let rate = setup.rate;
+    let options =
+        ExecutorOptions { mode: setup.mode, rate, inline_worker: setup.inline_worker, ..ExecutorOptions::default() };
+    let policy = motion::Policy::baxter(Side::Right, scene, config).map_err(|e| e.to_string())?;
+    let start = policy.ready(scene.pusher.tip[1]).map_err(|e| e.to_string())?;
+    let truth = if setup.noise > 0.0 {
+        let noise = Noise { magnitude: setup.noise, ..Noise::default() };
+        planner::execute::displace(scene, config, &noise, setup.seed ^ 0x7472_6961_6c)
+    } else {
+        scene.clone()
+    };
+    let chain = policy.chain.clone();
+    let mut twin =
+        Twin::new(&truth, config, chain, arm::RIGHT, start, TwinOptions::default()).map_err(|e| e.to_string())?;
+    let mut executor = Executor::new(policy, options, arm::RIGHT, scene, config).map_err(|e| e.to_string())?;
+    let mut planner = PlannerNode::new(scene.clone(), config.clone(), setup.method, setup.seed);
+    // The first plan is made on the scene as given (perception's estimate).
+    planner.on_tags(&tags_of(scene, 0, 0)).map_err(|e| e.to_string())?;
+    let frame_every = (rate as u64 / 30).max(1);
+    let (mut events, mut times, mut outputs) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut disturbed, mut retrieved) = (false, false);
+    let mut k = 0u64;
+    loop {
+        let now = k as f64 / rate;
+        if now > setup.max_seconds {
+            break;
+        }
+        let js = twin.joint_state(k);
+        guard(true);
+        let _ = executor.on_joint_state(now, &js);
+        guard(false);
+        let dark = setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
+        if k % frame_every == 0 && !dark {
+            let tags = twin.ground_truth(k + 1);
+            guard(true);
+            let _ = executor.on_tags(now, &tags);
+            guard(false);
+            if k > 0 {
+                let _ = planner.on_tags(&tags);
+            }
+        }
+        if let Some(Ok(plan)) = planner.poll() {
+            guard(true);
+            let event = executor.on_plan(now, &plan);
+            guard(false);
+            if let Ok(Some(e)) = event {
+                events.push(e);
+                times.push(now);
+            }
+        }
+        guard(true);
+        let out = executor.cycle(now);
+        guard(false);
+        if let Some(r) = out.replan {
+            let _ = planner.on_replan(&r);
+        }
+        if let Some(c) = out.command {
+            let _ = twin.command(&c);
+        }
+        if let Some(e) = out.event {
+            events.push(e);
+            times.push(now);
+        }
+        if let Some((at, offset)) = setup.disturb {
+            if !disturbed && now >= at {
+                twin.disturb(offset);
+                disturbed = true;
+            }
+        }
+        // The twin keeps pace with the executor's clock in its own time steps.
+        while twin.now() + 1e-9 < now + 1.0 / rate {
+            twin.step();
+        }
+        outputs.push(out);
+        retrieved |= twin.holding() && twin.target_lift() > 0.03;
+        if matches!(out.status.state, state::DONE | state::FAILED) {
+            break;
+        }
+        k += 1;
+    }
+    Ok(Run { events, times, outputs, retrieved, seconds: k as f64 / rate, error: executor.error.clone() })
+}
+
+/// `config` with the arm as the planner's pusher: what the pipeline runs.
+pub fn with_arm(config: &Config) -> Config {
+    let mut c = config.clone();
+    c.pusher.model = world::config::PusherModel::Arm;
+    c
+}
