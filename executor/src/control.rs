@@ -91,10 +91,11 @@ enum Phase {
         waypoint: usize,
         dwell_until: Option<f64>,
     },
-    /// An action is done; the objects settle before they are compared with the plan.
+    /// An action is done (at `since`); the objects settle before they are compared with
+    /// the plan.
     Settle {
         action: usize,
-        until: f64,
+        since: f64,
     },
     Done,
     Failed,
@@ -136,6 +137,12 @@ pub struct Executor {
     home: [f64; 2],
     tags: Box<TagPoses>,
     tags_at: Option<f64>,
+    /// The fastest object between the last two perception frames (m/s).
+    object_speed: f64,
+    /// Objects slower than this have settled; settling ends after `max_settle` at most:
+    /// the planner's rule (`physics.settle_linear_speed`, `physics.max_settle_time`).
+    settle_speed: f64,
+    max_settle: f64,
     invalid_until: f64,
     /// The request awaited, and when it was last sent.
     request: ReplanRequest,
@@ -202,6 +209,9 @@ impl Executor {
             home,
             tags: Box::new(TagPoses::empty(0, 0)),
             tags_at: None,
+            object_speed: f64::INFINITY,
+            settle_speed: config.physics.settle_linear_speed,
+            max_settle: config.physics.max_settle_time,
             invalid_until: f64::NEG_INFINITY,
             request: ReplanRequest::default(),
             request_sent_at: None,
@@ -240,6 +250,16 @@ impl Executor {
     /// A perception frame arrived at `now` (s, the executor's clock).
     pub fn on_tags(&mut self, now: f64, tags: &TagPoses) -> Result<(), WireError> {
         tags.validate().inspect_err(|_| self.reject(now))?;
+        self.object_speed = match self.tags_at {
+            Some(then) if now > then => {
+                let moved = tags.tags().iter().map(|t| {
+                    let before = self.tags.tags().iter().find(|b| b.id == t.id);
+                    before.map_or(f64::INFINITY, |b| (t.x - b.x).hypot(t.y - b.y))
+                });
+                moved.fold(0.0, f64::max) / (now - then)
+            }
+            _ => f64::INFINITY,
+        };
         *self.tags = *tags;
         self.tags_at = Some(now);
         Ok(())
@@ -576,8 +596,14 @@ impl Executor {
         if moving && self.holding.is_none() && finished {
             event = self.advance(now).or(event);
         }
-        if let Phase::Settle { action, until } = self.phase {
-            if now >= until && self.tags_at.is_some_and(|t| t >= until) && self.holding.is_none() {
+        if let Phase::Settle { action, since } = self.phase {
+            // As the planner settles: until every object is slower than the settling speed
+            // (seen over two frames after the action), at least `settle`, at most
+            // `max_settle`.
+            let until = since + self.options.settle;
+            let seen = self.tags_at.is_some_and(|t| t >= until);
+            let still = self.object_speed < self.settle_speed || now >= since + self.max_settle;
+            if now >= until && seen && still && self.holding.is_none() {
                 event = self.after_action(now, action).or(event);
             }
         }
@@ -672,7 +698,7 @@ impl Executor {
         }
         match sequence {
             Sequence::Action(k) => {
-                self.phase = Phase::Settle { action: k, until: now + self.options.settle };
+                self.phase = Phase::Settle { action: k, since: now };
                 None
             }
             Sequence::Grasp => {

@@ -38,7 +38,9 @@ pub struct ExecutorOptions {
     pub stale_after: f64,
     /// A rejected message holds the arm this long (s).
     pub invalid_hold: f64,
-    /// After an action, wait this long for the objects to come to rest before comparing (s).
+    /// After an action, wait at least this long for the objects to come to rest before
+    /// comparing (s); then until they are slower than `physics.settle_linear_speed`, or
+    /// `physics.max_settle_time` has passed, as the planner waits.
     pub settle: f64,
     /// Re-send an unanswered replan request after this long (s).
     pub request_every: f64,

@@ -3,6 +3,7 @@
 //! and the figures written to `--out`.
 
 use crate::scene_cmd::ShapesArg;
+use crate::scene_set::SceneSet;
 use crate::svg::chart::grouped_bars;
 use crate::Failure;
 use clap::{Args, ValueEnum};
@@ -13,7 +14,6 @@ use planner::experiment::{self, Row, Spec};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use world::scene::{self, GeneratorOptions};
 use world::{Config, Scene};
 
 #[derive(Args)]
@@ -70,67 +70,6 @@ pub enum DistributionArg {
     Gaussian,
 }
 
-fn collect_scenes(args: &BenchArgs, config: &Config) -> Result<Vec<Scene>, Failure> {
-    let mut paths = Vec::new();
-    let sources: Vec<PathBuf> = if args.scenes.is_empty() && args.random.is_none() {
-        vec![PathBuf::from("scenes/paper")]
-    } else {
-        args.scenes.clone()
-    };
-    for source in &sources {
-        if source.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(source)
-                .map_err(|e| Failure(format!("--scenes {}: {e}", source.display())))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.extension().is_some_and(|x| x == "txt" || x == "toml")
-                        && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("results"))
-                })
-                .collect();
-            // S1..S5, M1..M10 in their natural order.
-            found.sort_by_key(|p| natural_key(&p.file_stem().unwrap_or_default().to_string_lossy()));
-            paths.extend(found);
-        } else if source.exists() {
-            paths.push(source.clone());
-        } else {
-            return Err(Failure(format!("--scenes {}: no such file or directory", source.display())));
-        }
-    }
-    let mut scenes = Vec::new();
-    for p in &paths {
-        scenes.push(scene::load(p, config, args.shapes.load_options())?.scene);
-    }
-    if let Some(n) = args.random {
-        for i in 0..n {
-            let o = GeneratorOptions {
-                seed: experiment::mix(&[args.seed, 0x5ce9e, i as u64]),
-                obstacles: args.obstacles,
-                min_in_path: 2.min(args.obstacles),
-                ..Default::default()
-            };
-            let mut s = scene::generate(&o, config)?;
-            s.name = format!("random{}-{i:03}", args.obstacles);
-            scenes.push(s);
-        }
-    }
-    if scenes.is_empty() {
-        return Err(Failure("no scenes: give --scenes DIR|FILE... or --random N".into()));
-    }
-    Ok(scenes)
-}
-
-fn natural_key(name: &str) -> (String, u64, String) {
-    let digits: String = name.chars().skip_while(|c| !c.is_ascii_digit()).take_while(|c| c.is_ascii_digit()).collect();
-    let prefix: String = name.chars().take_while(|c| !c.is_ascii_digit()).collect();
-    // S before M: the real scenes first, as in the paper.
-    let rank = match prefix.as_str() {
-        "S" => "0".to_string(),
-        "M" => "1".to_string(),
-        p => format!("2{p}"),
-    };
-    (rank, digits.parse().unwrap_or(0), name.to_string())
-}
-
 pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     let methods = args
         .methods
@@ -157,7 +96,15 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     if !(args.path_noise.is_finite() && args.path_noise >= 0.0 && args.path_noise <= 0.05) {
         return Err(Failure(format!("--path-noise {} must be 0 to 0.05 m", args.path_noise)));
     }
-    let scenes = collect_scenes(args, config)?;
+    let set = SceneSet {
+        sources: &args.scenes,
+        random: args.random,
+        obstacles: args.obstacles,
+        seed: args.seed,
+        shapes: args.shapes,
+        paper_by_default: true,
+    };
+    let scenes = set.collect(config)?;
     let noise = Noise {
         magnitude: args.noise,
         distribution: match args.noise_distribution {

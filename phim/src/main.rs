@@ -12,7 +12,9 @@ mod push_cmd;
 mod roles;
 mod run_cmd;
 mod scene_cmd;
+mod scene_set;
 mod svg;
+mod trial_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -65,6 +67,9 @@ enum Command {
     /// The live pipeline on the simulated twin: twin, perception, planner and executor as
     /// processes over iceoryx2, until the target is retrieved (exit 0) or not (exit 1).
     Run(run_cmd::RunArgs),
+    /// Plans executed by the executor in the twin, in one process on the twin's clock,
+    /// closed and open loop: retrieved, replans, drift per action; deterministic.
+    Trial(trial_cmd::TrialArgs),
 }
 
 /// Bad input or a failure to carry out the command: the message. Exits 2.
@@ -109,6 +114,7 @@ fn main() -> ExitCode {
             Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
             Command::Otg(args) => otg_cmd::run(args, &config).map(|()| true),
             Command::Run(args) => run_cmd::run(args, &config),
+            Command::Trial(args) => trial_cmd::run(args, &config),
         }
     };
     match run() {

@@ -4,7 +4,9 @@
 //! the joints.
 //!
 //! The joints follow the commanded positions as Baxter's position controller does: each
-//! joint moves toward its command at no more than its URDF velocity limit. Like the real
+//! joint moves toward its command at no more than its URDF velocity limit. A command's
+//! velocity carries it forward between commands (for at most `feed_forward` seconds), so
+//! the arm moves smoothly whatever the ratio of the command rate to the twin's step. Like the real
 //! robot, the twin stops following when commands stop: a command older than the timeout
 //! (0.2 s) is no longer chased, the arm holds where it is. Time is the caller's: `step`
 //! advances the twin by the physics time step, so a test can run it faster than real time.
@@ -27,11 +29,13 @@ use world::{Config, Scene, ShelfWorld};
 pub struct TwinOptions {
     /// A command older than this is no longer followed (s): Baxter's command timeout.
     pub command_timeout: f64,
+    /// How far ahead (s) a command's velocity carries its position between commands.
+    pub feed_forward: f64,
 }
 
 impl Default for TwinOptions {
     fn default() -> Self {
-        TwinOptions { command_timeout: 0.2 }
+        TwinOptions { command_timeout: 0.2, feed_forward: 0.05 }
     }
 }
 
@@ -53,6 +57,7 @@ pub struct Twin {
     joints: SVector<f64, 7>,
     velocities: SVector<f64, 7>,
     target: SVector<f64, 7>,
+    target_velocity: SVector<f64, 7>,
     /// Twin time (s) and when the last command arrived.
     now: f64,
     commanded_at: Option<f64>,
@@ -95,6 +100,7 @@ impl Twin {
             joints,
             velocities: SVector::zeros(),
             target: joints,
+            target_velocity: SVector::zeros(),
             now: 0.0,
             commanded_at: None,
             body,
@@ -112,10 +118,10 @@ impl Twin {
             self.rejected += 1;
             return Ok(());
         }
-        self.target = if c.mode == mode::HOLD {
-            self.joints
+        (self.target, self.target_velocity) = if c.mode == mode::HOLD {
+            (self.joints, SVector::zeros())
         } else {
-            self.body.chain.clamp_to_limits(SVector::from(c.positions))
+            (self.body.chain.clamp_to_limits(SVector::from(c.positions)), SVector::from(c.velocities))
         };
         self.commanded_at = Some(self.now);
         if c.gripper != self.gripper {
@@ -171,10 +177,13 @@ impl Twin {
         let dt = self.world.dt();
         let fresh = self.commanded_at.is_some_and(|t| self.now - t <= self.options.command_timeout);
         let before = self.joints;
-        if fresh {
+        if let (true, Some(at)) = (fresh, self.commanded_at) {
+            // Where the command says the joints are by the end of this step.
+            let ahead = (self.now + dt - at).min(self.options.feed_forward);
+            let goal = self.body.chain.clamp_to_limits(self.target + self.target_velocity * ahead);
             for k in 0..7 {
                 let limit = self.body.chain.joints[k].velocity * dt;
-                self.joints[k] += (self.target[k] - self.joints[k]).clamp(-limit, limit);
+                self.joints[k] += (goal[k] - self.joints[k]).clamp(-limit, limit);
             }
         }
         self.velocities = (self.joints - before) / dt;

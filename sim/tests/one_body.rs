@@ -128,3 +128,20 @@ fn a_plan_made_with_the_arm_executes_in_the_twin_as_simulated() {
     }
     assert!(planned >= 3, "only {planned} of S1–S5 planned with the arm");
 }
+
+/// The planner's expectation is what its world does: a plan replayed in a fresh planning
+/// world (the arm moved by the same motions) ends every action exactly where the search
+/// expected, bit for bit.
+#[test]
+fn a_plan_replays_bit_for_bit_in_a_fresh_planning_world() {
+    let config = arm_config();
+    for name in ["S1", "S2", "S5"] {
+        let scene = load(name, &config);
+        let plan = planner::mcts::plan(&scene, &config, 0).unwrap();
+        assert!(plan.success, "{name}");
+        let outcomes = planner::mcts::replay(&scene, &config, &plan.actions).unwrap();
+        for (a, o) in plan.actions.iter().zip(&outcomes) {
+            assert_eq!(a.objects, o.objects, "{name}");
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! The scenes a command runs over: files, directories of them, and seeded random scenes —
+//! one way for `phim bench` and `phim trial` to take them.
+
+use crate::scene_cmd::ShapesArg;
+use crate::Failure;
+use planner::experiment;
+use std::path::{Path, PathBuf};
+use world::scene::{self, GeneratorOptions};
+use world::{Config, Scene};
+
+/// Where scenes come from.
+pub struct SceneSet<'a> {
+    /// Scene files, or directories whose .txt and .toml files are all used.
+    pub sources: &'a [PathBuf],
+    /// Also generate this many random scenes, of `obstacles` obstacles, from `seed`.
+    pub random: Option<usize>,
+    pub obstacles: usize,
+    pub seed: u64,
+    /// Shapes of original-format scenes' obstacles.
+    pub shapes: ShapesArg,
+    /// No source and no random scenes: the paper's scenes.
+    pub paper_by_default: bool,
+}
+
+impl SceneSet<'_> {
+    pub fn collect(&self, config: &Config) -> Result<Vec<Scene>, Failure> {
+        let paper = [PathBuf::from("scenes/paper")];
+        let sources: &[PathBuf] = if self.sources.is_empty() && self.random.is_none() && self.paper_by_default {
+            &paper
+        } else {
+            self.sources
+        };
+        let mut paths = Vec::new();
+        for source in sources {
+            paths.extend(files_of(source)?);
+        }
+        let mut scenes = Vec::new();
+        for p in &paths {
+            scenes.push(scene::load(p, config, self.shapes.load_options())?.scene);
+        }
+        if let Some(n) = self.random {
+            for i in 0..n {
+                let o = GeneratorOptions {
+                    seed: experiment::mix(&[self.seed, 0x5ce9e, i as u64]),
+                    obstacles: self.obstacles,
+                    min_in_path: 2.min(self.obstacles),
+                    ..Default::default()
+                };
+                let mut s = scene::generate(&o, config)?;
+                s.name = format!("random{}-{i:03}", self.obstacles);
+                scenes.push(s);
+            }
+        }
+        if scenes.is_empty() {
+            return Err(Failure("no scenes: give scene files or directories, or --random N".into()));
+        }
+        Ok(scenes)
+    }
+}
+
+/// A file, or a directory's scene files in their natural order (S1..S5, M1..M10).
+fn files_of(source: &Path) -> Result<Vec<PathBuf>, Failure> {
+    if !source.is_dir() {
+        return if source.exists() {
+            Ok(vec![source.to_path_buf()])
+        } else {
+            Err(Failure(format!("{}: no such file or directory", source.display())))
+        };
+    }
+    let mut found: Vec<PathBuf> = std::fs::read_dir(source)
+        .map_err(|e| Failure(format!("{}: {e}", source.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "txt" || x == "toml")
+                && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("results"))
+        })
+        .collect();
+    found.sort_by_key(|p| natural_key(&p.file_stem().unwrap_or_default().to_string_lossy()));
+    Ok(found)
+}
+
+fn natural_key(name: &str) -> (String, u64, String) {
+    let digits: String = name.chars().skip_while(|c| !c.is_ascii_digit()).take_while(|c| c.is_ascii_digit()).collect();
+    let prefix: String = name.chars().take_while(|c| !c.is_ascii_digit()).collect();
+    // S before M: the real scenes first, as in the paper.
+    let rank = match prefix.as_str() {
+        "S" => "0".to_string(),
+        "M" => "1".to_string(),
+        p => format!("2{p}"),
+    };
+    (rank, digits.parse().unwrap_or(0), name.to_string())
+}
