@@ -355,3 +355,50 @@ fn otg_with_baxter_limits_and_bad_input() {
         assert!(err.contains(message), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn trial_gives_identical_output_for_a_seed_and_jobs_do_not_change_it() {
+    let dir = std::env::temp_dir().join(format!("phim-trial-{}", std::process::id()));
+    let args = ["trial", "scenes/paper/S2.txt", "--random", "1", "--seed", "11", "--json"];
+    let a = phim(&[&args[..], &["--jobs", "1"]].concat());
+    assert!(a.status.code().is_some_and(|c| c == 0 || c == 1), "{}", stderr(&a));
+    let out = dir.to_string_lossy().to_string();
+    let b = phim(&[&args[..], &["--jobs", "2", "--out", &out]].concat());
+    let v: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    let w: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
+    // The same runs to the last bit; only the command line recorded differs.
+    assert_eq!(v["runs"], w["runs"]);
+    assert_eq!(v["summary"], w["summary"]);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 4, "two scenes × two modes");
+    let s2: Vec<&serde_json::Value> = runs.iter().filter(|r| r["scene"] == "S2").collect();
+    assert!(s2.iter().all(|r| r["retrieved"] == true && r["planned"] == true), "{s2:?}");
+    assert!(s2.iter().all(|r| !r["drift"].as_array().unwrap().is_empty()), "{s2:?}");
+    for key in ["plans", "replans", "seconds", "mode", "trial"] {
+        assert!(runs[0].get(key).is_some(), "{key} missing");
+    }
+    let summary = v["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 2);
+    for key in ["planned", "retrieved", "drift_p95", "replans_mean"] {
+        assert!(summary[0].get(key).is_some(), "{key} missing");
+    }
+    assert!(std::fs::read_to_string(dir.join("trial.svg")).unwrap().starts_with("<svg"));
+    assert!(std::fs::read_to_string(dir.join("trial.json")).unwrap().contains("\"runs\""));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn trial_refuses_bad_arguments_clearly() {
+    for (args, expected) in [
+        (vec!["trial", "--trials", "0"], "--trials"),
+        (vec!["trial", "--noise", "nan"], "--noise"),
+        (vec!["trial", "--rate", "5"], "--rate"),
+        (vec!["trial", "no/such/scene.toml"], "no/such/scene.toml"),
+        (vec!["trial", "--mode", "sideways"], "sideways"),
+        (vec!["trial", "--method", "magic"], "magic"),
+    ] {
+        let o = phim(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+    }
+}

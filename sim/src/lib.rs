@@ -113,6 +113,12 @@ impl Twin {
 
     /// A command arrived (validated; one for the other arm is ignored and counted).
     pub fn command(&mut self, c: &JointCommand) -> Result<(), WireError> {
+        self.command_at(c, self.now)
+    }
+
+    /// A command that arrived at twin time `at` (between two steps: a caller that runs
+    /// the sender on a finer clock says when), from which its velocity carries it forward.
+    pub fn command_at(&mut self, c: &JointCommand, at: f64) -> Result<(), WireError> {
         c.validate().inspect_err(|_| self.rejected += 1)?;
         if c.arm != self.side {
             self.rejected += 1;
@@ -123,7 +129,7 @@ impl Twin {
         } else {
             (self.body.chain.clamp_to_limits(SVector::from(c.positions)), SVector::from(c.velocities))
         };
-        self.commanded_at = Some(self.now);
+        self.commanded_at = Some(if at.is_finite() { at.clamp(self.now - 1.0, self.now + 1.0) } else { self.now });
         if c.gripper != self.gripper {
             self.gripper = c.gripper;
             if c.gripper == gripper::OPEN {

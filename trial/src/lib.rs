@@ -176,7 +176,7 @@ pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String>
             let _ = planner.on_replan(&r);
         }
         if let Some(c) = out.command {
-            let _ = twin.command(&c);
+            let _ = twin.command_at(&c, now);
         }
         if let Some(e) = out.event {
             events.push(e);
