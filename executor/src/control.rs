@@ -400,10 +400,7 @@ impl Executor {
             Mode::OpenLoop => planned.or(seen),
         }
         .unwrap_or(([0.0, 0.0], 0));
-        let radius = match self.shape_of(id) {
-            Shape::Cylinder { radius, .. } => radius,
-            Shape::Box { size } => size[0].max(size[1]) / 2.0,
-        };
+        let radius = self.shape_of(id).grip_radius();
         Job::Grasp { target, radius, home: self.home, from: self.joints() }
     }
 

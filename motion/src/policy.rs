@@ -224,21 +224,37 @@ impl Policy {
         // and a wrist singularity. The joint move that follows takes it out and down.
         let outside = Vector3::new(self.options.front_x - 0.01, p.y, high);
         let what = "leaving the shelf above the objects";
+        self.line_as_far_as(&q, up, outside, 0.0, speed, (open, false), what, out).map(|(q, _)| q)
+    }
+
+    /// The straight tool motion from `a` (where `from` holds the tool) toward `b`, as far
+    /// as the arm follows it: to `b`, or to 2 cm before where it stops following, when
+    /// that is at least `min` metres along (a shorter motion than `min` is an error; with
+    /// `min` 0 the arm may also stay). Returns the end joints and the point reached.
+    #[allow(clippy::too_many_arguments)]
+    fn line_as_far_as(
+        &self,
+        from: &Joints,
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        min: f64,
+        speed: f64,
+        flags: (bool, bool),
+        what: &str,
+        out: &mut Vec<Segment>,
+    ) -> Result<(Joints, Vector3<f64>), MotionError> {
         let mut tried = Vec::new();
-        match self.tool_path(&q, &[up, outside], speed, (open, false), what, &mut tried) {
+        match self.tool_path(from, &[a, b], speed, flags, what, &mut tried) {
             Ok(q) => {
                 out.extend(tried);
-                Ok(q)
+                Ok((q, b))
             }
-            Err(MotionError::Path { source, .. }) => match source.at() {
-                Some(s) if s > 0.03 => {
-                    let shorter = up + (outside - up).normalize() * (s - 0.02);
-                    self.tool_path(&q, &[up, shorter], speed, (open, false), what, out)
-                }
-                // Already as far out as it goes up there.
-                Some(_) => Ok(q),
-                None => Err(MotionError::Path { what: what.into(), source }),
-            },
+            Err(MotionError::Path { source, .. }) if source.at().is_some_and(|s| s - 0.02 >= min.max(0.01)) => {
+                let s = source.at().unwrap_or(0.0) - 0.02;
+                let shorter = a + (b - a).normalize() * s;
+                self.tool_path(from, &[a, shorter], speed, flags, what, out).map(|q| (q, shorter))
+            }
+            Err(MotionError::Path { source, .. }) if min <= 0.0 && source.at().is_some() => Ok((*from, a)),
             Err(e) => Err(e),
         }
     }
@@ -294,13 +310,19 @@ impl Policy {
         let before = at(-(radius + o.grasp_standoff));
         q = self.tool_path(&q, &[start, before], o.transit_speed, (false, false), "to the target", &mut out)?;
         out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: true });
-        let around = at(o.grasp_depth);
-        q = self.tool_path(&q, &[before, around], o.push_speed, (true, false), "around the target", &mut out)?;
+        // The fingers around the target: `grasp_depth` past its centre, or, at the edge of
+        // the arm's reach, as far past it as the arm goes (5 mm at least).
+        let min = radius + o.grasp_standoff + 0.005;
+        let what = "around the target";
+        let (q2, around) =
+            self.line_as_far_as(&q, before, at(o.grasp_depth), min, o.push_speed, (true, false), what, &mut out)?;
+        q = q2;
         out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: false });
         let lifted = around + Vector3::new(0.0, 0.0, o.lift);
         q = self.tool_path(&q, &[around, lifted], o.push_speed, (false, false), "lifting the target", &mut out)?;
+        // Carried out the way it came, as far as the arm follows a level gripper there.
         let back = Vector3::new(home[0], home[1], z + o.lift);
-        self.tool_path(&q, &[lifted, back], o.transit_speed, (false, false), "carrying it out", &mut out)?;
+        self.line_as_far_as(&q, lifted, back, 0.0, o.transit_speed, (false, false), "carrying it out", &mut out)?;
         Ok(out)
     }
 

@@ -152,6 +152,14 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 (child.removed, child.clusters_created, child.reward) = actions::reward(&view, &after, radius);
                 child.terminal = child.in_region == 0;
                 child.value = child.reward / scale;
+                if child.terminal {
+                    // A clear path is a plan only if the arm can then grasp the target.
+                    let radius = scene.target.shape.grip_radius();
+                    if let Some(why) = worlds[0].grasp_unreachable(&child.snapshot, child.poses[0].0, radius) {
+                        child.terminal = false;
+                        child.failed = Some(Infeasibility::Unreachable { why });
+                    }
+                }
             }
             child.outcome = Some(outcome);
             let (reward, terminal, failed) = (child.reward, child.terminal, child.failed.is_some());

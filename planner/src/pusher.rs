@@ -19,6 +19,8 @@ struct Arm {
     policy: Policy,
     body: ArmInWorld,
     q: Joints,
+    /// Where the gripper waits outside the shelf: the grasp comes in from there.
+    home: [f64; 2],
 }
 
 /// A planning world.
@@ -61,7 +63,7 @@ impl SimWorld {
                 let q = policy.ready(scene.pusher.tip[1]).map_err(|e| arm_error(e.to_string()))?;
                 world.park_pusher();
                 let body = ArmInWorld::add(&mut world, policy.chain.clone(), body, &q, false);
-                Some(Arm { policy, body, q })
+                Some(Arm { policy, body, q, home: scene.pusher.tip })
             }
         };
         Ok(SimWorld { world, arm })
@@ -113,6 +115,14 @@ impl SimWorld {
         let p = arm.policy.tool_pose(&end).translation.vector;
         outcome.tip = [p.x, p.y];
         Ok(outcome)
+    }
+
+    /// Why the arm could not grasp a target of grip radius `radius` standing at `target`
+    /// from the state `s` (the grasp's motion, as the executor will make it, is out of
+    /// reach); None when it can, and always with the stick.
+    pub fn grasp_unreachable(&self, s: &SimSnapshot, target: [f64; 2], radius: f64) -> Option<String> {
+        let arm = self.arm.as_ref()?;
+        arm.policy.grasp(&s.q, arm.home, target, radius).err().map(|e| format!("the grasp: {e}"))
     }
 
     /// Simulates `action` from `from`; returns the outcome and the state after it.

@@ -113,6 +113,14 @@ impl Shape {
         }
     }
 
+    /// Half the width a gripper closes across: a cylinder's radius, a box's larger half side.
+    pub fn grip_radius(&self) -> f64 {
+        match *self {
+            Shape::Cylinder { radius, .. } => radius,
+            Shape::Box { size } => size[0].max(size[1]) / 2.0,
+        }
+    }
+
     /// The default cylinder of the S scenes.
     pub fn default_cylinder(d: &ObjectDefaults) -> Shape {
         Shape::Cylinder { radius: d.radius, height: d.height }
