@@ -109,6 +109,18 @@ pub enum MotionError {
 /// The seed of every canonical IK solve: the right arm bent, the gripper forward.
 const SEED: [f64; 7] = [0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0];
 
+/// Other seeds for an entry, tried in order when the arm cannot follow a sweep from the
+/// first: the elbow rolled either way, the shoulder turned in and out (a 7-joint arm
+/// holds the same gripper pose in a one-parameter family of postures, and one may run
+/// into a joint limit along the sweep where another does not).
+const ENTRY_SEEDS: [[f64; 7]; 5] = [
+    SEED,
+    [0.3, -0.5, -0.8, 1.2, 0.8, 0.9, 0.0],
+    [0.3, -0.5, 0.8, 1.2, -0.8, 0.9, 0.0],
+    [-0.3, -0.6, 0.0, 1.4, 0.0, 0.8, 0.0],
+    [0.7, -0.4, 0.0, 1.0, 0.0, 1.0, 0.0],
+];
+
 /// The arm, its limits, and the moves.
 #[derive(Clone, Debug)]
 pub struct Policy {
@@ -157,11 +169,59 @@ impl Policy {
     /// The joints that put the gripper level at `tip`, height `z`, heading `yaw`: solved
     /// from one fixed seed, so they depend on the pose alone.
     pub fn canonical(&self, tip: [f64; 2], z: f64, yaw: f64, what: &str) -> Result<Joints, MotionError> {
+        self.solve_from(&SEED, tip, z, yaw).map_err(|source| MotionError::Ik { what: what.into(), source })
+    }
+
+    fn solve_from(&self, seed: &[f64; 7], tip: [f64; 2], z: f64, yaw: f64) -> Result<Joints, IkError> {
         let ik = IkOptions { time_budget: Duration::from_secs(3600), ..IkOptions::default() };
-        self.chain
-            .inverse(&level_pose(tip, z, yaw), &Joints::from(SEED), &ik)
-            .map(|s| s.joints)
-            .map_err(|source| MotionError::Ik { what: what.into(), source })
+        self.chain.inverse(&level_pose(tip, z, yaw), &Joints::from(*seed), &ik).map(|s| s.joints)
+    }
+
+    /// From the joints `q`, a joint move to an entry posture at `points[0]` (level, at
+    /// heading `yaw`), then the tool along `points`; each entry seed in turn until the arm
+    /// can follow the whole path from it. Appended to `out`; returns the end joints.
+    #[allow(clippy::too_many_arguments)]
+    fn enter_and_follow(
+        &self,
+        q: &Joints,
+        points: &[Vector3<f64>],
+        yaw: f64,
+        speed: f64,
+        flags: (bool, bool),
+        what: &str,
+        out: &mut Vec<Segment>,
+    ) -> Result<Joints, MotionError> {
+        let start = [points[0].x, points[0].y];
+        let mut first_error = None;
+        let mut tried: Vec<Joints> = Vec::new();
+        for seed in &ENTRY_SEEDS {
+            let entry = match self.solve_from(seed, start, points[0].z, yaw) {
+                Ok(e) => e,
+                Err(source) => {
+                    first_error.get_or_insert(MotionError::Ik { what: format!("{what}'s entry"), source });
+                    continue;
+                }
+            };
+            // The same posture from another seed fails the same way.
+            if tried.iter().any(|t| (t - entry).abs().max() < 1e-3) {
+                continue;
+            }
+            tried.push(entry);
+            let mut segments = vec![Segment::Joints { from: *q, to: entry, open: flags.0 }];
+            match self.tool_path(&entry, points, speed, flags, what, &mut segments) {
+                Ok(end) => {
+                    out.extend(segments);
+                    return Ok(end);
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_error.unwrap_or_else(|| MotionError::Path {
+            what: what.into(),
+            source: PathError::StartOffPath { distance: f64::NAN },
+        }))
     }
 
     /// The arm's ready pose: level at push height, in front of the waiting line at `y`.
@@ -270,18 +330,12 @@ impl Policy {
         let z = self.push_z();
         let start = waypoints[entry];
         let mut points: Vec<Vector3<f64>> = Vec::with_capacity(waypoints.len() + 1);
-        let entry_q = if self.inside(start[0]) {
+        if self.inside(start[0]) {
             // A sweep that starts inside the shelf is entered straight from the waiting line.
-            let front = [self.out_x(), first[1]];
-            points.push(Vector3::new(front[0], front[1], z));
-            self.canonical(front, z, yaw, "the entry in front of the shelf")?
-        } else {
-            self.canonical(start, z, yaw, "the sweep's entry")?
-        };
-        out.push(Segment::Joints { from: q, to: entry_q, open: false });
-        q = entry_q;
+            points.push(Vector3::new(self.out_x(), first[1], z));
+        }
         points.extend(waypoints[entry..].iter().map(|w| Vector3::new(w[0], w[1], z)));
-        q = self.tool_path(&q, &points, self.options.push_speed, (false, true), "the sweep", &mut out)?;
+        q = self.enter_and_follow(&q, &points, yaw, self.options.push_speed, (false, true), "the sweep", &mut out)?;
         Ok((out, q))
     }
 
@@ -303,12 +357,17 @@ impl Policy {
         let yaw = uy.atan2(ux);
         let z = self.push_z();
         let at = |d: f64| Vector3::new(target[0] + ux * d, target[1] + uy * d, z);
-        let entry = self.canonical(home, z, yaw, "the grasp's entry")?;
-        out.push(Segment::Joints { from: q, to: entry, open: false });
-        q = entry;
         let start = Vector3::new(home[0], home[1], z);
         let before = at(-(radius + o.grasp_standoff));
-        q = self.tool_path(&q, &[start, before], o.transit_speed, (false, false), "to the target", &mut out)?;
+        q = self.enter_and_follow(
+            &q,
+            &[start, before],
+            yaw,
+            o.transit_speed,
+            (false, false),
+            "to the target",
+            &mut out,
+        )?;
         out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: true });
         // The fingers around the target: `grasp_depth` past its centre, or, at the edge of
         // the arm's reach, as far past it as the arm goes (5 mm at least).
