@@ -88,6 +88,8 @@ pub struct Sampler<'a> {
     current: Option<Timed>,
 }
 
+// One lives at a time, in the sampler: boxing the larger would allocate per segment.
+#[allow(clippy::large_enum_variant)]
 enum Timed {
     Path(Trajectory<1>),
     Joints(Trajectory<7>),

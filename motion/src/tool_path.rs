@@ -79,7 +79,7 @@ impl ToolPath {
             for i in 1..n - 1 {
                 let (d1, d2) = (dirs[i - 1], dirs[i]);
                 let angle = d1.dot(&d2).clamp(-1.0, 1.0).acos();
-                if angle < 1e-6 || angle > MAX_BLEND_ANGLE || corner_radius <= 0.0 {
+                if !(1e-6..=MAX_BLEND_ANGLE).contains(&angle) || corner_radius <= 0.0 {
                     continue;
                 }
                 let half_tan = (angle / 2.0).tan();

@@ -20,9 +20,16 @@ fn main() {
             continue;
         }
         for shift in [1e-6, 1e-5, 1e-4] {
-            let mut moved = scene.clone();
-            moved.obstacles[0].position[0] += shift;
-            let outcomes = planner::mcts::replay(&moved, &config, &plan.actions).unwrap();
+            // Along x, whichever way does not overlap a neighbour.
+            let replayed = [shift, -shift].into_iter().find_map(|dx| {
+                let mut moved = scene.clone();
+                moved.obstacles[0].position[0] += dx;
+                planner::mcts::replay(&moved, &config, &plan.actions).ok()
+            });
+            let Some(outcomes) = replayed else {
+                println!("{name}: obstacle 1 cannot move {shift} m either way along x");
+                continue;
+            };
             let drift: Vec<String> = plan
                 .actions
                 .iter()

@@ -126,7 +126,7 @@ pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String>
     let start = policy.ready(scene.pusher.tip[1]).map_err(|e| e.to_string())?;
     let truth = if setup.noise > 0.0 {
         let noise = Noise { magnitude: setup.noise, ..Noise::default() };
-        planner::execute::displace(scene, config, &noise, setup.seed ^ 0x7472_6961_6c)
+        planner::execute::displace(scene, config, &noise, setup.seed ^ 0x74_7269_616c)
     } else {
         scene.clone()
     };
