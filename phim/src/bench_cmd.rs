@@ -3,7 +3,7 @@
 //! and the figures written to `--out`.
 
 use crate::scene_cmd::ShapesArg;
-use crate::scene_set::SceneSet;
+use crate::scene_set::RandomArgs;
 use crate::svg::chart::grouped_bars;
 use crate::Failure;
 use clap::{Args, ValueEnum};
@@ -27,12 +27,8 @@ pub struct BenchArgs {
     /// scenes/paper (unless --random is given alone).
     #[arg(long, num_args = 1.., value_name = "DIR|FILE")]
     pub scenes: Vec<PathBuf>,
-    /// Also generate this many random scenes.
-    #[arg(long, value_name = "N")]
-    pub random: Option<usize>,
-    /// Obstacles per random scene.
-    #[arg(long, default_value_t = 7, value_name = "K")]
-    pub obstacles: usize,
+    #[command(flatten)]
+    pub generated: RandomArgs,
     /// Seed of the experiment: random scenes, plans and noise all follow from it.
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
@@ -96,15 +92,7 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     if !(args.path_noise.is_finite() && args.path_noise >= 0.0 && args.path_noise <= 0.05) {
         return Err(Failure(format!("--path-noise {} must be 0 to 0.05 m", args.path_noise)));
     }
-    let set = SceneSet {
-        sources: &args.scenes,
-        random: args.random,
-        obstacles: args.obstacles,
-        seed: args.seed,
-        shapes: args.shapes,
-        paper_by_default: true,
-    };
-    let scenes = set.collect(config)?;
+    let scenes = args.generated.with(&args.scenes, args.seed, args.shapes).collect(config)?;
     let noise = Noise {
         magnitude: args.noise,
         distribution: match args.noise_distribution {

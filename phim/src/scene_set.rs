@@ -8,6 +8,24 @@ use std::path::{Path, PathBuf};
 use world::scene::{self, GeneratorOptions};
 use world::{Config, Scene};
 
+/// The options that add generated scenes to a command's scene files.
+#[derive(clap::Args)]
+pub struct RandomArgs {
+    /// Also generate this many random scenes.
+    #[arg(long, value_name = "N")]
+    pub random: Option<usize>,
+    /// Obstacles per random scene.
+    #[arg(long, default_value_t = 7, value_name = "K")]
+    pub obstacles: usize,
+}
+
+impl RandomArgs {
+    /// The scenes of `sources` and these random ones, drawn from `seed`.
+    pub fn with<'a>(&self, sources: &'a [PathBuf], seed: u64, shapes: ShapesArg) -> SceneSet<'a> {
+        SceneSet { sources, random: self.random, obstacles: self.obstacles, seed, shapes }
+    }
+}
+
 /// Where scenes come from.
 pub struct SceneSet<'a> {
     /// Scene files, or directories whose .txt and .toml files are all used.
@@ -18,18 +36,13 @@ pub struct SceneSet<'a> {
     pub seed: u64,
     /// Shapes of original-format scenes' obstacles.
     pub shapes: ShapesArg,
-    /// No source and no random scenes: the paper's scenes.
-    pub paper_by_default: bool,
 }
 
 impl SceneSet<'_> {
+    /// The scenes; the paper's (scenes/paper) when neither files nor random scenes are given.
     pub fn collect(&self, config: &Config) -> Result<Vec<Scene>, Failure> {
         let paper = [PathBuf::from("scenes/paper")];
-        let sources: &[PathBuf] = if self.sources.is_empty() && self.random.is_none() && self.paper_by_default {
-            &paper
-        } else {
-            self.sources
-        };
+        let sources: &[PathBuf] = if self.sources.is_empty() && self.random.is_none() { &paper } else { self.sources };
         let mut paths = Vec::new();
         for source in sources {
             paths.extend(files_of(source)?);

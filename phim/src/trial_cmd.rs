@@ -4,7 +4,7 @@
 //! time; a summary per mode, and with `--out` the runs as JSON and a chart.
 
 use crate::scene_cmd::ShapesArg;
-use crate::scene_set::SceneSet;
+use crate::scene_set::RandomArgs;
 use crate::svg::chart::grouped_bars;
 use crate::Failure;
 use clap::{Args, ValueEnum};
@@ -29,12 +29,8 @@ pub struct TrialArgs {
     /// Scene files, or directories of them (default: scenes/paper unless --random).
     #[arg(value_name = "SCENE")]
     pub scenes: Vec<PathBuf>,
-    /// Also generate this many random scenes.
-    #[arg(long, value_name = "N")]
-    pub random: Option<usize>,
-    /// Obstacles per random scene.
-    #[arg(long, default_value_t = 7, value_name = "K")]
-    pub obstacles: usize,
+    #[command(flatten)]
+    pub generated: RandomArgs,
     /// Seed of the random scenes, the plans and the noise.
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
@@ -55,6 +51,7 @@ pub struct TrialArgs {
     /// original's stick (to see what planning with another body does).
     #[arg(long, value_enum, default_value_t = PusherArg::Arm)]
     pub pusher: PusherArg,
+    /// The planning method: phim, phis, phia, ooa, grtc-h.
     #[arg(long, default_value = "phim", value_name = "METHOD")]
     pub method: String,
     /// The executor's rate (cycles per second of twin time).
@@ -191,15 +188,7 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
         PusherArg::Arm => PusherModel::Arm,
         PusherArg::Stick => PusherModel::Stick,
     };
-    let set = SceneSet {
-        sources: &args.scenes,
-        random: args.random,
-        obstacles: args.obstacles,
-        seed: args.seed,
-        shapes: args.shapes,
-        paper_by_default: true,
-    };
-    let scenes = set.collect(&config)?;
+    let scenes = args.generated.with(&args.scenes, args.seed, args.shapes).collect(&config)?;
     let modes: &[Mode] = match args.mode {
         ModeArg::ClosedLoop => &[Mode::ClosedLoop],
         ModeArg::OpenLoop => &[Mode::OpenLoop],
