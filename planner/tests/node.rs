@@ -27,9 +27,28 @@ fn assert_same_plan(wire: &Plan, scene: &world::Scene, config: &Config) {
     }
 }
 
+/// With the arm, a replan answers from the waiting point outside the shelf, wherever the
+/// gripper is: the executor's motions take it out of the shelf first.
+#[test]
+fn with_the_arm_a_replan_starts_outside_the_shelf() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
+    node.on_tags(&tags_of(&scene, 1, 10)).unwrap();
+    node.poll().unwrap().unwrap();
+    node.on_replan(&ReplanRequest { seq: 1, has_tip: 1, tip: [0.95, -0.3], ..Default::default() }).unwrap();
+    let plan = node.poll().unwrap().unwrap();
+    assert_eq!(plan.replan_seq, 1);
+    let start = plan.actions[0].waypoints[0];
+    assert!(plan.count > 0 && start[0] < scene.shelf.interior_x[0], "{start:?}");
+}
+
 #[test]
 fn the_node_plans_once_then_on_request_and_drops_bad_frames() {
-    let config = Config::default();
+    // The stick, whose plans start where the gripper is (the arm's start outside the
+    // shelf: see the next test).
+    let mut config = Config::default();
+    config.pusher.model = world::config::PusherModel::Stick;
     let scene = s2(&config);
     let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
     assert!(node.poll().is_none(), "nothing to plan on yet");

@@ -98,10 +98,10 @@ impl Default for ObjectDefaults {
 #[serde(rename_all = "lowercase")]
 pub enum PusherModel {
     /// The original's stick (the paper's reproduction).
-    #[default]
     Stick,
     /// The arm that executes: its forearm, wrist, hand and gripper, moved as the
     /// executor moves them (crate `motion`).
+    #[default]
     Arm,
 }
 
@@ -109,7 +109,8 @@ pub enum PusherModel {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PusherConfig {
-    /// `stick` (the original's) or `arm` (the Baxter arm that executes the plan).
+    /// `arm` (the Baxter arm that executes the plan, the default) or `stick` (the
+    /// original's, for the paper's reproduction: configs/stick.toml).
     pub model: PusherModel,
     /// Where the tip starts when a scene does not say (the original's (0.72, −0.30)).
     pub start: [f64; 2],
@@ -135,7 +136,7 @@ pub struct PusherConfig {
 impl Default for PusherConfig {
     fn default() -> Self {
         PusherConfig {
-            model: PusherModel::Stick,
+            model: PusherModel::Arm,
             start: [0.72, -0.30],
             height: 0.117,
             tip_offset: 0.3575,
