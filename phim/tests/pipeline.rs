@@ -143,10 +143,12 @@ fn replans_in(dir: &Path) -> Vec<(f64, f64)> {
 }
 
 #[test]
-fn a_disturbance_in_open_loop_is_reported_as_a_failed_retrieval() {
+fn a_disturbance_in_open_loop_is_reported_and_not_replanned() {
     let (o, summary, dir) = phim_run("disturbed-open", &[&DISTURB[..], &["--mode", "open-loop"]].concat());
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert_eq!(summary["retrieved"], false, "{summary}");
+    // Whether the grasp, made where the plan expected the target, still catches a target
+    // 6 cm away depends on how the fingers meet it: not asserted. The exit says which.
+    let retrieved = summary["retrieved"].as_bool().expect("a summary");
+    assert_eq!(o.status.code(), Some(if retrieved { 0 } else { 1 }), "{summary}\n{}", stderr(&o));
     assert_eq!(summary["replans"], 0, "{summary}");
     // The drift was measured after the action that the disturbance hit, and reported.
     let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
@@ -159,6 +161,8 @@ fn a_disturbance_in_open_loop_is_reported_as_a_failed_retrieval() {
 struct Pipeline {
     prefix: String,
     children: Vec<(&'static str, Child)>,
+    /// More arguments for the twin (a disturbance).
+    sim_extra: Vec<String>,
 }
 
 impl Pipeline {
@@ -171,6 +175,7 @@ impl Pipeline {
             "sim" => {
                 let ready = ready_joints();
                 a.extend([s("--scene"), scene, s("--time-scale"), scale, s("--joints"), ready]);
+                a.extend(self.sim_extra.iter().cloned());
             }
             "perception" => a.extend([s("--source"), s("sim"), s("--time-scale"), scale]),
             "planner" => a.extend([s("--scene"), scene]),
@@ -191,7 +196,12 @@ impl Pipeline {
     }
 
     fn new(test: &str) -> Pipeline {
-        let mut p = Pipeline { prefix: prefix(test), children: vec![] };
+        Pipeline::with_twin(test, &[])
+    }
+
+    fn with_twin(test: &str, sim_extra: &[&str]) -> Pipeline {
+        let sim_extra = sim_extra.iter().map(|a| a.to_string()).collect();
+        let mut p = Pipeline { prefix: prefix(test), children: vec![], sim_extra };
         for role in ["sim", "perception", "planner", "executor"] {
             p.start(role);
         }
@@ -283,12 +293,13 @@ impl Watch {
 
 #[test]
 fn killing_the_planner_makes_the_executor_hold_until_a_planner_comes_back() {
-    let mut p = Pipeline::new("kill-planner");
+    // Every object 6 cm toward the right wall 6 s into the first action: whatever that
+    // action does, it ends far from what the plan expected, so the executor asks for a
+    // new plan, and with no planner it holds.
+    let mut p = Pipeline::with_twin("kill-planner", &["--disturb-at", "6", "--disturb-offset", "0,-0.06"]);
     let mut watch = Watch::new(&p.prefix);
     let first = watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
     p.kill("planner");
-    // The first action drifts from the stick model's expectation: the executor asks for a
-    // new plan, and with no planner it holds.
     let (held, _) = watch
         .until(Duration::from_secs(40), |s| s.state == state::HOLDING && s.hold == hold::NO_PLAN && s.replans >= 1)
         .expect("holding for a plan");

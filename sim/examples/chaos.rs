@@ -2,7 +2,7 @@
 //! with one obstacle moved by 1 µm, 10 µm and 0.1 mm; printed, per action, the largest
 //! distance of an object from where the unmoved plan left it (m).
 //!
-//! cargo run --release -p sim --example chaos
+//! cargo run --release -p sim --example chaos [SCENE...]   (default: the paper's S1–S5)
 
 use world::config::PusherModel;
 use world::scene::{self, LoadOptions};
@@ -11,9 +11,14 @@ use world::Config;
 fn main() {
     let mut config = Config::default();
     config.pusher.model = PusherModel::Arm;
-    for name in ["S1", "S2", "S3", "S4", "S5"] {
-        let path = format!("{}/../scenes/paper/{name}.txt", env!("CARGO_MANIFEST_DIR"));
-        let scene = scene::load(std::path::Path::new(&path), &config, LoadOptions::default()).unwrap().scene;
+    let mut paths: Vec<String> = std::env::args().skip(1).collect();
+    if paths.is_empty() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper");
+        paths = ["S1", "S2", "S3", "S4", "S5"].iter().map(|n| format!("{dir}/{n}.txt")).collect();
+    }
+    for path in &paths {
+        let scene = scene::load(std::path::Path::new(path), &config, LoadOptions::default()).unwrap().scene;
+        let name = &scene.name;
         let plan = planner::mcts::plan(&scene, &config, 0).unwrap();
         if !plan.success {
             println!("{name}: no plan with the arm");
