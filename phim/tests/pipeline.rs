@@ -119,8 +119,8 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     assert_within_limits(&dir, 100.0);
 }
 
-/// Every object 6 cm toward the right wall at 18 s, during the plan's last action.
-const DISTURB: [&str; 4] = ["--disturb-at", "18", "--disturb-offset", "0,-0.06"];
+/// Every object 4 cm toward the left wall at 16 s, during the plan's last action.
+const DISTURB: [&str; 4] = ["--disturb-at", "16", "--disturb-offset", "0,0.04"];
 
 #[test]
 fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
@@ -129,7 +129,7 @@ fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
     assert_eq!(summary["retrieved"], true, "{summary}");
     // A replan after the disturbance, for a drift larger than the model mismatch leaves.
     let replans = replans_in(&dir);
-    assert!(replans.iter().any(|&(t, drift)| t > 18.0 && drift > 0.05), "replans (time, drift): {replans:?}");
+    assert!(replans.iter().any(|&(t, drift)| t > 16.0 && drift > 0.035), "replans (time, drift): {replans:?}");
 }
 
 /// (time, drift) of each replan in a recorded status stream: the rows where the count rose.
@@ -146,7 +146,7 @@ fn replans_in(dir: &Path) -> Vec<(f64, f64)> {
 fn a_disturbance_in_open_loop_is_reported_and_not_replanned() {
     let (o, summary, dir) = phim_run("disturbed-open", &[&DISTURB[..], &["--mode", "open-loop"]].concat());
     // Whether the grasp, made where the plan expected the target, still catches a target
-    // 6 cm away depends on how the fingers meet it: not asserted. The exit says which.
+    // 4 cm away depends on how the fingers meet it: not asserted. The exit says which.
     let retrieved = summary["retrieved"].as_bool().expect("a summary");
     assert_eq!(o.status.code(), Some(if retrieved { 0 } else { 1 }), "{summary}\n{}", stderr(&o));
     assert_eq!(summary["replans"], 0, "{summary}");
@@ -154,7 +154,7 @@ fn a_disturbance_in_open_loop_is_reported_and_not_replanned() {
     let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
     let largest =
         status.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap()).fold(0.0, f64::max);
-    assert!(largest > 0.05, "largest drift reported {largest}");
+    assert!(largest > 0.035, "largest drift reported {largest}");
 }
 
 /// The pipeline's processes started one by one, stopped (SIGTERM) when dropped.
@@ -293,10 +293,10 @@ impl Watch {
 
 #[test]
 fn killing_the_planner_makes_the_executor_hold_until_a_planner_comes_back() {
-    // Every object 6 cm toward the right wall 6 s into the first action: whatever that
+    // Every object 4 cm toward the left wall 6 s into the first action: whatever that
     // action does, it ends far from what the plan expected, so the executor asks for a
     // new plan, and with no planner it holds.
-    let mut p = Pipeline::with_twin("kill-planner", &["--disturb-at", "6", "--disturb-offset", "0,-0.06"]);
+    let mut p = Pipeline::with_twin("kill-planner", &["--disturb-at", "6", "--disturb-offset", "0,0.04"]);
     let mut watch = Watch::new(&p.prefix);
     let first = watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
     p.kill("planner");

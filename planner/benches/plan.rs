@@ -18,8 +18,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     // The paper's planner, the stick: its figures in docs/BENCHMARKS.md; the arm's
     // planning time is measured by `phim plan` there.
-    let mut config = Config::default();
-    config.pusher.model = world::config::PusherModel::Stick;
+    let config = Config::paper();
     let mut full = config.clone();
     full.planner.prune_longer = false;
     let names: Vec<String> = (1..=5).map(|i| format!("S{i}")).chain((1..=10).map(|i| format!("M{i}"))).collect();

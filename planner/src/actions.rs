@@ -57,13 +57,20 @@ pub struct Action {
 
 /// Looks at a state: `poses` of every object, the pusher's home `tip`.
 pub fn view(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Config) -> View {
+    view_with(scene, poses, tip, config, &[])
+}
+
+/// [`view`], with the obstacles of ids `in_the_way` counted in Π wherever they stand:
+/// what the arm's grasp found in its way, outside Π (the arm is wider than Π behind the
+/// hand).
+pub fn view_with(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Config, in_the_way: &[u32]) -> View {
     let region = PathRegion::new(poses[0].0, tip, &scene.shelf, config);
     let rule = config.planner.path_membership;
     let in_region: Vec<usize> = scene
         .obstacles
         .iter()
         .enumerate()
-        .filter(|&(i, o)| region.holds(&footprint_at(o, poses[i + 1]), rule))
+        .filter(|&(i, o)| in_the_way.contains(&o.id) || region.holds(&footprint_at(o, poses[i + 1]), rule))
         .map(|(i, _)| i)
         .collect();
     let points: Vec<Vec2> = in_region.iter().map(|&i| region.to_local(poses[i + 1].0)).collect();

@@ -19,6 +19,7 @@ pub mod execute;
 pub mod experiment;
 pub mod mcts;
 pub mod node;
+pub mod particles;
 pub mod path_region;
 pub mod persistence;
 pub mod plan;

@@ -1,7 +1,7 @@
 //! PHIM: Monte-Carlo tree search over physics-simulated sweeps.
 //!
-//! Each node holds a physics snapshot. Expanding a node simulates every action it offers
-//! (R(X) × {up, down}, see [`crate::actions`]) from its snapshot, in parallel over
+//! Each node holds physics snapshots. Expanding a node simulates every action it offers
+//! (R(X) × {up, down}, see [`crate::actions`]) from its snapshots, in parallel over
 //! `threads` physics worlds, which restore the same snapshot and so give the same result
 //! whichever thread runs them. A child whose push was infeasible is a failure node: no
 //! reward, never expanded. A child whose Π is empty is terminal: a plan.
@@ -14,14 +14,25 @@
 //! of obstacles initially in Π so that values stay near [0, 1]; exact ties are broken by
 //! the seeded generator.
 //!
-//! The result is the shortest successful sequence found, ties broken by the larger total
-//! reward, then by the larger clearance its final state leaves around the true Π (the
-//! slack against objects that are not quite where the plan thought), then by the order
-//! of discovery. With `prune_longer` the search does not expand
-//! nodes that could only lead to longer plans than the best one found, and stops as soon
-//! as a one-action plan exists.
+//! Every action is simulated in each of the search's particles ([`crate::particles`]): the
+//! scene as given, whose outcomes the plan expects and Π and the actions are read from,
+//! and copies perturbed by `planner.particle_noise`. An action's reward is its mean over
+//! the particles (0 where the push was infeasible); an action whose outcomes diverge by
+//! more than `planner.max_divergence` is *fragile* — where it leaves the objects is
+//! decided by less than the noise — and costs a plan as much as two actions, since the
+//! executor will find the world elsewhere and replan. With no particles this is the
+//! paper's single-world search.
+//!
+//! The result is the successful sequence of the least cost (actions, fragile ones twice),
+//! ties broken by the shorter, then by the more particles whose Π it clears, then by the
+//! larger total reward, then by the larger clearance its final state leaves around the
+//! true Π (the slack against objects that are not quite where the plan thought), then by
+//! the order of discovery. With `prune_longer` the search does not expand nodes that
+//! could only lead to costlier plans than the best one found, and stops as soon as a
+//! one-action plan that is not fragile exists.
 
-use crate::actions::{self, Action, Poses};
+use crate::actions::{self, Action, Poses, View};
+use crate::particles::{self, Particle};
 use crate::plan::{Plan, PlannedAction, Stop};
 use crate::pusher::{planning_scene, SimSnapshot, SimWorld};
 use std::time::Instant;
@@ -47,9 +58,21 @@ struct Node {
     depth: usize,
     action: Option<Action>,
     outcome: Option<PushOutcome>,
-    snapshot: SimSnapshot,
-    poses: Poses,
+    /// Each particle's state, particle 0 first.
+    particles: Vec<Particle>,
     in_region: usize,
+    /// The paper's reward of this node's action in particle 0 (what the plan reports;
+    /// the search's `reward` is its mean over the particles).
+    nominal_reward: f64,
+    /// The largest divergence of this node's action over the particles (m).
+    divergence: f64,
+    /// The plan's cost down to here: actions, fragile ones counted twice.
+    cost: usize,
+    /// Particles, 0 included, in which Π (each its own) is clear here.
+    cleared: usize,
+    /// Obstacles (ids) the grasp's approach ran into from here, outside Π: counted in Π.
+    in_the_way: Vec<u32>,
+    /// The action's reward, averaged over the particles (0 where infeasible).
     reward: f64,
     removed: i64,
     clusters_created: i64,
@@ -64,15 +87,19 @@ struct Node {
 
 impl Node {
     /// A node just simulated: one visit, no reward yet, not expanded.
-    fn new(parent: Option<usize>, depth: usize, snapshot: SimSnapshot, poses: Poses) -> Node {
+    fn new(parent: Option<usize>, depth: usize, particles: Vec<Particle>) -> Node {
         Node {
             parent,
             depth,
             action: None,
             outcome: None,
-            snapshot,
-            poses,
+            particles,
             in_region: 0,
+            nominal_reward: 0.0,
+            divergence: 0.0,
+            cost: depth,
+            cleared: 0,
+            in_the_way: Vec::new(),
             reward: 0.0,
             removed: 0,
             clusters_created: 0,
@@ -85,6 +112,21 @@ impl Node {
             exhausted: false,
         }
     }
+
+    /// Where particle 0 has the objects: the state the plan expects.
+    fn poses(&self) -> &Poses {
+        &self.particles[0].poses
+    }
+
+    fn state(&self) -> &SimSnapshot {
+        self.particles[0].state.as_ref().expect("particle 0 of a node that is not a failure lives")
+    }
+}
+
+/// Π in every particle of a node (None where the particle is dead).
+fn views(scene: &Scene, node: &Node, tip: Vec2, config: &Config) -> Vec<Option<View>> {
+    let view = |p: &Particle| actions::view_with(scene, &p.poses, tip, config, &node.in_the_way);
+    node.particles.iter().map(|p| p.state.as_ref().map(|_| view(p))).collect()
 }
 
 /// Plans with PHIM.
@@ -97,23 +139,24 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
     let mut worlds: Vec<SimWorld> = (0..threads).map(|_| SimWorld::new(scene, config)).collect::<Result<_, _>>()?;
     let mut rng = Rng::new(seed);
 
-    let root_poses = actions::scene_poses(scene);
-    let root_view = actions::view(scene, &root_poses, tip, config);
-    let initial_in_region = root_view.in_region.len();
+    let mut root = Node::new(None, 0, particles::root(scene, config, &worlds[0], seed)?);
+    let root_views = views(scene, &root, tip, config);
+    let initial_in_region = root_views[0].as_ref().map_or(0, |v| v.in_region.len());
     let scale = initial_in_region.max(1) as f64;
-    let mut root = Node::new(None, 0, worlds[0].snapshot(), root_poses);
     root.in_region = initial_in_region;
     root.terminal = initial_in_region == 0;
+    root.cleared = root_views.iter().flatten().filter(|v| v.in_region.is_empty()).count();
     let mut nodes = vec![root];
-    // (depth, worlds cleared under sampled noise, total reward, clearance left, node)
-    let mut best: Option<(usize, usize, f64, f64, usize)> = None;
+    // (cost, depth, particles cleared, worlds cleared under sampled noise, total reward,
+    // clearance left, node)
+    let mut best: Option<Best> = None;
     let mut iterations = 0;
     let deadline = p.time_limit;
     let stop = loop {
         if nodes[0].terminal {
             break Stop::AlreadyClear;
         }
-        if p.prune_longer && best.is_some_and(|(depth, ..)| depth == 1) {
+        if p.prune_longer && best.as_ref().is_some_and(|b| b.cost == 1) {
             break Stop::Shortest;
         }
         if iterations >= p.iterations {
@@ -122,46 +165,87 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         if started.elapsed().as_secs_f64() >= deadline {
             break Stop::TimeLimit;
         }
-        let limit = match best {
-            Some((depth, ..)) if p.prune_longer => depth - 1,
+        let limit = match &best {
+            Some(b) if p.prune_longer => b.cost - 1,
             _ => p.max_actions,
         };
         let Some(leaf) = select(&mut nodes, limit, p.uct_c, &mut rng) else { break Stop::Exhausted };
 
-        let view = actions::view(scene, &nodes[leaf].poses, tip, config);
+        let before = views(scene, &nodes[leaf], tip, config);
+        let view = before[0].as_ref().expect("a node expanded is alive in particle 0");
         let candidates = view.actions(scene, tip, config);
         nodes[leaf].expanded = true;
         if candidates.is_empty() {
             nodes[leaf].exhausted = true;
             continue;
         }
-        let results = simulate(&mut worlds, &nodes[leaf].snapshot, &candidates, config.pusher.speed)
+        let results = simulate(&mut worlds, &nodes[leaf].particles, &candidates, config.pusher.speed)
             .map_err(|(action, source)| PlanError::Push { action, source })?;
         iterations += candidates.len();
-        for (action, (outcome, snapshot)) in candidates.into_iter().zip(results) {
+        for (action, outcomes) in candidates.into_iter().zip(results) {
             let id = nodes.len();
             let depth = nodes[leaf].depth + 1;
-            let poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
-            let mut child = Node::new(Some(leaf), depth, snapshot, poses);
+            let parent = &nodes[leaf];
+            let nominal = outcomes[0].as_ref().expect("particle 0 is simulated").0.clone();
+            let mut children: Vec<Particle> = Vec::with_capacity(outcomes.len());
+            let (mut reward_sum, mut divergence, mut cleared) = (0.0, 0.0_f64, 0);
+            let mut nominal_reward = (0, 0, 0.0);
+            let mut after0: Option<View> = None;
+            for (k, result) in outcomes.into_iter().enumerate() {
+                let Some((outcome, state)) = result.filter(|(o, _)| o.feasible) else {
+                    children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
+                    continue;
+                };
+                let poses = particles::poses_of(&outcome);
+                let after = actions::view(scene, &poses, tip, config);
+                let before_k = before[k].as_ref().expect("a particle simulated was alive");
+                let r = actions::reward(before_k, &after, action.radius);
+                reward_sum += r.2;
+                cleared += after.in_region.is_empty() as usize;
+                if k == 0 {
+                    nominal_reward = r;
+                    after0 = Some(after);
+                } else if children[0].state.is_some() {
+                    let p0 = &parent.particles[0].poses;
+                    divergence = divergence.max(particles::divergence(
+                        p0,
+                        &children[0].poses,
+                        &parent.particles[k].poses,
+                        &poses,
+                    ));
+                }
+                children.push(Particle { state: Some(state), poses });
+            }
+            let fragile = divergence > p.max_divergence;
+            let cost = parent.cost + 1 + fragile as usize;
+            let mut child = Node::new(Some(leaf), depth, children);
             child.action = Some(action);
-            child.failed = outcome.infeasibility.clone();
-            if child.failed.is_none() {
-                let radius = child.action.as_ref().map_or(0.0, |a| a.radius);
-                let after = actions::view(scene, &child.poses, tip, config);
+            child.failed = nominal.infeasibility.clone();
+            child.divergence = divergence;
+            child.cost = cost;
+            child.cleared = cleared;
+            if let Some(after) = after0 {
                 child.in_region = after.in_region.len();
-                (child.removed, child.clusters_created, child.reward) = actions::reward(&view, &after, radius);
+                (child.removed, child.clusters_created, child.nominal_reward) = nominal_reward;
+                child.reward = reward_sum / child.particles.len() as f64;
                 child.terminal = child.in_region == 0;
                 child.value = child.reward / scale;
                 if child.terminal {
                     // A clear path is a plan only if the arm can then grasp the target.
                     let radius = scene.target.shape.grip_radius();
-                    if let Some(why) = worlds[0].grasp_unreachable(&child.snapshot, child.poses[0].0, radius) {
+                    if let Some(failure) = worlds[0].grasp_fails(child.state(), child.poses()[0].0, radius) {
+                        // Π is clear but the arm's approach runs into obstacles beside it:
+                        // those are what the next push must move. With none to move, the
+                        // grasp cannot be made from here.
                         child.terminal = false;
-                        child.failed = Some(Infeasibility::Unreachable { why });
+                        if failure.in_the_way.is_empty() {
+                            child.failed = Some(Infeasibility::Unreachable { why: failure.why });
+                        }
+                        child.in_the_way = failure.in_the_way;
                     }
                 }
             }
-            child.outcome = Some(outcome);
+            child.outcome = Some(nominal);
             let (reward, terminal, failed) = (child.reward, child.terminal, child.failed.is_some());
             nodes.push(child);
             nodes[leaf].children.push(id);
@@ -179,27 +263,24 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             }
             if terminal {
                 let total = path(&nodes, id).iter().map(|&n| nodes[n].reward).sum::<f64>();
-                let slack = actions::true_clearance(scene, &nodes[id].poses, config);
-                let robust = if p.robust_trials > 0 && best.is_none_or(|(d, ..)| depth <= d) {
+                let slack = actions::true_clearance(scene, nodes[id].poses(), config);
+                let robust = if p.robust_trials > 0 && best.as_ref().is_none_or(|b| cost <= b.cost) {
                     robustness(scene, config, &nodes, id, seed)?
                 } else {
                     0
                 };
-                let key = (std::cmp::Reverse(depth), robust, total, slack);
-                let better = match best {
-                    None => true,
-                    Some((d, w, r, c, _)) => key > (std::cmp::Reverse(d), w, r, c),
-                };
-                if better {
-                    best = Some((depth, robust, total, slack, id));
+                let found = Best { cost, depth, cleared, robust, total, slack, node: id };
+                if best.as_ref().is_none_or(|b| found.better_than(b)) {
+                    best = Some(found);
                 }
             }
         }
     };
 
-    let actions = match best {
-        Some((.., leaf)) => planned(scene, config, &nodes, leaf),
-        None => Vec::new(),
+    let (actions, expected_success) = match &best {
+        Some(b) => (planned(scene, config, &nodes, b.node), b.cleared as f64 / nodes[b.node].particles.len() as f64),
+        None if stop == Stop::AlreadyClear => (Vec::new(), nodes[0].cleared as f64 / nodes[0].particles.len() as f64),
+        None => (Vec::new(), 0.0),
     };
     Ok(Plan {
         method: "phim".into(),
@@ -211,8 +292,30 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         iterations,
         nodes: nodes.len(),
         stop,
+        expected_success: Some(expected_success),
         planning_time_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The best plan found so far, and what ranks it.
+struct Best {
+    cost: usize,
+    depth: usize,
+    cleared: usize,
+    robust: usize,
+    total: f64,
+    slack: f64,
+    node: usize,
+}
+
+impl Best {
+    /// Less cost, then fewer actions, then more particles cleared, more noisy worlds
+    /// cleared, more reward, more slack; a tie keeps the first found.
+    fn better_than(&self, other: &Best) -> bool {
+        use std::cmp::Reverse;
+        let key = |b: &Best| (Reverse(b.cost), Reverse(b.depth), b.cleared, b.robust, b.total, b.slack);
+        key(self) > key(other)
+    }
 }
 
 /// The plan that leads from the root to `leaf`.
@@ -222,14 +325,15 @@ fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<P
         .map(|n| {
             let node = &nodes[n];
             let parent = node.parent.expect("a path below the root");
-            let region = actions::view(scene, &nodes[parent].poses, scene.pusher.tip, config).region;
+            let region = actions::view(scene, nodes[parent].poses(), scene.pusher.tip, config).region;
             PlannedAction {
                 action: node.action.clone().expect("a child has an action"),
                 region,
                 removed: node.removed,
                 clusters_created: node.clusters_created,
-                reward: node.reward,
+                reward: node.nominal_reward,
                 objects: node.outcome.as_ref().map(|o| o.objects.clone()).unwrap_or_default(),
+                divergence: (node.particles.len() > 1).then_some(node.divergence),
             }
         })
         .collect()
@@ -303,43 +407,58 @@ fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usi
 
 type Simulated = Result<(PushOutcome, SimSnapshot), PushError>;
 
-/// Simulates each action from `snapshot`, spread over the worlds (one thread each); the
-/// results come back in the actions' order. An error names the action's index.
+/// Per action, per particle: the outcome and the state after it (None: a dead particle).
+type Outcomes = Vec<Vec<Option<(PushOutcome, SimSnapshot)>>>;
+
+/// Simulates each action from each living particle's state, spread over the worlds (one
+/// thread each); per action, per particle, the result (None for a dead particle). An
+/// error names the action's index.
 fn simulate(
     worlds: &mut [SimWorld],
-    snapshot: &SimSnapshot,
+    from: &[Particle],
     candidates: &[Action],
     speed: f64,
-) -> Result<Vec<(PushOutcome, SimSnapshot)>, (usize, PushError)> {
-    let threads = worlds.len().min(candidates.len()).max(1);
-    let run = |world: &mut SimWorld, action: &Action| -> Simulated { world.try_action(snapshot, action, speed) };
-    let collect =
-        |results: Vec<Simulated>| results.into_iter().enumerate().map(|(i, r)| r.map_err(|e| (i, e))).collect();
+) -> Result<Outcomes, (usize, PushError)> {
+    // One job per (action, living particle), in that order.
+    let jobs: Vec<(usize, usize)> = (0..candidates.len())
+        .flat_map(|a| from.iter().enumerate().filter(|(_, p)| p.state.is_some()).map(move |(k, _)| (a, k)))
+        .collect();
+    let run = |world: &mut SimWorld, &(a, k): &(usize, usize)| -> Simulated {
+        let state = from[k].state.as_ref().expect("a job's particle lives");
+        world.try_action(state, &candidates[a], speed)
+    };
+    let threads = worlds.len().min(jobs.len()).max(1);
+    let mut slots: Vec<Option<Simulated>> = (0..jobs.len()).map(|_| None).collect();
     if threads == 1 {
-        return collect(candidates.iter().map(|a| run(&mut worlds[0], a)).collect());
-    }
-    let mut slots: Vec<Option<Simulated>> = (0..candidates.len()).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let mut handles = Vec::new();
-        for (t, world) in worlds.iter_mut().take(threads).enumerate() {
-            let run = &run;
-            handles.push(scope.spawn(move || {
-                candidates
-                    .iter()
-                    .enumerate()
-                    .skip(t)
-                    .step_by(threads)
-                    .map(|(i, a)| (i, run(world, a)))
-                    .collect::<Vec<_>>()
-            }));
+        for (slot, job) in slots.iter_mut().zip(&jobs) {
+            *slot = Some(run(&mut worlds[0], job));
         }
-        for h in handles {
-            for (i, r) in h.join().expect("a simulation thread panicked") {
-                slots[i] = Some(r);
+    } else {
+        std::thread::scope(|scope| {
+            let mut handles = Vec::new();
+            for (t, world) in worlds.iter_mut().take(threads).enumerate() {
+                let (run, jobs) = (&run, &jobs);
+                handles.push(scope.spawn(move || {
+                    jobs.iter()
+                        .enumerate()
+                        .skip(t)
+                        .step_by(threads)
+                        .map(|(i, j)| (i, run(world, j)))
+                        .collect::<Vec<_>>()
+                }));
             }
-        }
-    });
-    collect(slots.into_iter().map(|s| s.expect("every action is given to one thread")).collect())
+            for h in handles {
+                for (i, r) in h.join().expect("a simulation thread panicked") {
+                    slots[i] = Some(r);
+                }
+            }
+        });
+    }
+    let mut out: Outcomes = (0..candidates.len()).map(|_| (0..from.len()).map(|_| None).collect()).collect();
+    for (&(a, k), slot) in jobs.iter().zip(slots) {
+        out[a][k] = Some(slot.expect("every job is given to one thread").map_err(|e| (a, e))?);
+    }
+    Ok(out)
 }
 
 /// Replays a plan's actions in a fresh world of the scene; returns the final poses.

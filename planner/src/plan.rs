@@ -21,6 +21,10 @@ pub struct PlannedAction {
     pub reward: f64,
     /// Every object's simulated pose after the action, the target first.
     pub objects: Vec<ObjectPose>,
+    /// How far apart the search's particles saw the action's outcomes land (m; see
+    /// `planner::particles`); None for a search without particles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub divergence: Option<f64>,
 }
 
 impl PlannedAction {
@@ -66,6 +70,9 @@ pub struct Plan {
     /// Nodes of the tree, the root included.
     pub nodes: usize,
     pub stop: Stop,
+    /// The fraction of the search's particles (the scene and its perturbed copies) in
+    /// which the plan clears Π; None for a method that does not estimate it.
+    pub expected_success: Option<f64>,
     /// Wall time of the search (s). The only field that differs between two runs.
     pub planning_time_s: f64,
 }

@@ -5,7 +5,8 @@
 
 use crate::actions::Action;
 use crate::mcts::PlanError;
-use motion::{ArmInWorld, Joints, Policy};
+use motion::{ArmInWorld, Joints, Policy, Segment};
+use nalgebra::Point3;
 use robot::baxter::Side;
 use robot::body::ArmBody;
 use std::borrow::Cow;
@@ -34,6 +35,13 @@ pub struct SimWorld {
 pub struct SimSnapshot {
     world: Snapshot,
     q: Joints,
+}
+
+/// Why the grasp would fail, and the obstacles its approach ran into (by id).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspFailure {
+    pub why: String,
+    pub in_the_way: Vec<u32>,
 }
 
 /// The scene as the planner plans it: with the arm, the pusher starts outside the shelf
@@ -117,12 +125,57 @@ impl SimWorld {
         Ok(outcome)
     }
 
-    /// Why the arm could not grasp a target of grip radius `radius` standing at `target`
-    /// from the state `s` (the grasp's motion, as the executor will make it, is out of
-    /// reach); None when it can, and always with the stick.
-    pub fn grasp_unreachable(&self, s: &SimSnapshot, target: [f64; 2], radius: f64) -> Option<String> {
+    /// Why the executor's grasp of a target of grip radius `radius` standing at `target`
+    /// would fail from the state `s`: its motion out of reach, the approach knocking
+    /// something over, or the target not between the fingers when they close (the
+    /// approach simulated, the arm's whole body in the world). None when it holds, and
+    /// always with the stick. Leaves the world in the approach's end state.
+    pub fn grasp_fails(&mut self, s: &SimSnapshot, target: [f64; 2], radius: f64) -> Option<GraspFailure> {
+        let fail = |why: String| Some(GraspFailure { why, in_the_way: Vec::new() });
         let arm = self.arm.as_ref()?;
-        arm.policy.grasp(&s.q, arm.home, target, radius).err().map(|e| format!("the grasp: {e}"))
+        let segments = match arm.policy.grasp(&s.q, arm.home, target, radius) {
+            Ok(g) => g,
+            Err(e) => return fail(format!("the grasp: {e}")),
+        };
+        let Some((close, &Segment::Dwell { at, .. })) =
+            segments.iter().enumerate().find(|(_, g)| matches!(g, Segment::Dwell { open: false, .. }))
+        else {
+            return fail("the grasp has no closing".into());
+        };
+        self.restore(s);
+        let before = self.world.object_poses();
+        let arm = self.arm.as_mut().expect("checked above");
+        let outcome = match arm.body.run(&mut self.world, &segments[..close], arm.policy.otg_limits()) {
+            Ok(o) => o,
+            Err(e) => return fail(format!("the grasp's approach: {e}")),
+        };
+        // What the approach moved (the obstacles among it are in the way), or could not
+        // move.
+        let mut in_the_way: Vec<u32> = before
+            .iter()
+            .zip(&outcome.objects)
+            .filter(|(a, b)| (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1]) > 0.005)
+            .map(|(_, b)| b.id)
+            .collect();
+        if let Some(Infeasibility::PusherBlocked { id, .. }) = outcome.infeasibility {
+            in_the_way.push(id);
+        }
+        let target_id = before[0].id;
+        in_the_way.retain(|&id| id != target_id);
+        let (p, _) = self.world.object_pose(0)?;
+        let c = arm.policy.tool_pose(&at).inverse_transform_point(&Point3::new(p[0], p[1], p[2]));
+        let why = match outcome.infeasibility {
+            Some(why) => format!("the grasp's approach: {why}"),
+            None if !arm.body.body.gripper.encloses([c.x, c.y, c.z]) => {
+                let moved = (p[0] - target[0]).hypot(p[1] - target[1]);
+                format!(
+                    "the target is not between the fingers when they close (moved {:.1} cm on the approach)",
+                    moved * 100.0
+                )
+            }
+            None => return None,
+        };
+        Some(GraspFailure { why, in_the_way })
     }
 
     /// Simulates `action` from `from`; returns the outcome and the state after it.

@@ -97,8 +97,7 @@ fn near_wall_sweeps_run_in_the_turned_frame_and_stay_in_the_shelf() {
 #[test]
 fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
     // The original: its stick, obstacles counted by centre, h = 0.08, tip at (0.72, −0.30).
-    let mut c = Config::default();
-    c.pusher.model = world::config::PusherModel::Stick;
+    let mut c = Config::paper();
     c.planner.path_membership = PathMembership::Centre;
     c.planner.gripper_width_h = 0.08;
     c.planner.robust_margin = 0.0;

@@ -93,6 +93,16 @@ impl Gripper {
         }
     }
 
+    /// Whether closing grasps a target whose centre is at `c` in the tool frame: between
+    /// the open fingers, along their length, level with them. The twin grasps by this
+    /// rule, and the planner checks it before it calls a plan a plan.
+    pub fn encloses(&self, c: [f64; 3]) -> bool {
+        let between = c[1].abs() < self.open_offset - self.finger_half[1];
+        let along = c[2] <= 0.0 && c[2] >= -2.0 * self.finger_half[2];
+        let level = c[0].abs() < self.finger_half[0];
+        between && along && level
+    }
+
     /// Each finger's centre off the axis for an opening (true: open).
     pub fn finger_offset(&self, open: bool) -> f64 {
         if open {

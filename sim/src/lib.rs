@@ -152,11 +152,7 @@ impl Twin {
         );
         let local = tool.inverse() * target;
         let c = local.translation.vector;
-        let g = &self.body.body.gripper;
-        let between = c.y.abs() < g.open_offset - g.finger_half[1];
-        let along = c.z <= 0.0 && c.z >= -2.0 * g.finger_half[2];
-        let level = c.x.abs() < g.finger_half[0];
-        if between && along && level {
+        if self.body.body.gripper.encloses([c.x, c.y, c.z]) {
             self.grasp = Some(local);
             self.world.carry_object(0, true);
         }

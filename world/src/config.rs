@@ -266,6 +266,17 @@ pub struct PlannerConfig {
     pub robust_trials: usize,
     /// The perturbation of those worlds: each object moved this far (m).
     pub robust_noise: f64,
+    /// PHIM simulates every action in the scene and in this many copies of it with every
+    /// object moved by `particle_noise` (seeded); 0 is the paper's single-world search.
+    pub particles: usize,
+    /// How far each object of a particle is moved (m). A millimetre is less than any
+    /// perception resolves, and more than the differences between a plan's simulation
+    /// and its execution.
+    pub particle_noise: f64,
+    /// An action whose outcomes in the particles diverge by more than this (m) is fragile:
+    /// it counts as two actions in the plan's cost. Ties the plan to the executor's drift
+    /// threshold: a fragile push is one the executor would find drifted and replan.
+    pub max_divergence: f64,
     /// Run each sweep's first, sideways segment just outside the shelf's open front
     /// (`wall_clearance` in front of it) rather than at the tip's start depth, so that it
     /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
@@ -314,6 +325,9 @@ impl Default for PlannerConfig {
             robust_margin: 0.015,
             robust_trials: 0,
             robust_noise: 0.03,
+            particles: 2,
+            particle_noise: 0.001,
+            max_divergence: 0.01,
             sideways_outside: true,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
@@ -392,6 +406,16 @@ pub struct ConfigError {
 }
 
 impl Config {
+    /// The paper's planner as the original code ran it: the stick, one world (no
+    /// particles). What configs/stick.toml gives; the reproduction tests and the
+    /// `phim bench` figures use it.
+    pub fn paper() -> Config {
+        let mut c = Config::default();
+        c.pusher.model = PusherModel::Stick;
+        c.planner.particles = 0;
+        c
+    }
+
     /// Parses a TOML config: every key optional, unknown keys rejected, numbers finite.
     pub fn from_toml(text: &str, file: &str) -> Result<Config, ConfigError> {
         let config: Config = toml::from_str(text).map_err(|e| ConfigError {
@@ -497,6 +521,12 @@ impl Config {
         below("planner.robust_margin", pl.robust_margin, 0.2)?;
         non_negative("planner.robust_noise", pl.robust_noise)?;
         below("planner.robust_noise", pl.robust_noise, 0.2)?;
+        non_negative("planner.particle_noise", pl.particle_noise)?;
+        below("planner.particle_noise", pl.particle_noise, 0.2)?;
+        non_negative("planner.max_divergence", pl.max_divergence)?;
+        if pl.particles > 64 {
+            return Err(format!("planner.particles = {} must be at most 64", pl.particles));
+        }
         if pl.robust_trials > 1000 {
             return Err(format!("planner.robust_trials = {} must be at most 1000", pl.robust_trials));
         }

@@ -160,6 +160,7 @@ impl<'a> Rollout<'a> {
             clusters_created: created,
             reward,
             objects: trial.outcome.objects.clone(),
+            divergence: None,
         });
         self.poses = trial.outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
         self.snapshot = trial.snapshot;
@@ -179,6 +180,7 @@ impl<'a> Rollout<'a> {
             // A greedy method's "tree" is every state it simulated, plus the start.
             nodes: self.iterations + 1,
             stop,
+            expected_success: None,
             planning_time_s: self.started.elapsed().as_secs_f64(),
         }
     }

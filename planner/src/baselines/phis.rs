@@ -98,6 +98,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 clusters_created: created,
                 reward,
                 objects: outcome.objects,
+                divergence: None,
                 action,
             }
         })
@@ -108,6 +109,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         seed,
         success: found.is_some(),
         actions: planned,
+        expected_success: None,
         initial_in_region,
         iterations,
         nodes: nodes.len(),

@@ -1,0 +1,47 @@
+//! The particle search against the paper's single-world search, executed by the executor
+//! in the twin: on S2 as perception saw it the single world plans a first sweep whose
+//! outcome a micrometre decides, and the executor finds the cans far from where the plan
+//! expected them; with particles the planner sees that sweep diverge, plans a stable one,
+//! and the execution lands where the plan said.
+
+use executor::Mode;
+use trial::Setup;
+
+fn perceived_s2(particles: usize) -> (world::Scene, world::Config) {
+    let mut config = trial::with_arm(&world::Config::default());
+    config.planner.particles = particles;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/s2_perceived.toml");
+    let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
+    (scene, config)
+}
+
+fn first_action_drift(particles: usize) -> f64 {
+    let (scene, config) = perceived_s2(particles);
+    let setup = Setup { mode: Mode::OpenLoop, max_seconds: 40.0, ..Setup::default() };
+    let run = trial::run(&scene, &config, &setup).unwrap();
+    let summary = run.summary();
+    *summary.drift.first().unwrap_or_else(|| panic!("no action executed: {:?}", run.events))
+}
+
+#[test]
+fn particles_turn_a_chaotic_first_sweep_into_one_that_lands_as_planned() {
+    let single = first_action_drift(0);
+    let particles = first_action_drift(world::Config::default().planner.particles);
+    assert!(single > 0.05, "the single-world plan's first sweep drifted only {:.1} mm", single * 1e3);
+    assert!(particles <= 0.01, "with particles, the first sweep drifted {:.1} mm", particles * 1e3);
+}
+
+#[test]
+fn the_plan_reports_how_far_its_sweeps_diverge_and_its_expected_success() {
+    let (scene, config) = perceived_s2(2);
+    let plan = planner::mcts::plan(&scene, &config, 0).unwrap();
+    assert!(plan.success);
+    let first = plan.actions[0].divergence.expect("a particle search reports divergence");
+    assert!(first <= config.planner.max_divergence, "the first sweep diverges {:.1} mm", first * 1e3);
+    let success = plan.expected_success.unwrap();
+    assert!((0.0..=1.0).contains(&success) && success > 0.5, "expected success {success}");
+    // Without particles there is nothing to compare a sweep with.
+    let (scene, config) = perceived_s2(0);
+    let single = planner::mcts::plan(&scene, &config, 0).unwrap();
+    assert!(single.actions.iter().all(|a| a.divergence.is_none()));
+}
