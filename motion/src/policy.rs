@@ -288,9 +288,10 @@ impl Policy {
     }
 
     /// The straight tool motion from `a` (where `from` holds the tool) toward `b`, as far
-    /// as the arm follows it: to `b`, or to 2 cm before where it stops following, when
-    /// that is at least `min` metres along (a shorter motion than `min` is an error; with
-    /// `min` 0 the arm may also stay). Returns the end joints and the point reached.
+    /// as the arm follows it: to `b`, or to 2 cm before where it stops following — but
+    /// never short of `min` when the arm follows to 5 mm past it (a shorter motion than
+    /// `min` is an error; with `min` 0 the arm may also stay). Returns the end joints and
+    /// the point reached.
     #[allow(clippy::too_many_arguments)]
     fn line_as_far_as(
         &self,
@@ -309,8 +310,10 @@ impl Policy {
                 out.extend(tried);
                 Ok((q, b))
             }
-            Err(MotionError::Path { source, .. }) if source.at().is_some_and(|s| s - 0.02 >= min.max(0.01)) => {
-                let s = source.at().unwrap_or(0.0) - 0.02;
+            Err(MotionError::Path { source, .. }) if source.at().is_some_and(|s| s - 0.005 >= min.max(0.01)) => {
+                // At the edge of reach (a grasp deep in the shelf) the last centimetres
+                // matter: the target a few millimetres deeper than planned is still grasped.
+                let s = (source.at().unwrap_or(0.0) - 0.02).max(min.max(0.01));
                 let shorter = a + (b - a).normalize() * s;
                 self.tool_path(from, &[a, shorter], speed, flags, what, out).map(|q| (q, shorter))
             }

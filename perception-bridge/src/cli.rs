@@ -22,6 +22,10 @@ pub struct Args {
     /// static world from a scene file) or `replay FILE` (a tag log written by --record).
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
     pub source: Vec<String>,
+    /// A config file (see `phim --config`): the shelf and objects a `scene FILE` source
+    /// fills in.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Frames per second.
     #[arg(long, default_value_t = 30.0)]
     pub rate: f64,
@@ -66,7 +70,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     if !(ok(args.sigma) && ok(args.sigma_yaw) && ok(args.latency) && (0.0..=1.0).contains(&args.dropout)) {
         return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
     }
-    let config = Config::default();
+    let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
     let file = args.source.get(1).map(PathBuf::from);
     let source = match (args.source[0].as_str(), file) {
         ("sim", None) => Source::Sim,

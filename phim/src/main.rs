@@ -66,6 +66,7 @@ enum Command {
     Demo(demo_cmd::DemoArgs),
     /// The live pipeline on the simulated twin: twin, perception, planner and executor as
     /// processes over iceoryx2, until the target is retrieved (exit 0) or not (exit 1).
+    /// Every process reads the config given with `phim --config FILE run`.
     Run(run_cmd::RunArgs),
     /// Plans executed by the executor in the twin, in one process on the twin's clock,
     /// closed and open loop: retrieved, replans, drift per action; deterministic.

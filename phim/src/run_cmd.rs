@@ -7,6 +7,9 @@
 //! dies: SIGTERM first (each child leaves iceoryx2 cleanly on it), SIGKILL after 3 s. The
 //! children are also told to die with it (PR_SET_PDEATHSIG), so a killed `phim run`
 //! leaves no orphans. It succeeds only when the twin shows the target grasped and lifted.
+//! Every child reads the one config this command was given (`phim --config FILE run`),
+//! written whole to a file it passes them as `--config` (with `--record`, `config.toml`
+//! of the recording).
 
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -45,7 +48,7 @@ pub struct RunArgs {
     /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
-    /// Write tags.log, plans.json, joints.csv, status.csv, summary.json and the
+    /// Write tags.log, plans.json, joints.csv, status.csv, summary.json, config.toml and the
     /// processes' logs into this directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
@@ -257,6 +260,15 @@ fn hold_name(code: u32) -> &'static str {
 /// The lift (m) that counts as retrieved: the target's centre this far above its rest.
 const RETRIEVED_LIFT: f64 = 0.03;
 
+/// Removes a file when dropped.
+struct RemoveOnDrop(PathBuf);
+
+impl Drop for RemoveOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
 pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     process::check_time_scale(args.time_scale).map_err(Failure)?;
     if !(args.max_seconds.is_finite() && args.max_seconds > 0.0) {
@@ -294,8 +306,17 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     if let Some(l) = &logs {
         std::fs::create_dir_all(l)?;
     }
+    // One config for every process: the one this command was given, written whole into
+    // the recording (or beside the shared memory, removed at the end).
+    let config_path = match &args.record {
+        Some(dir) => dir.join("config.toml"),
+        None => std::env::temp_dir().join(format!("{prefix}.config.toml")),
+    };
+    std::fs::write(&config_path, config.to_toml())?;
+    let _remove_config = args.record.is_none().then(|| RemoveOnDrop(config_path.clone()));
     let common = |extra: &[String]| -> Vec<String> {
         let mut v = vec!["--prefix".to_string(), prefix.clone()];
+        v.extend(["--config".to_string(), config_path.display().to_string()]);
         v.extend_from_slice(extra);
         v
     };
@@ -315,8 +336,6 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         scene_arg.clone(),
         s("--method"),
         args.method.clone(),
-        s("--pusher"),
-        s("arm"),
         s("--seed"),
         format!("{}", args.seed),
     ]);

@@ -402,3 +402,23 @@ fn trial_refuses_bad_arguments_clearly() {
         assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn every_process_names_a_bad_config_and_exits_2() {
+    let bad = std::env::temp_dir().join(format!("phim-bad-config-{}.toml", std::process::id()));
+    std::fs::write(&bad, "[physics]\nbogus = 1\n").unwrap();
+    let b = bad.display().to_string();
+    let prefix = format!("phim-test-bad-config-{}", std::process::id());
+    let runs: [&[&str]; 4] = [
+        &["sim", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--config", &b],
+        &["perception", "--prefix", &prefix, "--source", "sim", "--config", &b],
+        &["planner", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--config", &b],
+        &["executor", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--config", &b],
+    ];
+    for args in runs {
+        let o = phim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("{b}:2: unknown field `bogus`")), "{args:?}: {}", stderr(&o));
+    }
+    let _ = std::fs::remove_file(&bad);
+}

@@ -119,6 +119,39 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     assert_within_limits(&dir, 100.0);
 }
 
+#[test]
+fn the_config_reaches_every_process() {
+    // Half the URDF's joint speeds: a slower first run on a real robot.
+    let test = "config";
+    let dir = record_dir(test);
+    let config_file = std::env::temp_dir().join(format!("{}.toml", prefix(test)));
+    std::fs::write(&config_file, "[executor]\nvelocity_scale = 0.5\n").unwrap();
+    let p = prefix(test);
+    let (scale, d, c) = (SCALE.to_string(), dir.display().to_string(), config_file.display().to_string());
+    let args = ["--config", &c, "run", "--headless", "--time-scale", &scale, "--prefix", &p, "--max-seconds", "30"];
+    let o = Command::new(env!("CARGO_BIN_EXE_phim"))
+        .args(args)
+        .args(["--record", &d])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&config_file);
+    assert_eq!(process::services_under(&p).unwrap(), Vec::<String>::new(), "services left behind");
+    // The recording holds the whole config every process read.
+    let recorded = world::Config::load(&dir.join("config.toml")).unwrap();
+    assert_eq!(recorded.executor.velocity_scale, 0.5, "{}", stderr(&o));
+    let chain = robot::baxter::arm(robot::baxter::Side::Right, robot::baxter::ELECTRIC_GRIPPER).unwrap();
+    let rows = joint_stream(&dir);
+    assert!(rows.len() > 500, "{} samples; {}", rows.len(), stderr(&o));
+    let fastest: [f64; 7] = std::array::from_fn(|k| rows.iter().map(|r| r.2[k].abs()).fold(0.0, f64::max));
+    for k in 0..7 {
+        let urdf = chain.joints[k].velocity;
+        assert!(fastest[k] <= 0.5 * urdf * (1.0 + 1e-9), "joint {k}: {} rad/s, limit {}", fastest[k], 0.5 * urdf);
+    }
+    // And the arm did move, up to the slower limit on some joint.
+    assert!((0..7).any(|k| fastest[k] > 0.4 * chain.joints[k].velocity), "fastest {fastest:?}");
+}
+
 /// Every object 4 cm toward the left wall at 16 s, during the plan's last action.
 const DISTURB: [&str; 4] = ["--disturb-at", "16", "--disturb-offset", "0,0.04"];
 

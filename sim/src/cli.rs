@@ -21,6 +21,10 @@ pub struct Args {
     /// The scene to simulate.
     #[arg(long, value_name = "FILE")]
     pub scene: PathBuf,
+    /// A config file (see `phim --config`): the shelf, objects and physics; the time step
+    /// is always one command period (--rate).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Steps per second (the command rate).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
@@ -48,7 +52,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     if !(args.rate.is_finite() && args.rate >= 10.0 && args.rate <= 1000.0) {
         return Err("--rate must be 10 to 1000 steps per second".into());
     }
-    let mut config = Config::default();
+    let mut config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
     config.physics.dt = 1.0 / args.rate;
     let scene = scene::load(&args.scene, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene;
     let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;

@@ -542,6 +542,17 @@ impl Config {
     }
 
     /// Reads a TOML config file.
+    /// The whole config as TOML, every key written: what [`Config::from_toml`] reads
+    /// back to the same config (how `phim run` hands one config to every process).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a config of finite numbers serialises")
+    }
+
+    /// A process's `--config`: the file's config, or the defaults without one.
+    pub fn load_or_default(path: Option<&std::path::Path>) -> Result<Config, ConfigError> {
+        path.map_or_else(|| Ok(Config::default()), Config::load)
+    }
+
     pub fn load(path: &std::path::Path) -> Result<Config, ConfigError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
