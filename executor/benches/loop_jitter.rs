@@ -12,8 +12,9 @@
 
 use executor::pacing::Pacer;
 use executor::{Executor, ExecutorOptions, Mode};
+use perception_bridge::tags_of;
 use planner::baselines::Method;
-use planner::node::{tags_of, PlannerNode};
+use planner::node::PlannerNode;
 use robot::baxter::Side;
 use shm_types::process;
 use shm_types::services::Services;

@@ -16,13 +16,13 @@ use crate::worker::{Job, Prepared, Worker};
 use motion::segment::{path_parameter_limits, JointLimits};
 use motion::{JointPath, Policy, Segment};
 use otg::{Limits, Otg, Problem, State, Status, Synchronization};
-use planner::path_region::PathRegion;
 use shm_types::{
     gripper, hold, mode, reason, role, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses,
     WireError,
 };
 use world::config::Config;
 use world::footprint::Footprint;
+use world::path_region::PathRegion;
 use world::scene::{Scene, Shape, Shelf};
 
 /// Something worth telling the operator, at most one per cycle.

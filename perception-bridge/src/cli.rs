@@ -136,7 +136,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         let truth = match &source {
             // No twin yet: nothing to see this tick.
             Source::Sim => latest_truth.map(|t| TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t }),
-            Source::Scene(s) => Some(planner::node::tags_of(s, seq, now.as_nanos() as u64)),
+            Source::Scene(s) => Some(crate::tags_of(s, seq, now.as_nanos() as u64)),
             Source::Replay(frames) => match frames.get(tick as usize) {
                 Some(f) => Some(*f),
                 None => break,

@@ -1,8 +1,8 @@
 //! Imperfect perception (noise, dropouts, latency), the tag log, and the bridge process
 //! publishing over real iceoryx2.
 
+use perception_bridge::tags_of;
 use perception_bridge::{log, Degrade, Imperfection};
-use planner::node::tags_of;
 use shm_types::services::Services;
 use shm_types::TagPoses;
 use std::path::PathBuf;

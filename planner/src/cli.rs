@@ -6,11 +6,10 @@ use crate::node::PlannerNode;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use std::time::{Duration, Instant};
-use world::scene::{self, LoadOptions};
-use world::{Config, Scene};
+use world::Scene;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -45,20 +44,7 @@ pub struct Args {
     pub exit_after: Option<usize>,
 }
 
-/// A process's `--config` (default: the paper's constants) and `--scene`: the scene whose
-/// shelf, pusher start and object shapes the messages refer to (default: the original
-/// shelf with its cylinders).
-pub fn config_and_scene(config: Option<&Path>, scene: Option<&Path>) -> Result<(Config, Scene), String> {
-    let config = match config {
-        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
-        None => Config::default(),
-    };
-    let scene = match scene {
-        Some(p) => scene::load(p, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
-        None => Scene::with_cylinders(&config, "shelf", [1.1, -0.27], &[]),
-    };
-    Ok((config, scene))
-}
+pub use world::config_and_scene;
 
 pub fn run(args: &Args) -> Result<(), String> {
     let (mut config, template) = config_and_scene(args.config.as_deref(), args.scene.as_deref())?;

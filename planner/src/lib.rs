@@ -20,8 +20,10 @@ pub mod experiment;
 pub mod mcts;
 pub mod node;
 pub mod particles;
-pub mod path_region;
 pub mod persistence;
 pub mod plan;
 pub mod pusher;
 pub mod sweep;
+
+/// Π lives in `world` (the executor checks it too); here under its old path.
+pub use world::path_region;

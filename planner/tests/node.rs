@@ -1,8 +1,9 @@
 //! The planner process: its logic fed directly, then the real binary over real iceoryx2.
 
+use perception_bridge::tags_of;
 use planner::baselines::Method;
 use planner::mcts;
-use planner::node::{tags_of, PlannerNode};
+use planner::node::PlannerNode;
 use shm_types::process;
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};

@@ -11,9 +11,10 @@
 //! each action.
 
 use executor::{Event, Executor, ExecutorOptions, Mode, Output};
+use perception_bridge::tags_of;
 use planner::baselines::Method;
 use planner::execute::Noise;
-use planner::node::{tags_of, PlannerNode};
+use planner::node::PlannerNode;
 use robot::baxter::Side;
 use serde::Serialize;
 use shm_types::{arm, reason, state};

@@ -2,7 +2,7 @@
 //!
 //! Planning uses Π widened by `robust_margin` (see the config): the plan then clears the
 //! region wherever the target and the objects really are within that error. Whether a
-//! state is clear is judged on the true Π ([`crate::actions::in_true_region`]).
+//! state is clear is judged on the true Π (`planner::actions::in_true_region`).
 //! Π is a rectangle in a local frame whose x axis is the direction of approach. For a
 //! target in the open, the frame is the base frame itself: x from the pusher's tip to
 //! `target_clearance_radii` obstacle radii before the target, y within w/2 of the target.
@@ -28,9 +28,9 @@
 //! across it; the region spans x from the entry, where the centre line crosses the
 //! pusher's starting depth, to the clearance before the target.
 
-use world::config::{Config, PathMembership};
-use world::footprint::{Footprint, Vec2};
-use world::scene::Shelf;
+use crate::config::{Config, PathMembership};
+use crate::footprint::{Footprint, Vec2};
+use crate::scene::Shelf;
 
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct PathRegion {
