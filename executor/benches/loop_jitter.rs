@@ -14,7 +14,7 @@ use executor::pacing::Pacer;
 use executor::{Executor, ExecutorOptions, Mode};
 use perception_bridge::tags_of;
 use planner::baselines::Method;
-use planner::node::PlannerNode;
+use planner_node::PlannerNode;
 use robot::baxter::Side;
 use shm_types::process;
 use shm_types::services::Services;

@@ -24,7 +24,7 @@ struct Perception {
 #[command(name = "phim planner", about = "The planner process: TagPoses in, Plans out, over iceoryx2.")]
 struct Planner {
     #[command(flatten)]
-    args: planner::cli::Args,
+    args: planner_node::cli::Args,
 }
 
 #[derive(Parser)]
@@ -43,7 +43,7 @@ pub fn dispatch() -> Option<ExitCode> {
     Some(match role {
         "sim" => exit("phim sim", sim::cli::run(&Sim::parse_from(rest).args)),
         "perception" => exit("phim perception", perception_bridge::cli::run(&Perception::parse_from(rest).args)),
-        "planner" => exit("phim planner", planner::cli::run(&Planner::parse_from(rest).args)),
+        "planner" => exit("phim planner", planner_node::cli::run(&Planner::parse_from(rest).args)),
         "executor" => executor::cli::exit(executor::cli::run(&Executor::parse_from(rest).args)),
         _ => return None,
     })

@@ -12,13 +12,11 @@
 
 pub mod actions;
 pub mod baselines;
-pub mod cli;
 pub mod cluster;
 pub mod emst;
 pub mod execute;
 pub mod experiment;
 pub mod mcts;
-pub mod node;
 pub mod particles;
 pub mod persistence;
 pub mod plan;

@@ -14,7 +14,7 @@ use executor::{Event, Executor, ExecutorOptions, Mode, Output};
 use perception_bridge::tags_of;
 use planner::baselines::Method;
 use planner::execute::Noise;
-use planner::node::PlannerNode;
+use planner_node::PlannerNode;
 use robot::baxter::Side;
 use serde::Serialize;
 use shm_types::{arm, reason, state};

@@ -3,7 +3,7 @@
 use perception_bridge::tags_of;
 use planner::baselines::Method;
 use planner::mcts;
-use planner::node::PlannerNode;
+use planner_node::PlannerNode;
 use shm_types::process;
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};
@@ -89,7 +89,7 @@ fn the_node_plans_once_then_on_request_and_drops_bad_frames() {
     no_target.tags[0].role = shm_types::role::OBSTACLE;
     node.on_tags(&no_target).unwrap();
     node.on_replan(&ReplanRequest { seq: 3, ..Default::default() }).unwrap();
-    assert!(matches!(node.poll(), Some(Err(planner::node::FrameError::Targets { targets: 0, .. }))));
+    assert!(matches!(node.poll(), Some(Err(planner_node::node::FrameError::Targets { targets: 0, .. }))));
 }
 
 #[test]

@@ -1,8 +1,8 @@
 //! `phim-planner`: the planner process. Subscribes to perception's `TagPoses` and the
-//! executor's `ReplanRequest`s, publishes `Plan`s; the logic is `planner::node`.
+//! executor's `ReplanRequest`s, publishes `Plan`s; the logic is [`crate::node`].
 
-use crate::baselines::Method;
 use crate::node::PlannerNode;
+use planner::baselines::Method;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
 use shm_types::{Plan, ReplanRequest, TagPoses};

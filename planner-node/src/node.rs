@@ -6,8 +6,8 @@
 //! replan request), always from the latest frame. Every incoming message is validated
 //! first; one that fails is counted and dropped, never partly used.
 
-use crate::baselines::{self, Method};
-use crate::plan::Plan;
+use planner::baselines::{self, Method};
+use planner::plan::Plan;
 use shm_types::{
     role, ObjectPose, PlanAction, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS,
 };

@@ -1,4 +1,4 @@
-//! `phim-planner`: see `planner::cli`.
+//! `phim-planner`: see `planner_node::cli`.
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -7,10 +7,10 @@ use std::process::ExitCode;
 #[command(name = "phim-planner", about = "The planner process: TagPoses in, Plans out, over iceoryx2.")]
 struct Cli {
     #[command(flatten)]
-    args: planner::cli::Args,
+    args: planner_node::cli::Args,
 }
 
-use planner::cli::run;
+use planner_node::cli::run;
 fn main() -> ExitCode {
     shm_types::process::exit("phim-planner", run(&Cli::parse().args))
 }
