@@ -72,6 +72,7 @@ fn describe(e: &Event, executor: &Executor) -> String {
 
 pub fn run(args: &Args) -> Result<bool, String> {
     let (config, scene) = world::config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
+    eprintln!("phim-executor: {}", world::Config::source_line(args.config.as_deref()));
     let mode = Mode::parse(&args.mode).ok_or_else(|| format!("--mode: `{}`: closed-loop or open-loop", args.mode))?;
     if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
         return Err("--drift-threshold must be a positive distance (m)".into());

@@ -71,6 +71,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
     }
     let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
+    eprintln!("phim-perception: {}", Config::source_line(args.config.as_deref()));
     let file = args.source.get(1).map(PathBuf::from);
     let source = match (args.source[0].as_str(), file) {
         ("sim", None) => Source::Sim,

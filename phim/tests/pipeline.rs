@@ -137,8 +137,13 @@ fn the_config_reaches_every_process() {
         .unwrap();
     let _ = std::fs::remove_file(&config_file);
     assert_eq!(process::services_under(&p).unwrap(), Vec::<String>::new(), "services left behind");
-    // The recording holds the whole config every process read.
+    // The recording holds the whole config every process read, and each says so.
     let recorded = world::Config::load(&dir.join("config.toml")).unwrap();
+    for process in ["sim", "perception", "planner", "executor"] {
+        let log = std::fs::read_to_string(dir.join("logs").join(format!("{process}.log"))).unwrap();
+        let line = format!("phim-{process}: config {}", dir.join("config.toml").display());
+        assert!(log.contains(&line), "{process}.log lacks `{line}`:\n{log}");
+    }
     assert_eq!(recorded.executor.velocity_scale, 0.5, "{}", stderr(&o));
     let chain = robot::baxter::arm(robot::baxter::Side::Right, robot::baxter::ELECTRIC_GRIPPER).unwrap();
     let rows = joint_stream(&dir);

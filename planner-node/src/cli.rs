@@ -48,6 +48,7 @@ pub use world::config_and_scene;
 
 pub fn run(args: &Args) -> Result<(), String> {
     let (mut config, template) = config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
+    eprintln!("phim-planner: {}", world::Config::source_line(args.config.as_deref()));
     let method = Method::parse(&args.method).ok_or_else(|| format!("--method: unknown method `{}`", args.method))?;
     match args.pusher.as_deref() {
         Some("arm") => config.pusher.model = world::config::PusherModel::Arm,

@@ -53,6 +53,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         return Err("--rate must be 10 to 1000 steps per second".into());
     }
     let mut config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
+    eprintln!("phim-sim: {}", Config::source_line(args.config.as_deref()));
     config.physics.dt = 1.0 / args.rate;
     let scene = scene::load(&args.scene, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene;
     let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;

@@ -548,6 +548,14 @@ impl Config {
         toml::to_string(self).expect("a config of finite numbers serialises")
     }
 
+    /// What a process says about its config at start-up: the file, or the defaults.
+    pub fn source_line(path: Option<&std::path::Path>) -> String {
+        match path {
+            Some(p) => format!("config {}", p.display()),
+            None => "config: the defaults (no --config)".into(),
+        }
+    }
+
     /// A process's `--config`: the file's config, or the defaults without one.
     pub fn load_or_default(path: Option<&std::path::Path>) -> Result<Config, ConfigError> {
         path.map_or_else(|| Ok(Config::default()), Config::load)
