@@ -154,13 +154,31 @@ pub fn run(args: &Args) -> Result<bool, String> {
         }
         // Keep the arm commanded (holding) a little after the end, so that the status
         // reaches every subscriber, then leave.
-        if finished_at.is_some_and(|t| now - t > 0.5) || args.max_seconds.is_some_and(|m| now >= m) {
+        if finished_at.is_some_and(|t| now - t > 0.5) {
             return Ok(out.status.state == state::DONE);
+        }
+        if args.max_seconds.is_some_and(|m| now >= m) {
+            if out.status.state == state::DONE {
+                return Ok(true);
+            }
+            log(format!(
+                "stopping after --max-seconds {}: {}",
+                args.max_seconds.unwrap_or(0.0),
+                describe_state(&out.status)
+            ));
+            return Ok(false);
         }
         if pacer.wait(|d| node.wait(d).is_ok()).is_none() {
             return Ok(false);
         }
     }
+}
+
+/// The executor's state in a few words: state, hold, plan and action.
+fn describe_state(s: &shm_types::ExecutorStatus) -> String {
+    let hold = shm_types::hold::name(s.hold);
+    let hold = if hold.is_empty() { String::new() } else { format!(" ({hold})") };
+    format!("{}{hold}, plan {}, action {} of {}", state::name(s.state), s.plan_id, s.action_index, s.action_count)
 }
 
 /// The process's exit: 0 once the grasp is done, 1 when it failed or was stopped, 2 with

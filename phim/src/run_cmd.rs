@@ -195,7 +195,7 @@ impl Record {
             self.status,
             "{:.6},{},{},{},{},{},{},{},{:.6}",
             s.stamp_ns as f64 * 1e-9,
-            state_name(s.state),
+            state::name(s.state),
             s.plan_id,
             s.action_index,
             s.action_count,
@@ -233,27 +233,6 @@ impl Record {
         std::fs::write(self.dir.join("plans.json"), serde_json::to_string_pretty(&self.plans)?)?;
         std::fs::write(self.dir.join("summary.json"), serde_json::to_string_pretty(summary)?)?;
         Ok(())
-    }
-}
-
-fn state_name(code: u32) -> &'static str {
-    match code {
-        state::IDLE => "idle",
-        state::EXECUTING => "executing",
-        state::HOLDING => "holding",
-        state::DONE => "done",
-        _ => "failed",
-    }
-}
-
-fn hold_name(code: u32) -> &'static str {
-    match code {
-        shm_types::hold::NO_PLAN => "waiting for a plan",
-        shm_types::hold::STALE_PERCEPTION => "perception stale",
-        shm_types::hold::INVALID_MESSAGE => "a message was rejected",
-        shm_types::hold::NO_TRAJECTORY => "no trajectory",
-        shm_types::hold::UNREACHABLE => "failed",
-        _ => "",
     }
 }
 
@@ -455,7 +434,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
                 }
                 if s.state == state::HOLDING && s.hold != before.hold && s.hold != shm_types::hold::NO_PLAN {
                     holds += 1;
-                    say(format!("holding: {}", hold_name(s.hold)));
+                    say(format!("holding: {}", shm_types::hold::name(s.hold)));
                 }
                 if s.action_index > before.action_index && s.plan_id == before.plan_id {
                     say(format!(
@@ -471,8 +450,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
                     format!("plan {} · action {} of {}", s.plan_id, s.action_index + 1, s.action_count)
                 }
                 state::EXECUTING => format!("plan {} · grasping", s.plan_id),
-                state::HOLDING => format!("holding: {}", hold_name(s.hold)),
-                other => state_name(other).to_string(),
+                state::HOLDING => format!("holding: {}", shm_types::hold::name(s.hold)),
+                other => state::name(other).to_string(),
             };
             bar.set_message(format!(
                 "{what} · drift {:.1} cm · replans {} · rejected {}",

@@ -422,3 +422,27 @@ fn every_process_names_a_bad_config_and_exits_2() {
     }
     let _ = std::fs::remove_file(&bad);
 }
+
+#[test]
+fn a_time_scale_out_of_range_is_refused_not_a_panic() {
+    let prefix = format!("phim-test-time-scale-{}", std::process::id());
+    let runs: [&[&str]; 4] = [
+        &["sim", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--time-scale", "1e-300"],
+        &["perception", "--prefix", &prefix, "--source", "sim", "--time-scale", "1e-300"],
+        &["executor", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--time-scale", "1e-300"],
+        &["run", "--headless", "--prefix", &prefix, "--time-scale", "1e-300"],
+    ];
+    for args in runs {
+        let o = phim(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--time-scale 1e-300: must be from 0.01 to 100"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn an_executor_stopped_by_max_seconds_says_where_it_was() {
+    let prefix = format!("phim-test-max-seconds-{}", std::process::id());
+    let o = phim(&["executor", "--prefix", &prefix, "--scene", "scenes/paper/S2.txt", "--max-seconds", "0.5"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("stopping after --max-seconds 0.5: idle, plan 0"), "{}", stderr(&o));
+}

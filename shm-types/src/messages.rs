@@ -54,6 +54,18 @@ pub mod hold {
     pub const NO_TRAJECTORY: u32 = 4;
     /// A motion of the plan is out of the arm's reach.
     pub const UNREACHABLE: u32 = 5;
+
+    /// What a hold code means, for people ("" for none or an unknown code).
+    pub fn name(code: u32) -> &'static str {
+        match code {
+            NO_PLAN => "waiting for a plan",
+            STALE_PERCEPTION => "perception stale",
+            INVALID_MESSAGE => "a message was rejected",
+            NO_TRAJECTORY => "no trajectory",
+            UNREACHABLE => "failed",
+            _ => "",
+        }
+    }
 }
 
 /// `ExecutorStatus::state` codes.
@@ -63,6 +75,17 @@ pub mod state {
     pub const HOLDING: u32 = 2;
     pub const DONE: u32 = 3;
     pub const FAILED: u32 = 4;
+
+    /// A state code's name, as the recordings write it (an unknown code is "failed").
+    pub fn name(code: u32) -> &'static str {
+        match code {
+            IDLE => "idle",
+            EXECUTING => "executing",
+            HOLDING => "holding",
+            DONE => "done",
+            _ => "failed",
+        }
+    }
 }
 
 /// `ReplanRequest::reason` codes.

@@ -40,10 +40,12 @@ pub fn ipc_error(e: impl Debug) -> String {
 /// Checks a `--time-scale`: how many times faster than real time a pipeline runs (every
 /// process of it with the same value).
 pub fn check_time_scale(scale: f64) -> Result<(), String> {
-    if scale.is_finite() && scale > 0.0 && scale <= 100.0 {
+    // Below 0.01 (100 times slower than real time) a period at the slowest rate would no
+    // longer fit a timer.
+    if scale.is_finite() && (0.01..=100.0).contains(&scale) {
         Ok(())
     } else {
-        Err(format!("--time-scale {scale}: must be in (0, 100]"))
+        Err(format!("--time-scale {scale:?}: must be from 0.01 to 100"))
     }
 }
 
