@@ -76,9 +76,12 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TagPoses>, LogError> {
         if frame.count as usize >= MAX_TAGS {
             return Err(err(format!("more than {MAX_TAGS} tags in frame {seq}")));
         }
+        let small = |w: &str, what: &str| {
+            int(w).and_then(|v| u32::try_from(v).map_err(|_| err(format!("{what} {v} does not fit 32 bits"))))
+        };
         let tag = Tag {
-            id: int(words[2])? as u32,
-            role: int(words[3])? as u32,
+            id: small(words[2], "tag id")?,
+            role: small(words[3], "role")?,
             x: num(words[4])?,
             y: num(words[5])?,
             z: num(words[6])?,

@@ -60,6 +60,9 @@ fn a_log_round_trips_and_a_bad_one_says_where() {
     assert_eq!(e.to_string(), "run.log:1: `x` is not a number");
     let e = log::parse("2 0 -\n1 0 -\n", "run.log").unwrap_err();
     assert!(e.to_string().contains("out of order"), "{e}");
+    // An id that does not fit the wire's 32 bits is refused, not cut to another tag's.
+    let e = log::parse("1 0 4294967296 0 1.0 -0.3 0.1 0 1\n", "run.log").unwrap_err();
+    assert_eq!(e.to_string(), "run.log:1: tag id 4294967296 does not fit 32 bits");
 }
 
 #[test]

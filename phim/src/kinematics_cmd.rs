@@ -120,8 +120,9 @@ pub fn ik(args: &IkArgs) -> Result<bool, Failure> {
             }
         }),
     };
-    if !(args.budget.is_finite() && args.budget > 0.0) {
-        return Err(Failure(format!("--budget {} must be a positive number of ms", args.budget)));
+    // At most an hour: a Duration holds no more than 2^64 s, and no IK needs more.
+    if !(args.budget.is_finite() && args.budget > 0.0 && args.budget <= 3.6e6) {
+        return Err(Failure(format!("--budget {:?} must be a positive number of ms, at most 3600000", args.budget)));
     }
     let options = IkOptions {
         free_yaw: args.free_yaw,

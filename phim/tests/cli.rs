@@ -446,3 +446,10 @@ fn an_executor_stopped_by_max_seconds_says_where_it_was() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("stopping after --max-seconds 0.5: idle, plan 0"), "{}", stderr(&o));
 }
+
+#[test]
+fn an_ik_budget_too_large_for_a_timer_is_refused() {
+    let o = phim(&["ik", "--tip", "right_hand", "--pose", "0.7,-0.4,0.1,0,1,0,0", "--budget", "1e25"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--budget 1e25 must be a positive number of ms"), "{}", stderr(&o));
+}
