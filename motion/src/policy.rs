@@ -304,16 +304,24 @@ impl Policy {
         what: &str,
         out: &mut Vec<Segment>,
     ) -> Result<(Joints, Vector3<f64>), MotionError> {
+        // Where to stop when the arm stops following at `s` along: 2 cm before, at 1 cm
+        // at least; with a minimum (a grasp at the edge of reach, where the last
+        // centimetres matter) at the minimum, if the arm follows 5 mm past it.
+        let stop_at = |s: f64| {
+            if min > 0.0 {
+                (s - 0.005 >= min).then(|| (s - 0.02).max(min))
+            } else {
+                (s - 0.02 >= 0.01).then_some(s - 0.02)
+            }
+        };
         let mut tried = Vec::new();
         match self.tool_path(from, &[a, b], speed, flags, what, &mut tried) {
             Ok(q) => {
                 out.extend(tried);
                 Ok((q, b))
             }
-            Err(MotionError::Path { source, .. }) if source.at().is_some_and(|s| s - 0.005 >= min.max(0.01)) => {
-                // At the edge of reach (a grasp deep in the shelf) the last centimetres
-                // matter: the target a few millimetres deeper than planned is still grasped.
-                let s = (source.at().unwrap_or(0.0) - 0.02).max(min.max(0.01));
+            Err(MotionError::Path { source, .. }) if source.at().and_then(stop_at).is_some() => {
+                let s = source.at().and_then(stop_at).unwrap_or(0.0);
                 let shorter = a + (b - a).normalize() * s;
                 self.tool_path(from, &[a, shorter], speed, flags, what, out).map(|q| (q, shorter))
             }

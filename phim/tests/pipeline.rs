@@ -2,7 +2,9 @@
 //! its own: `phim run` end to end in both modes and under a disturbance, and the processes
 //! started one by one to kill the planner and the perception bridge mid-run and to feed
 //! the executor bad messages. Runs faster than real time (--time-scale) on the pipeline's
-//! own clock; every threshold below is in pipeline seconds.
+//! own clock; every threshold below is in pipeline seconds. One pipeline runs at a time
+//! (four processes each, at 4× real time, on a 2-core machine): run side by side they
+//! starve each other's perception and the holds that follow are not the ones tested.
 
 use iceoryx2::prelude::*;
 use shm_types::process;
@@ -13,6 +15,12 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 const SCALE: f64 = 4.0;
+
+/// Held for the whole of a test: one pipeline at a time.
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    static PIPELINE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    PIPELINE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -94,6 +102,7 @@ fn assert_within_limits(dir: &Path, rate: f64) {
 
 #[test]
 fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
+    let _pipeline = one_at_a_time();
     let (o, summary, dir) = phim_run("closed", &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
@@ -112,6 +121,7 @@ fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
 
 #[test]
 fn open_loop_retrieves_the_target_on_s2_without_replanning() {
+    let _pipeline = one_at_a_time();
     let (o, summary, dir) = phim_run("open", &["--mode", "open-loop"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
@@ -121,6 +131,7 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
 
 #[test]
 fn the_config_reaches_every_process() {
+    let _pipeline = one_at_a_time();
     // Half the URDF's joint speeds: a slower first run on a real robot.
     let test = "config";
     let dir = record_dir(test);
@@ -162,6 +173,7 @@ const DISTURB: [&str; 4] = ["--disturb-at", "16", "--disturb-offset", "0,0.04"];
 
 #[test]
 fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
+    let _pipeline = one_at_a_time();
     let (o, summary, dir) = phim_run("disturbed-closed", &DISTURB);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
@@ -182,6 +194,7 @@ fn replans_in(dir: &Path) -> Vec<(f64, f64)> {
 
 #[test]
 fn a_disturbance_in_open_loop_is_reported_and_not_replanned() {
+    let _pipeline = one_at_a_time();
     let (o, summary, dir) = phim_run("disturbed-open", &[&DISTURB[..], &["--mode", "open-loop"]].concat());
     // Whether the grasp, made where the plan expected the target, still catches a target
     // 4 cm away depends on how the fingers meet it: not asserted. The exit says which.
@@ -331,6 +344,7 @@ impl Watch {
 
 #[test]
 fn killing_the_planner_makes_the_executor_hold_until_a_planner_comes_back() {
+    let _pipeline = one_at_a_time();
     // Every object 4 cm toward the left wall 6 s into the first action: whatever that
     // action does, it ends far from what the plan expected, so the executor asks for a
     // new plan, and with no planner it holds.
@@ -355,6 +369,7 @@ fn killing_the_planner_makes_the_executor_hold_until_a_planner_comes_back() {
 
 #[test]
 fn killing_the_bridge_holds_the_arm_within_half_a_second() {
+    let _pipeline = one_at_a_time();
     let mut p = Pipeline::new("kill-bridge");
     let mut watch = Watch::new(&p.prefix);
     watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
@@ -374,6 +389,7 @@ fn killing_the_bridge_holds_the_arm_within_half_a_second() {
 
 #[test]
 fn bad_messages_are_rejected_counted_and_hold_the_arm() {
+    let _pipeline = one_at_a_time();
     let mut p = Pipeline::new("bad-messages");
     let mut watch = Watch::new(&p.prefix);
     watch.until(Duration::from_secs(30), |s| s.state == state::EXECUTING).expect("executing");
