@@ -115,7 +115,15 @@ pub struct PlannerNode {
     answered: Option<u64>,
     /// Messages dropped because they failed validation.
     pub rejected: usize,
+    /// Frames in a row that could not become a scene while a plan was due.
+    unplannable: usize,
 }
+
+/// After this many frames in a row that cannot become a scene (1 s of perception at
+/// 30 Hz: not one noisy frame, a world the planner cannot place, e.g. a toppled can),
+/// the node answers with a plan saying no plan was found, so that the executor fails
+/// with a reason instead of holding for a plan forever.
+pub const UNPLANNABLE_FRAMES: usize = 30;
 
 impl PlannerNode {
     pub fn new(template: Scene, config: Config, method: Method, seed: u64) -> PlannerNode {
@@ -130,6 +138,7 @@ impl PlannerNode {
             next_id: 1,
             answered: None,
             rejected: 0,
+            unplannable: 0,
         }
     }
 
@@ -181,19 +190,43 @@ impl PlannerNode {
         let scene = match scene_from_tags(&self.template, &tags, &self.config) {
             Ok(s) => s,
             Err(e) => {
-                // This frame cannot be planned on; wait for the next one, the request
-                // still to answer.
                 self.latest = None;
-                self.replan = request;
-                return Some(Err(e));
+                self.unplannable += 1;
+                if self.unplannable < UNPLANNABLE_FRAMES {
+                    // This frame cannot be planned on; wait for the next one, the request
+                    // still to answer.
+                    self.replan = request;
+                    return Some(Err(e));
+                }
+                self.unplannable = 0;
+                self.planned = true;
+                return Some(Ok(self.publish(&self.no_plan(), tags.seq, request)));
             }
         };
+        self.unplannable = 0;
         self.planned = true;
         let plan = match baselines::plan(self.method, &scene, &self.config, self.seed) {
             Ok(p) => p,
             Err(e) => return Some(Err(FrameError::Scene { seq: tags.seq, why: e.to_string() })),
         };
         Some(Ok(self.publish(&plan, tags.seq, request)))
+    }
+
+    /// A plan that says none was found.
+    fn no_plan(&self) -> Plan {
+        Plan {
+            method: self.method.name().into(),
+            scene: self.template.name.clone(),
+            seed: self.seed,
+            success: false,
+            actions: Vec::new(),
+            initial_in_region: 0,
+            iterations: 0,
+            nodes: 0,
+            stop: planner::plan::Stop::Exhausted,
+            expected_success: None,
+            planning_time_s: 0.0,
+        }
     }
 
     /// The wire form of `plan` under the next id, answering `request`.

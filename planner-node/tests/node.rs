@@ -132,3 +132,31 @@ fn the_planner_process_answers_a_frame_with_a_plan_over_iceoryx2() {
     assert!(plan.perception_seq >= 1 && plan.perception_seq <= seq);
     assert_same_plan(&plan, &scene, &config);
 }
+
+/// A world the planner cannot place (two cans in one spot, as a toppled can reads) is not
+/// waited on forever: after `UNPLANNABLE_FRAMES` such frames in a row the node answers the
+/// request with "no plan", which the executor turns into a failure with a reason.
+#[test]
+fn frames_that_never_become_a_scene_are_answered_with_no_plan() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
+    node.on_tags(&tags_of(&scene, 1, 10)).unwrap();
+    node.poll().unwrap().unwrap();
+    node.on_replan(&ReplanRequest { seq: 1, ..Default::default() }).unwrap();
+    let mut seq = 2;
+    let mut bad = |seq: u64| {
+        let mut f = tags_of(&scene, seq, seq * 33_000_000);
+        (f.tags[2].x, f.tags[2].y) = (f.tags[1].x, f.tags[1].y);
+        f
+    };
+    for _ in 1..planner_node::node::UNPLANNABLE_FRAMES {
+        node.on_tags(&bad(seq)).unwrap();
+        assert!(node.poll().unwrap().is_err(), "frame {seq}: still waiting for a frame it can place");
+        seq += 1;
+    }
+    node.on_tags(&bad(seq)).unwrap();
+    let answer = node.poll().unwrap().unwrap();
+    assert_eq!((answer.success, answer.count, answer.replan_seq), (0, 0, 1));
+    assert!(node.poll().is_none(), "answered once");
+}
