@@ -13,6 +13,11 @@ use world::scene::{Object, Scene};
 /// Where the objects are: (position, yaw) per object, the target first, in scene order.
 pub type Poses = Vec<(Vec2, f64)>;
 
+/// The objects' poses a push left.
+pub fn outcome_poses(outcome: &world::PushOutcome) -> Poses {
+    outcome.objects.iter().map(|o| (o.position, o.yaw)).collect()
+}
+
 /// The objects' poses as the scene gives them.
 pub fn scene_poses(scene: &Scene) -> Poses {
     scene.objects().map(|o| (o.position, o.yaw)).collect()

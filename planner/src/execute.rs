@@ -134,7 +134,7 @@ pub fn open_loop(
         let outcome = world
             .push(&waypoints, a.action.yaw, config.pusher.speed)
             .map_err(|source| PlanError::Push { action: k, source })?;
-        poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+        poses = actions::outcome_poses(&outcome);
         if !outcome.feasible {
             let left = actions::in_true_region(actual, &poses, config);
             return Ok(Execution { success: false, infeasibility: outcome.infeasibility, left_in_region: left });

@@ -196,7 +196,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                     children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
                     continue;
                 };
-                let poses = particles::poses_of(&outcome);
+                let poses = actions::outcome_poses(&outcome);
                 let after = actions::view(scene, &poses, tip, config);
                 let before_k = before[k].as_ref().expect("a particle simulated was alive");
                 let r = actions::reward(before_k, &after, action.radius);

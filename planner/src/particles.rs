@@ -17,7 +17,6 @@ use crate::mcts::PlanError;
 use crate::pusher::{SimSnapshot, SimWorld};
 use world::config::Config;
 use world::footprint::Vec2;
-use world::physics::PushOutcome;
 use world::Scene;
 
 /// One particle's state at a node.
@@ -38,11 +37,6 @@ pub fn root(scene: &Scene, config: &Config, world: &SimWorld, seed: u64) -> Resu
         out.push(Particle { state: Some(w.snapshot()), poses: crate::actions::scene_poses(&perturbed) });
     }
     Ok(out)
-}
-
-/// The poses an outcome leaves.
-pub fn poses_of(outcome: &PushOutcome) -> Poses {
-    outcome.objects.iter().map(|o| (o.position, o.yaw)).collect()
 }
 
 /// The divergence of one action in a particle from the same action in particle 0: the

@@ -145,7 +145,7 @@ impl<'a> Rollout<'a> {
             .world
             .try_action(&self.snapshot, action, self.config.pusher.speed)
             .map_err(|source| PlanError::Push { action: self.actions.len(), source })?;
-        let poses: Poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+        let poses: Poses = actions::outcome_poses(&outcome);
         let after = actions::view(self.scene, &poses, self.tip, self.config);
         Ok(Trial { outcome, snapshot, after })
     }
@@ -162,7 +162,7 @@ impl<'a> Rollout<'a> {
             objects: trial.outcome.objects.clone(),
             divergence: None,
         });
-        self.poses = trial.outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+        self.poses = actions::outcome_poses(&trial.outcome);
         self.snapshot = trial.snapshot;
         self.view = trial.after;
     }

@@ -55,7 +55,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             if !outcome.feasible {
                 continue;
             }
-            let poses: Poses = outcome.objects.iter().map(|o| (o.position, o.yaw)).collect();
+            let poses: Poses = actions::outcome_poses(&outcome);
             let clear = actions::view(scene, &poses, tip, config).in_region.is_empty();
             let id = nodes.len();
             nodes.push(Node {
