@@ -145,7 +145,7 @@ fn frames_that_never_become_a_scene_are_answered_with_no_plan() {
     node.poll().unwrap().unwrap();
     node.on_replan(&ReplanRequest { seq: 1, ..Default::default() }).unwrap();
     let mut seq = 2;
-    let mut bad = |seq: u64| {
+    let bad = |seq: u64| {
         let mut f = tags_of(&scene, seq, seq * 33_000_000);
         (f.tags[2].x, f.tags[2].y) = (f.tags[1].x, f.tags[1].y);
         f
