@@ -221,7 +221,26 @@ impl ShelfWorld {
             table_y: shelf.table_y,
         };
         world.place_pusher(scene.pusher.tip, scene.pusher.yaw);
+        world.settle_at_start();
         Ok(world)
+    }
+
+    /// Steps the world, nothing moving it, until every object and wall sleeps (at most
+    /// `physics.max_settle_time`): a world begins as a shelf that has stood still, its
+    /// objects sunk into their contacts and asleep. Without this a world just built holds
+    /// its objects still but awake, and they jitter on the table (some 5 mm/s, for half a
+    /// second) at the first step, which in a planning world comes as the arm arrives, while
+    /// the twin's objects have long settled: the same push then ends millimetres apart.
+    fn settle_at_start(&mut self) {
+        let max_steps = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
+        for _ in 0..max_steps {
+            let bodies = &self.physics.bodies;
+            let asleep = |h: RigidBodyHandle| bodies[h].is_sleeping();
+            if self.objects.iter().all(|o| asleep(o.handle)) && self.walls.iter().all(|w| asleep(w.handle)) {
+                break;
+            }
+            self.step();
+        }
     }
 
     /// Moves the pusher to a tip position and heading at once, without simulating the way
