@@ -78,15 +78,17 @@ impl ArmInWorld {
     }
 
     /// Runs `segments` through the world's physics at its time step, then lets the scene
-    /// settle: the outcome of executing them. An error when a joint move has no
-    /// trajectory (limits that cannot be met).
+    /// settle: the outcome of executing them. `phase` is where in a step each segment
+    /// begins ([`Sampler::with_phase`]; 0 for on a step). An error when a joint move has
+    /// no trajectory (limits that cannot be met).
     pub fn run(
         &mut self,
         world: &mut ShelfWorld,
         segments: &[Segment],
         limits: JointLimits,
+        phase: f64,
     ) -> Result<PushOutcome, otg::OtgError> {
-        let mut sampler = Sampler::new(segments, limits, world.dt());
+        let mut sampler = Sampler::new(segments, limits, world.dt()).with_phase(phase);
         let mut error = None;
         let outcome = world.drive(|w| match sampler.next_sample() {
             Ok(Some(sample)) => {

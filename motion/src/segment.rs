@@ -83,6 +83,8 @@ pub struct Sampler<'a> {
     segments: &'a [Segment],
     limits: JointLimits,
     dt: f64,
+    /// How far into a step (a fraction of `dt`) the motion's clock lags the steps'.
+    phase: f64,
     index: usize,
     cycle: u64,
     current: Option<Timed>,
@@ -108,7 +110,17 @@ pub struct Sample {
 
 impl<'a> Sampler<'a> {
     pub fn new(segments: &'a [Segment], limits: JointLimits, dt: f64) -> Sampler<'a> {
-        Sampler { segments, limits, dt, index: 0, cycle: 0, current: None }
+        Sampler { segments, limits, dt, phase: 0.0, index: 0, cycle: 0, current: None }
+    }
+
+    /// Samples each segment at `(k − phase)·dt` after its start instead of `k·dt`: a
+    /// motion that began `phase` of a step after a physics step did (clamped to [0, 1)).
+    /// Where a push ends can depend on that by millimetres (the arm meets a can a
+    /// fraction of a step earlier or later), and an executor's clock is not the
+    /// planner's physics clock: a planner samples it to tell such pushes apart.
+    pub fn with_phase(mut self, phase: f64) -> Sampler<'a> {
+        self.phase = if phase.is_finite() { phase.clamp(0.0, 1.0 - 1e-9) } else { 0.0 };
+        self
     }
 
     /// The next sample, None after the last segment's end; an error when a joint move has
@@ -127,7 +139,7 @@ impl<'a> Sampler<'a> {
                 self.cycle = 0;
             }
             self.cycle += 1;
-            let t = self.cycle as f64 * self.dt;
+            let t = (self.cycle as f64 - self.phase) * self.dt;
             let (duration, q) = match (self.current.as_ref().expect("set above"), segment) {
                 (Timed::Path(traj), Segment::Path { path, .. }) => {
                     let s = if t >= traj.duration - 1e-12 { path.length() } else { traj.at_time(t)[0].p };

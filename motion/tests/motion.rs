@@ -159,3 +159,36 @@ fn the_baxter_body_has_the_forearm_wrist_hand_and_gripper() {
         }
     }
 }
+
+/// A motion begun half a step late is sampled half a step behind, every sample, and
+/// still ends where it ends.
+#[test]
+fn a_phase_samples_the_same_motion_a_fraction_of_a_step_later() {
+    let policy = policy();
+    let start = policy.ready(-0.3).unwrap();
+    let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40]];
+    let (segments, _) = policy.push(&start, &waypoints, 0.0).unwrap();
+    let all = |dt: f64, phase: f64| {
+        let mut sampler = Sampler::new(&segments, policy.otg_limits(), dt).with_phase(phase);
+        std::iter::from_fn(move || sampler.next_sample().unwrap()).map(|s| s.q).collect::<Vec<_>>()
+    };
+    let dt = 0.01;
+    // Sampled at dt/2, sample 2k−1 lies at (k − ½)·dt of its segment; one segment at a
+    // time, so compare within the first (the joint move out of the shelf).
+    let fine = all(dt / 2.0, 0.0);
+    let late = all(dt, 0.5);
+    let on_step = all(dt, 0.0);
+    let first_len = {
+        let mut sampler = Sampler::new(&segments[..1], policy.otg_limits(), dt);
+        std::iter::from_fn(move || sampler.next_sample().unwrap()).count()
+    };
+    for k in 1..first_len - 1 {
+        let off = (late[k - 1] - fine[2 * k - 2]).amax();
+        assert!(off < 1e-12, "sample {k}: {off} rad from the motion at ({k} − ½)·dt");
+    }
+    assert!((late[3] - on_step[3]).amax() > 1e-6, "a phase moves the samples");
+    assert!((late.last().unwrap() - on_step.last().unwrap()).amax() < 1e-12, "and not the end");
+    // Out of range or not finite: clamped, never outside the step.
+    let nan = all(dt, f64::NAN);
+    assert_eq!(nan, on_step, "NaN is no phase");
+}

@@ -18,8 +18,9 @@
 //! scene as given, whose outcomes the plan expects and Π and the actions are read from,
 //! and copies perturbed by `planner.particle_noise`. An action's reward is its mean over
 //! the particles (0 where the push was infeasible); an action whose outcomes diverge by
-//! more than `planner.max_divergence` is *fragile* — where it leaves the objects is
-//! decided by less than the noise — and costs a plan as much as two actions, since the
+//! more than `planner.max_divergence`, or that is infeasible in a particle where it was
+//! not in the scene, is *fragile* — where it leaves the objects is decided by less than
+//! the noise — and costs a plan as much as two actions, since the
 //! executor will find the world elsewhere and replan. With no particles this is the
 //! paper's single-world search.
 //!
@@ -189,10 +190,14 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             let nominal = outcomes[0].as_ref().expect("particle 0 is simulated").0.clone();
             let mut children: Vec<Particle> = Vec::with_capacity(outcomes.len());
             let (mut reward_sum, mut divergence, mut cleared) = (0.0, 0.0_f64, 0);
+            // Particles the action made infeasible (a can dropped or toppled, a wall
+            // moved) while it was not in particle 0: what a millimetre decides.
+            let mut lost = 0;
             let mut nominal_reward = (0, 0, 0.0);
             let mut after0: Option<View> = None;
             for (k, result) in outcomes.into_iter().enumerate() {
                 let Some((outcome, state)) = result.filter(|(o, _)| o.feasible) else {
+                    lost += (k > 0 && nominal.feasible && parent.particles[k].state.is_some()) as usize;
                     children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
                     continue;
                 };
@@ -216,7 +221,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 }
                 children.push(Particle { state: Some(state), poses });
             }
-            let fragile = divergence > p.max_divergence;
+            let fragile = divergence > p.max_divergence || lost > 0;
             let cost = parent.cost + 1 + fragile as usize;
             let mut child = Node::new(Some(leaf), depth, children);
             child.action = Some(action);

@@ -1,7 +1,10 @@
 //! The worlds a search simulates every action in: the scene as given (particle 0, whose
 //! outcomes are the plan's expectations) and `planner.particles` copies of it with every
-//! object displaced by `planner.particle_noise` (seeded, drawn once per search, carried
-//! down the tree: a node holds each particle's state after the actions that lead to it).
+//! object displaced by `planner.particle_noise` and the arm's motions begun at another
+//! point within a physics step (seeded, drawn once per search, carried down the tree: a
+//! node holds each particle's state after the actions that lead to it). The executor's
+//! clock is not the planner's physics clock, and where within a step the arm meets a can
+//! moves where some pushes end by as much as a millimetre of noise does.
 //!
 //! Two things are read from them. How far apart the particles' outcomes of one action
 //! land — the *divergence*: each object's displacement by the action in a particle, less
@@ -33,7 +36,9 @@ pub fn root(scene: &Scene, config: &Config, world: &SimWorld, seed: u64) -> Resu
     let mut out = vec![Particle { state: Some(world.snapshot()), poses: crate::actions::scene_poses(scene) }];
     for k in 0..config.planner.particles {
         let perturbed = displace(scene, config, &noise, crate::experiment::mix(&[seed, 0x7061_7274, k as u64]));
-        let w = SimWorld::new(&perturbed, config)?;
+        let mut w = SimWorld::new(&perturbed, config)?;
+        let phase = crate::experiment::mix(&[seed, 0x7068_6173, k as u64]);
+        w.set_phase((phase >> 11) as f64 / (1u64 << 53) as f64);
         out.push(Particle { state: Some(w.snapshot()), poses: crate::actions::scene_poses(&perturbed) });
     }
     Ok(out)

@@ -22,6 +22,8 @@ struct Arm {
     q: Joints,
     /// Where the gripper waits outside the shelf: the grasp comes in from there.
     home: [f64; 2],
+    /// Where in a physics step the arm's motions begin (`motion::Sampler::with_phase`).
+    phase: f64,
 }
 
 /// A planning world.
@@ -35,6 +37,7 @@ pub struct SimWorld {
 pub struct SimSnapshot {
     world: Snapshot,
     q: Joints,
+    phase: f64,
 }
 
 /// Why the grasp would fail, and the obstacles its approach ran into (by id).
@@ -71,20 +74,30 @@ impl SimWorld {
                 let q = policy.ready(scene.pusher.tip[1]).map_err(|e| arm_error(e.to_string()))?;
                 world.park_pusher();
                 let body = ArmInWorld::add(&mut world, policy.chain.clone(), body, &q, false);
-                Some(Arm { policy, body, q, home: scene.pusher.tip })
+                Some(Arm { policy, body, q, home: scene.pusher.tip, phase: 0.0 })
             }
         };
         Ok(SimWorld { world, arm })
     }
 
     pub fn snapshot(&self) -> SimSnapshot {
-        SimSnapshot { world: self.world.snapshot(), q: self.arm.as_ref().map_or(Joints::zeros(), |a| a.q) }
+        let (q, phase) = self.arm.as_ref().map_or((Joints::zeros(), 0.0), |a| (a.q, a.phase));
+        SimSnapshot { world: self.world.snapshot(), q, phase }
+    }
+
+    /// Makes the arm's motions in this world begin `phase` of a physics step late (in
+    /// [0, 1); 0 by default; no effect on the stick). Kept in its snapshots.
+    pub fn set_phase(&mut self, phase: f64) {
+        if let Some(arm) = &mut self.arm {
+            arm.phase = phase;
+        }
     }
 
     pub fn restore(&mut self, s: &SimSnapshot) {
         self.world.restore(&s.world);
         if let Some(arm) = &mut self.arm {
             arm.q = s.q;
+            arm.phase = s.phase;
         }
     }
 
@@ -115,7 +128,7 @@ impl SimWorld {
             Ok(m) => m,
             Err(e) => return Ok(infeasible(&self.world, e.to_string())),
         };
-        let mut outcome = match arm.body.run(&mut self.world, &segments, arm.policy.otg_limits()) {
+        let mut outcome = match arm.body.run(&mut self.world, &segments, arm.policy.otg_limits(), arm.phase) {
             Ok(o) => o,
             Err(e) => return Ok(infeasible(&self.world, e.to_string())),
         };
@@ -145,7 +158,7 @@ impl SimWorld {
         self.restore(s);
         let before = self.world.object_poses();
         let arm = self.arm.as_mut().expect("checked above");
-        let outcome = match arm.body.run(&mut self.world, &segments[..close], arm.policy.otg_limits()) {
+        let outcome = match arm.body.run(&mut self.world, &segments[..close], arm.policy.otg_limits(), arm.phase) {
             Ok(o) => o,
             Err(e) => return fail(format!("the grasp's approach: {e}")),
         };
