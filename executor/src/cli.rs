@@ -2,13 +2,13 @@
 //! iceoryx2; a `JointCommand` per cycle, its status and replan requests out. The logic is
 //! `executor::control`; this file wires it to the services and paces it.
 
-use crate::control::Event;
+use crate::events::{Event, ReplanReason};
 use crate::pacing::Pacer;
 use crate::{Executor, ExecutorOptions, Mode};
 use robot::baxter::Side;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
-use shm_types::{arm, reason, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
+use shm_types::{arm, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -55,15 +55,14 @@ fn describe(e: &Event, executor: &Executor) -> String {
         Event::ActionDone { index, drift } => format!("action {} done, drift {:.1} cm", index + 1, drift * 100.0),
         Event::ReplanRequested { seq, reason: r, drift } => {
             let why = match r {
-                reason::DRIFT => "drift",
-                reason::PATH_NOT_CLEAR => "path not clear",
-                reason::NO_PLAN => "no plan",
-                _ => "operator",
+                ReplanReason::Drift => "drift",
+                ReplanReason::PathNotClear => "path not clear",
+                ReplanReason::NoPlan => "no plan",
             };
             format!("replan request {seq} ({why}, drift {:.1} cm)", drift * 100.0)
         }
         Event::GraspStarted => "grasping the target".into(),
-        Event::Holding { hold } => format!("holding (hold code {hold})"),
+        Event::Holding { hold } => format!("holding: {}", hold.name()),
         Event::Resumed => "resumed".into(),
         Event::Done => "done: target grasped and lifted".into(),
         Event::Failed => format!("failed: {}", executor.error.as_deref().unwrap_or("unknown")),
@@ -141,10 +140,10 @@ pub fn run(args: &Args) -> Result<bool, String> {
         if let Some(r) = out.replan {
             replan_pub.loan_uninit().map_err(ipc_error)?.write_payload(r).send().map_err(ipc_error)?;
         }
-        if cycle % status_every == 0 || out.event.is_some() {
+        if cycle.is_multiple_of(status_every) || !out.events.is_empty() {
             status_pub.loan_uninit().map_err(ipc_error)?.write_payload(out.status).send().map_err(ipc_error)?;
         }
-        if let Some(e) = &out.event {
+        for e in out.events.iter() {
             log(describe(e, &executor));
         }
         cycle += 1;

@@ -11,55 +11,19 @@
 //! not clear at the end. Nothing here allocates once the executor is built: messages are
 //! copied into buffers made at start-up, motions are prepared by the worker thread.
 
+use crate::events::{Event, Events, ReplanReason};
+use crate::hold::{self, Hold};
 use crate::options::{ExecutorOptions, Mode};
 use crate::worker::{Job, Prepared, Worker};
 use motion::segment::{path_parameter_limits, JointLimits};
 use motion::{JointPath, Policy, Segment};
-use otg::{Limits, Otg, Problem, State, Status, Synchronization};
+use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
 use shm_types::{
-    gripper, hold, mode, reason, role, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses,
-    WireError,
+    gripper, mode, role, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
 };
 use world::config::Config;
-use world::footprint::Footprint;
 use world::path_region::PathRegion;
 use world::scene::{Scene, Shape, Shelf};
-
-/// Something worth telling the operator, at most one per cycle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Event {
-    PlanAccepted {
-        id: u64,
-        actions: u32,
-    },
-    PlanIgnored {
-        id: u64,
-        replan_seq: u64,
-    },
-    /// The planner found no plan.
-    PlanFailed {
-        id: u64,
-    },
-    MotionReady {
-        actions: usize,
-    },
-    ActionDone {
-        index: usize,
-        drift: f64,
-    },
-    ReplanRequested {
-        seq: u64,
-        reason: u32,
-        drift: f64,
-    },
-    GraspStarted,
-    Holding {
-        hold: u32,
-    },
-    Resumed,
-    Done,
-    Failed,
-}
 
 /// One cycle's output.
 #[derive(Clone, Copy, Debug)]
@@ -68,7 +32,8 @@ pub struct Output {
     pub command: Option<JointCommand>,
     pub status: ExecutorStatus,
     pub replan: Option<ReplanRequest>,
-    pub event: Option<Event>,
+    /// Every event of the cycle, in order.
+    pub events: Events,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,7 +116,8 @@ pub struct Executor {
     /// Replans asked for because of drift or a blocked path (not the start's requests).
     replans: u32,
     max_drift: f64,
-    holding: Option<(u32, [State; 7])>,
+    /// Why the arm holds, and the rest it brakes to.
+    holding: Option<(Hold, [State; 7])>,
     command_seq: u64,
     /// Π's geometry for the end-of-plan check: the exact config, the shelf, the shapes.
     exact: Config,
@@ -199,7 +165,7 @@ impl Executor {
             phase: Phase::Start,
             worker,
             worker_busy: false,
-            plan: Box::new(empty_plan()),
+            plan: Box::new(Plan::empty(0, 0)),
             plan_id: None,
             had_plan: false,
             actions: Vec::new(),
@@ -309,14 +275,16 @@ impl Executor {
         [t.x, t.y]
     }
 
+    /// The wire's state and hold codes.
     fn status_code(&self) -> (u32, u32) {
+        let none = shm_types::hold::NONE;
         match (self.phase, self.holding) {
-            (Phase::Start, _) => (state::IDLE, hold::NONE),
-            (Phase::Done, _) => (state::DONE, hold::NONE),
-            (Phase::Failed, _) => (state::FAILED, hold::NONE),
-            (_, Some((code, _))) => (state::HOLDING, code),
-            (Phase::AwaitPlan | Phase::Preparing, None) => (state::HOLDING, hold::NO_PLAN),
-            _ => (state::EXECUTING, hold::NONE),
+            (Phase::Start, _) => (state::IDLE, none),
+            (Phase::Done, _) => (state::DONE, none),
+            (Phase::Failed, _) => (state::FAILED, none),
+            (_, Some((hold, _))) => (state::HOLDING, hold.code()),
+            (Phase::AwaitPlan | Phase::Preparing, None) => (state::HOLDING, Hold::NoPlan.code()),
+            _ => (state::EXECUTING, none),
         }
     }
 
@@ -329,8 +297,8 @@ impl Executor {
     }
 
     /// Asks for a new plan (or gives up after too many).
-    fn request_replan(&mut self, now: f64, why: u32, drift: f64) -> Option<Event> {
-        let replan = why == reason::DRIFT || why == reason::PATH_NOT_CLEAR;
+    fn request_replan(&mut self, now: f64, why: ReplanReason, drift: f64) -> Option<Event> {
+        let replan = why.is_replan();
         if replan && self.replans >= self.options.max_replans {
             self.phase = Phase::Failed;
             self.error = Some(format!("gave up after {} replans", self.replans));
@@ -341,8 +309,8 @@ impl Executor {
         self.request = ReplanRequest {
             seq: self.request.seq + 1,
             stamp_ns: (now * 1e9) as u64,
-            reason: why,
-            has_tip: (why != reason::NO_PLAN) as u32,
+            reason: why.code(),
+            has_tip: (why != ReplanReason::NoPlan) as u32,
             drift,
             plan_id: self.plan_id.unwrap_or(0),
             tip,
@@ -382,7 +350,7 @@ impl Executor {
             .tags()
             .iter()
             .filter(|t| t.role == role::OBSTACLE)
-            .filter(|t| region.holds(&footprint(self.shape_of(t.id), [t.x, t.y], t.yaw), rule))
+            .filter(|t| region.holds(&self.shape_of(t.id).footprint_at([t.x, t.y], t.yaw), rule))
             .count()
     }
 
@@ -410,27 +378,26 @@ impl Executor {
     }
 
     /// After action `k` settled: compare, then go on, replan or grasp.
-    fn after_action(&mut self, now: f64, k: usize) -> Option<Event> {
+    fn after_action(&mut self, now: f64, k: usize, events: &mut Events) {
         let drift = self.drift_after(k);
         self.max_drift = drift;
         let last = k + 1 >= self.plan.count as usize;
         if self.options.mode == Mode::ClosedLoop {
             if drift > self.options.drift_threshold {
-                return self.request_replan(now, reason::DRIFT, drift);
+                events.push(self.request_replan(now, ReplanReason::Drift, drift));
+                return;
             }
-            if last {
-                let blocking = self.obstacles_in_region();
-                if blocking > 0 {
-                    return self.request_replan(now, reason::PATH_NOT_CLEAR, drift);
-                }
+            if last && self.obstacles_in_region() > 0 {
+                events.push(self.request_replan(now, ReplanReason::PathNotClear, drift));
+                return;
             }
         }
+        events.push(Some(Event::ActionDone { index: k, drift }));
         if last {
-            self.start_grasp();
+            events.push(self.start_grasp());
         } else {
             self.phase = Phase::Moving { sequence: Sequence::Action(k + 1), waypoint: 0, dwell_until: None };
         }
-        Some(Event::ActionDone { index: k, drift })
     }
 
     fn waypoints(&self, sequence: Sequence) -> &[Segment] {
@@ -488,8 +455,28 @@ impl Executor {
         })
     }
 
-    /// One control cycle at time `now` (s, the executor's monotonic clock).
+    /// One control cycle at time `now` (s, the executor's monotonic clock): the worker's
+    /// results taken and its next job given, a plan asked for while none comes, the hold
+    /// decided, one step of the motion (or of the stop), then the settling after an
+    /// action, the status and the command.
     pub fn cycle(&mut self, now: f64) -> Output {
+        let mut events = Events::default();
+        events.push(self.exchange_with_worker());
+        let replan = self.ask_for_plan(now, &mut events);
+        self.decide_hold(now, &mut events);
+        let moving = matches!(self.phase, Phase::Moving { .. });
+        let finished = self.step_motion();
+        if moving && self.holding.is_none() && finished {
+            events.push(self.advance(now));
+        }
+        self.check_settled(now, &mut events);
+        let status = self.status(now);
+        let command = (self.phase != Phase::Start).then(|| self.command(now));
+        Output { command, status, replan, events }
+    }
+
+    /// Takes a result the worker finished, and gives it the job the phase needs.
+    fn exchange_with_worker(&mut self) -> Option<Event> {
         let mut event = None;
         if let Some(p) = self.worker.poll() {
             self.worker_busy = false;
@@ -503,57 +490,59 @@ impl Executor {
         if let Some(job) = job.filter(|_| !self.worker_busy) {
             self.worker_busy = self.worker.submit(job);
         }
+        event
+    }
 
-        // Ask for a plan while none comes: the first after a second without one.
-        let mut replan = None;
-        if self.phase == Phase::AwaitPlan {
-            if self.request.seq == 0 && !self.had_plan && self.request_sent_at.is_none() {
-                self.request_sent_at = Some(now);
-            } else if self.request_sent_at.is_none_or(|t| now - t >= self.options.request_every) {
-                if self.request.seq == 0 {
-                    event = self.request_replan(now, reason::NO_PLAN, 0.0).or(event);
-                }
-                self.request_sent_at = Some(now);
-                replan = (self.phase == Phase::AwaitPlan).then_some(self.request);
-            }
+    /// While a plan is awaited: the request to send this cycle, if any. The planner's
+    /// first plan is waited for a `request_every` before one is asked for; a request
+    /// unanswered is sent again every `request_every`.
+    fn ask_for_plan(&mut self, now: f64, events: &mut Events) -> Option<ReplanRequest> {
+        if self.phase != Phase::AwaitPlan {
+            return None;
         }
+        if self.request.seq == 0 && !self.had_plan && self.request_sent_at.is_none() {
+            self.request_sent_at = Some(now);
+            return None;
+        }
+        if self.request_sent_at.is_some_and(|t| now - t < self.options.request_every) {
+            return None;
+        }
+        if self.request.seq == 0 {
+            events.push(self.request_replan(now, ReplanReason::NoPlan, 0.0));
+        }
+        self.request_sent_at = Some(now);
+        (self.phase == Phase::AwaitPlan).then_some(self.request)
+    }
 
-        // May the arm move?
+    /// Starts, changes or ends the hold ([`hold::wanted`]); a new hold brakes to the
+    /// nearest rest.
+    fn decide_hold(&mut self, now: f64, events: &mut Events) {
         let stale = self.tags_at.is_none_or(|t| now - t > self.options.stale_after);
-        let hold_code = if now < self.invalid_until {
-            hold::INVALID_MESSAGE
-        } else if stale && matches!(self.phase, Phase::Moving { .. } | Phase::Settle { .. } | Phase::PreparingGrasp) {
-            hold::STALE_PERCEPTION
-        } else {
-            hold::NONE
-        };
-        let moving = matches!(self.phase, Phase::Moving { .. });
+        let among_objects = matches!(self.phase, Phase::Moving { .. } | Phase::Settle { .. } | Phase::PreparingGrasp);
         let waiting = matches!(self.phase, Phase::AwaitPlan | Phase::Preparing | Phase::PreparingGrasp);
-        let want_hold = if hold_code != hold::NONE {
-            Some(hold_code)
-        } else if waiting || self.phase == Phase::Failed {
-            Some(if self.phase == Phase::Failed { hold::UNREACHABLE } else { hold::NO_PLAN })
-        } else {
-            None
-        };
-        match (want_hold, self.holding) {
-            (Some(code), None) => {
-                self.holding = Some((code, self.stop_state()));
-                if code != hold::NO_PLAN {
-                    event = event.or(Some(Event::Holding { hold: code }));
+        let wanted =
+            hold::wanted(now < self.invalid_until, stale && among_objects, waiting, self.phase == Phase::Failed);
+        match (wanted, self.holding) {
+            (Some(hold), None) => {
+                self.holding = Some((hold, self.stop_state()));
+                if hold.announced() {
+                    events.push(Some(Event::Holding { hold }));
                 }
             }
-            (Some(code), Some((old, target))) if old != code => self.holding = Some((code, target)),
-            (None, Some((code, _))) => {
+            (Some(hold), Some((old, target))) if old != hold => self.holding = Some((hold, target)),
+            (None, Some((hold, _))) => {
                 self.holding = None;
-                if code != hold::NO_PLAN {
-                    event = event.or(Some(Event::Resumed));
+                if hold.announced() {
+                    events.push(Some(Event::Resumed));
                 }
             }
             _ => {}
         }
+    }
 
-        // This cycle's step: along the current segment, or to a stop.
+    /// This cycle's step: along the current segment, or to the hold's stop, or to rest.
+    /// True once the segment's end is reached.
+    fn step_motion(&mut self) -> bool {
         let segment = match self.phase {
             Phase::Moving { sequence: Sequence::Action(k), waypoint, .. } => {
                 self.actions.get(k).and_then(|a| a.get(waypoint))
@@ -564,7 +553,7 @@ impl Executor {
         if let Some(segment) = segment {
             self.gripper = if segment.open() { gripper::OPEN } else { gripper::CLOSED };
         }
-        let finished = match (segment, self.holding) {
+        match (segment, self.holding) {
             (Some(Segment::Path { path, .. }), holding) => {
                 let bounds = (&self.position_min, &self.position_max);
                 match follow_path(path, &mut self.path_otg, &mut self.path_state, holding.is_some(), bounds) {
@@ -574,7 +563,7 @@ impl Executor {
                     }
                     Err(_) => {
                         let stop = self.stop_state();
-                        self.holding = Some((hold::NO_TRAJECTORY, stop));
+                        self.holding = Some((Hold::NoTrajectory, stop));
                         false
                     }
                 }
@@ -588,25 +577,25 @@ impl Executor {
                 let here = self.rest_here();
                 self.step_toward(here, Synchronization::None)
             }
-        };
-
-        if moving && self.holding.is_none() && finished {
-            event = self.advance(now).or(event);
         }
-        if let Phase::Settle { action, since } = self.phase {
-            // As the planner settles: until every object is slower than the settling speed
-            // (seen over two frames after the action), at least `settle`, at most
-            // `max_settle`.
-            let until = since + self.options.settle;
-            let seen = self.tags_at.is_some_and(|t| t >= until);
-            let still = self.object_speed < self.settle_speed || now >= since + self.max_settle;
-            if now >= until && seen && still && self.holding.is_none() {
-                event = self.after_action(now, action).or(event);
-            }
-        }
+    }
 
+    /// After an action, as the planner settles: once every object is slower than the
+    /// settling speed (seen over two frames after the action), at least `settle`, at most
+    /// `max_settle`, the objects are compared with the plan.
+    fn check_settled(&mut self, now: f64, events: &mut Events) {
+        let Phase::Settle { action, since } = self.phase else { return };
+        let until = since + self.options.settle;
+        let seen = self.tags_at.is_some_and(|t| t >= until);
+        let still = self.object_speed < self.settle_speed || now >= since + self.max_settle;
+        if now >= until && seen && still && self.holding.is_none() {
+            self.after_action(now, action, events);
+        }
+    }
+
+    fn status(&self, now: f64) -> ExecutorStatus {
         let (code, hold_now) = self.status_code();
-        let status = ExecutorStatus {
+        ExecutorStatus {
             stamp_ns: (now * 1e9) as u64,
             plan_id: self.plan_id.unwrap_or(0),
             state: code,
@@ -616,22 +605,22 @@ impl Executor {
             replans: self.replans,
             rejected: self.rejected,
             max_drift: self.max_drift,
-        };
-        let command = (self.phase != Phase::Start).then(|| {
-            self.command_seq += 1;
-            JointCommand {
-                seq: self.command_seq,
-                stamp_ns: (now * 1e9) as u64,
-                arm: self.side,
-                mode: mode::POSITION,
-                gripper: self.gripper,
-                _reserved: 0,
-                positions: std::array::from_fn(|k| self.state[k].p),
-                velocities: std::array::from_fn(|k| self.state[k].v),
-                accelerations: std::array::from_fn(|k| self.state[k].a),
-            }
-        });
-        Output { command, status, replan, event }
+        }
+    }
+
+    fn command(&mut self, now: f64) -> JointCommand {
+        self.command_seq += 1;
+        JointCommand {
+            seq: self.command_seq,
+            stamp_ns: (now * 1e9) as u64,
+            arm: self.side,
+            mode: mode::POSITION,
+            gripper: self.gripper,
+            _reserved: 0,
+            positions: std::array::from_fn(|k| self.state[k].p),
+            velocities: std::array::from_fn(|k| self.state[k].v),
+            accelerations: std::array::from_fn(|k| self.state[k].a),
+        }
     }
 
     /// At rest where the arm is (a stop already made).
@@ -663,7 +652,7 @@ impl Executor {
                     self.state = out;
                 }
                 if self.holding.is_none() {
-                    self.holding = Some((hold::NO_TRAJECTORY, problem.target));
+                    self.holding = Some((Hold::NoTrajectory, problem.target));
                 }
                 false
             }
@@ -730,53 +719,4 @@ fn follow_path(
         State::new(q[k].clamp(bounds.0[k], bounds.1[k]), dq[k] * s.v, ddq[k] * s.v * s.v + dq[k] * s.a)
     });
     Ok((states, status == Status::Finished && !stop))
-}
-
-fn footprint(shape: Shape, center: [f64; 2], yaw: f64) -> Footprint {
-    match shape {
-        Shape::Cylinder { radius, .. } => Footprint::Circle { center, radius },
-        Shape::Box { size } => Footprint::Rect { center, half: [size[0] / 2.0, size[1] / 2.0], yaw },
-    }
-}
-
-fn empty_plan() -> Plan {
-    let action = shm_types::PlanAction {
-        waypoint_count: 0,
-        object_count: 0,
-        yaw: 0.0,
-        waypoints: [[0.0; 2]; shm_types::MAX_WAYPOINTS],
-        expected: [shm_types::ObjectPose::default(); shm_types::MAX_OBJECTS],
-    };
-    Plan { id: 0, perception_seq: 0, count: 0, success: 0, replan_seq: 0, actions: [action; shm_types::MAX_ACTIONS] }
-}
-
-/// Where a degree of freedom at `s` comes to rest when braked as fast as the limits allow:
-/// acceleration ramped to the decelerating peak, held, ramped back to zero. (The
-/// generator then plans the actual stop to this point; an estimate off by a little only
-/// makes the stop a little longer.)
-pub fn stopping_position(s: State, limits: &Limits) -> f64 {
-    let sign = if s.v != 0.0 { s.v.signum() } else { s.a.signum() };
-    if sign == 0.0 {
-        return s.p;
-    }
-    // Mirrored so that the motion is forward.
-    let (v, a, j, a_max) = (s.v * sign, s.a * sign, limits.j_max, limits.a_max.min(-limits.a_min));
-    let peak_squared = a * a / 2.0 + j * v;
-    if peak_squared < a * a || a < -a_max {
-        // Already braking harder than the profile would: ramping the acceleration back
-        // to zero at full jerk stops it near here.
-        let t = (-a).max(0.0) / j;
-        return s.p + sign * (v * t + a * t * t / 2.0 + j * t * t * t / 6.0).max(0.0);
-    }
-    let peak = peak_squared.sqrt().min(a_max);
-    let ramp_down = State::new(0.0, v, a).integrate((a + peak) / j, -j);
-    let cruise_time = if peak < a_max {
-        0.0
-    } else {
-        // The velocity left once the two ramps are accounted for, shed at -a_max.
-        (ramp_down.v - peak * peak / (2.0 * j)).max(0.0) / a_max
-    };
-    let cruised = ramp_down.integrate(cruise_time, 0.0);
-    let stopped = cruised.integrate(peak / j, j);
-    s.p + sign * stopped.p
 }

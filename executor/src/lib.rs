@@ -5,13 +5,18 @@
 //! - [`control`]: the per-cycle logic — following the motions (a sweep continuously at
 //!   push speed, braking along the path on a hold), holds, drift monitoring, replan
 //!   requests, the grasp;
+//! - [`events`] and [`hold`]: what it reports and why it holds;
 //! - [`options`]: its settings; `src/main.rs` is the `phim-executor` process.
 
 pub mod cli;
 pub mod control;
+pub mod events;
+pub mod hold;
 pub mod options;
 pub mod pacing;
 pub mod worker;
 
-pub use control::{Event, Executor, ExecutorError, Output};
+pub use control::{Executor, ExecutorError, Output};
+pub use events::{Event, Events, ReplanReason};
+pub use hold::Hold;
 pub use options::{ExecutorOptions, Mode};

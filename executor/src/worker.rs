@@ -50,7 +50,9 @@ fn prepare(policy: &Policy, job: &Job) -> Prepared {
             Prepared::Actions { plan_id: plan.id, result: Ok(actions) }
         }
         Job::Grasp { target, radius, home, from } => Prepared::Grasp {
-            result: policy.grasp(&Joints::from(*from), *home, *target, *radius).map_err(|e| e.to_string()),
+            result: policy
+                .grasp(&Joints::from(*from), *home, *target, *radius)
+                .map_err(|e| format!("the grasp of the target at ({:.3}, {:.3}): {e}", target[0], target[1])),
         },
     }
 }

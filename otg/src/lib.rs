@@ -35,10 +35,12 @@ pub mod roots;
 mod state;
 pub mod step1;
 pub mod step2;
+mod stop;
 mod trajectory;
 
 pub use error::OtgError;
 pub use online::{Otg, Status};
 pub use profile::Profile;
 pub use state::{Limits, State};
+pub use stop::stopping_position;
 pub use trajectory::{Problem, Synchronization, Trajectory};

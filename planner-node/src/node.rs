@@ -8,9 +8,7 @@
 
 use planner::baselines::{self, Method};
 use planner::plan::Plan;
-use shm_types::{
-    role, ObjectPose, PlanAction, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS,
-};
+use shm_types::{role, ObjectPose, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS};
 use world::config::Config;
 use world::scene::{reconcile, validate, Object, Scene, Shape};
 
@@ -64,21 +62,8 @@ pub fn scene_from_tags(template: &Scene, tags: &TagPoses, config: &Config) -> Re
 
 /// The wire form of a plan: at most 32 actions of 8 waypoints and 65 expected poses.
 pub fn to_wire(plan: &Plan, id: u64, perception_seq: u64) -> Box<shm_types::Plan> {
-    let empty = PlanAction {
-        waypoint_count: 0,
-        object_count: 0,
-        yaw: 0.0,
-        waypoints: [[0.0; 2]; MAX_WAYPOINTS],
-        expected: [ObjectPose::default(); MAX_OBJECTS],
-    };
-    let mut wire = Box::new(shm_types::Plan {
-        id,
-        perception_seq,
-        count: 0,
-        success: plan.success as u32,
-        replan_seq: 0,
-        actions: [empty; MAX_ACTIONS],
-    });
+    let mut wire = Box::new(shm_types::Plan::empty(id, perception_seq));
+    wire.success = plan.success as u32;
     let fits = plan.actions.len() <= MAX_ACTIONS
         && plan.actions.iter().all(|a| a.action.waypoints.len() <= MAX_WAYPOINTS && a.objects.len() <= MAX_OBJECTS);
     if !fits {

@@ -24,7 +24,7 @@ pub fn scene_poses(scene: &Scene) -> Poses {
 }
 
 fn footprint_at(o: &Object, pose: (Vec2, f64)) -> Footprint {
-    Object { position: pose.0, yaw: pose.1, ..o.clone() }.footprint()
+    o.shape.footprint_at(pose.0, pose.1)
 }
 
 /// Π and its obstacles in one state.

@@ -249,6 +249,24 @@ pub struct ReplanRequest {
     pub tip: [f64; 2],
 }
 
+impl PlanAction {
+    /// No waypoints, no expected poses.
+    pub const EMPTY: PlanAction = PlanAction {
+        waypoint_count: 0,
+        object_count: 0,
+        yaw: 0.0,
+        waypoints: [[0.0; 2]; MAX_WAYPOINTS],
+        expected: [ObjectPose { id: 0, _reserved: 0, x: 0.0, y: 0.0, yaw: 0.0 }; MAX_OBJECTS],
+    };
+}
+
+impl Plan {
+    /// A plan of no actions that is no plan (`success` 0).
+    pub fn empty(id: u64, perception_seq: u64) -> Plan {
+        Plan { id, perception_seq, count: 0, success: 0, replan_seq: 0, actions: [PlanAction::EMPTY; MAX_ACTIONS] }
+    }
+}
+
 impl TagPoses {
     /// An empty frame.
     pub fn empty(seq: u64, stamp_ns: u64) -> TagPoses {

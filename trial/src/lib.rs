@@ -10,14 +10,14 @@
 //! scene as given: open loop executes it as planned, closed loop sees the truth after
 //! each action.
 
-use executor::{Event, Executor, ExecutorOptions, Mode, Output};
+use executor::{Event, Executor, ExecutorOptions, Mode, Output, ReplanReason};
 use perception_bridge::tags_of;
 use planner::baselines::Method;
 use planner::execute::Noise;
 use planner_node::PlannerNode;
 use robot::baxter::Side;
 use serde::Serialize;
-use shm_types::{arm, reason, state};
+use shm_types::{arm, state};
 use sim::{Twin, TwinOptions};
 use world::{Config, Scene};
 
@@ -97,14 +97,14 @@ impl Run {
         let replans = self
             .events
             .iter()
-            .filter(|e| matches!(e, Event::ReplanRequested { reason, .. } if *reason != reason::NO_PLAN))
+            .filter(|e| matches!(e, Event::ReplanRequested { reason, .. } if reason.is_replan()))
             .count() as u32;
         let drift = self
             .events
             .iter()
             .filter_map(|e| match *e {
                 Event::ActionDone { drift, .. } => Some(drift),
-                Event::ReplanRequested { drift, reason, .. } if reason == reason::DRIFT => Some(drift),
+                Event::ReplanRequested { drift, reason: ReplanReason::Drift, .. } => Some(drift),
                 _ => None,
             })
             .collect();
@@ -152,7 +152,7 @@ pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String>
         let _ = executor.on_joint_state(now, &js);
         guard(false);
         let dark = setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
-        if k % frame_every == 0 && !dark {
+        if k.is_multiple_of(frame_every) && !dark {
             let tags = twin.ground_truth(k + 1);
             guard(true);
             let _ = executor.on_tags(now, &tags);
@@ -179,7 +179,7 @@ pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String>
         if let Some(c) = out.command {
             let _ = twin.command_at(&c, now);
         }
-        if let Some(e) = out.event {
+        for &e in out.events.iter() {
             events.push(e);
             times.push(now);
         }

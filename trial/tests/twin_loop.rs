@@ -2,7 +2,6 @@
 //! the target on S2; a disturbance makes closed loop replan and open loop miss.
 
 use executor::{Event, Mode};
-use shm_types::reason::NO_PLAN;
 use shm_types::state;
 use trial::{Run, Setup};
 
@@ -34,7 +33,7 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     let r = run(Mode::OpenLoop, 100.0, None, 120.0);
     assert!(r.retrieved, "events: {:?}", r.events);
     assert!(
-        !r.events.iter().any(|e| matches!(e, Event::ReplanRequested { reason, .. } if *reason != NO_PLAN)),
+        !r.events.iter().any(|e| matches!(e, Event::ReplanRequested { reason, .. } if reason.is_replan())),
         "{:?}",
         r.events
     );
@@ -51,7 +50,7 @@ fn replans_after(r: &Run, t: f64) -> Vec<f64> {
         .iter()
         .zip(&r.times)
         .filter_map(|(e, &at)| match e {
-            Event::ReplanRequested { drift, reason, .. } if at > t && *reason != NO_PLAN => Some(*drift),
+            Event::ReplanRequested { drift, reason, .. } if at > t && reason.is_replan() => Some(*drift),
             _ => None,
         })
         .collect()

@@ -106,6 +106,14 @@ pub struct PusherStart {
 }
 
 impl Shape {
+    /// The outline seen from above of this shape standing at `center`, turned by `yaw`.
+    pub fn footprint_at(&self, center: Vec2, yaw: f64) -> Footprint {
+        match *self {
+            Shape::Cylinder { radius, .. } => Footprint::Circle { center, radius },
+            Shape::Box { size } => Footprint::Rect { center, half: [size[0] / 2.0, size[1] / 2.0], yaw },
+        }
+    }
+
     pub fn height(&self) -> f64 {
         match *self {
             Shape::Cylinder { height, .. } => height,
@@ -130,12 +138,7 @@ impl Shape {
 impl Object {
     /// The outline seen from above.
     pub fn footprint(&self) -> Footprint {
-        match self.shape {
-            Shape::Cylinder { radius, .. } => Footprint::Circle { center: self.position, radius },
-            Shape::Box { size } => {
-                Footprint::Rect { center: self.position, half: [size[0] / 2.0, size[1] / 2.0], yaw: self.yaw }
-            }
-        }
+        self.shape.footprint_at(self.position, self.yaw)
     }
 }
 

@@ -1,0 +1,298 @@
+//! The executor's state machine, one transition per test: the executor driven directly
+//! on a clock of the test's (100 Hz, the worker inline), S2's shelf, perception a fixed
+//! frame of S2 (nothing moves the objects here: the plans' expectations decide the drift).
+
+use executor::{Event, Executor, ExecutorOptions, Hold, Mode, Output, ReplanReason};
+use robot::baxter::Side;
+use shm_types::{
+    arm, state, JointState, ObjectPose, Plan, PlanAction, ReplanRequest, TagPoses, MAX_ACTIONS, MAX_OBJECTS,
+    MAX_WAYPOINTS,
+};
+use std::path::PathBuf;
+use world::scene::{self, LoadOptions, Scene};
+use world::Config;
+
+const RATE: f64 = 100.0;
+/// A short sweep by the shelf's front, clear of S2's cans.
+const SWEEP: [[f64; 2]; 4] = [[0.65, -0.30], [0.65, -0.42], [0.78, -0.42], [0.78, -0.36]];
+
+struct Rig {
+    executor: Executor,
+    scene: Scene,
+    tags: TagPoses,
+    now: f64,
+    cycle: u64,
+    /// Every event so far, with its time.
+    events: Vec<(f64, Event)>,
+    /// Every replan request sent.
+    requests: Vec<ReplanRequest>,
+    last: Option<Output>,
+}
+
+impl Rig {
+    fn new(options: ExecutorOptions) -> Rig {
+        let config = Config::default();
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+        let scene = scene::load(&path, &config, LoadOptions::default()).unwrap().scene;
+        let policy = motion::Policy::baxter(Side::Right, &scene, &config).unwrap();
+        let ready = policy.ready(scene.pusher.tip[1]).unwrap();
+        let options = ExecutorOptions { rate: RATE, inline_worker: true, ..options };
+        let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).unwrap();
+        let js = JointState {
+            seq: 1,
+            stamp_ns: 0,
+            arm: arm::RIGHT,
+            _reserved: 0,
+            positions: ready.into(),
+            velocities: [0.0; 7],
+        };
+        executor.on_joint_state(0.0, &js).unwrap();
+        let tags = perception_bridge::tags_of(&scene, 1, 0);
+        Rig { executor, scene, tags, now: 0.0, cycle: 0, events: Vec::new(), requests: Vec::new(), last: None }
+    }
+
+    /// A rig given, after 0.1 s, the one-sweep plan 1 (see [`Rig::one_sweep`]).
+    fn with_plan(options: ExecutorOptions, moved: &[(u32, [f64; 2])]) -> Rig {
+        let mut rig = Rig::new(options);
+        rig.run(0.1, true);
+        let plan = rig.one_sweep(1, 0, moved);
+        assert_eq!(rig.plan(&plan), Some(Event::PlanAccepted { id: 1, actions: 1 }));
+        rig
+    }
+
+    /// Runs `seconds` of cycles, perception arriving at 30 Hz when `seeing`.
+    fn run(&mut self, seconds: f64, seeing: bool) {
+        let end = self.now + seconds;
+        while self.now < end {
+            if seeing && self.cycle.is_multiple_of(3) {
+                self.tags.seq += 1;
+                self.tags.stamp_ns = (self.now * 1e9) as u64;
+                self.executor.on_tags(self.now, &self.tags).unwrap();
+            }
+            let out = self.executor.cycle(self.now);
+            self.events.extend(out.events.iter().map(|&e| (self.now, e)));
+            self.requests.extend(out.replan);
+            self.last = Some(out);
+            self.cycle += 1;
+            self.now = self.cycle as f64 / RATE;
+        }
+    }
+
+    /// Runs until `until` holds of an event (at most `seconds`); the event's time.
+    fn run_until(&mut self, seconds: f64, until: impl Fn(&Event) -> bool) -> f64 {
+        let end = self.now + seconds;
+        let seen = self.events.len();
+        while self.now < end {
+            self.run(1.0 / RATE, true);
+            if let Some(&(t, _)) = self.events[seen..].iter().find(|(_, e)| until(e)) {
+                return t;
+            }
+        }
+        panic!("no such event in {seconds} s; events: {:?}", self.events);
+    }
+
+    fn plan(&mut self, plan: &Plan) -> Option<Event> {
+        let event = self.executor.on_plan(self.now, plan).unwrap();
+        self.events.extend(event.map(|e| (self.now, e)));
+        event
+    }
+
+    fn state(&self) -> u32 {
+        self.last.expect("a cycle ran").status.state
+    }
+
+    fn hold(&self) -> u32 {
+        self.last.expect("a cycle ran").status.hold
+    }
+
+    fn request_seq(&self) -> u64 {
+        self.events
+            .iter()
+            .rev()
+            .find_map(|(_, e)| match e {
+                Event::ReplanRequested { seq, .. } => Some(*seq),
+                _ => None,
+            })
+            .expect("a request was made")
+    }
+
+    /// A one-action plan (the sweep) expecting every object where the scene has it, but
+    /// `moved` (by id) shifted by `offset`.
+    fn one_sweep(&self, id: u64, replan_seq: u64, moved: &[(u32, [f64; 2])]) -> Plan {
+        let mut expected = [ObjectPose::default(); MAX_OBJECTS];
+        let objects: Vec<_> = self.scene.objects().collect();
+        for (slot, o) in expected.iter_mut().zip(&objects) {
+            let offset = moved.iter().find(|(m, _)| *m == o.id).map_or([0.0; 2], |(_, d)| *d);
+            *slot = ObjectPose {
+                id: o.id,
+                _reserved: 0,
+                x: o.position[0] + offset[0],
+                y: o.position[1] + offset[1],
+                yaw: o.yaw,
+            };
+        }
+        let mut waypoints = [[0.0; 2]; MAX_WAYPOINTS];
+        waypoints[..SWEEP.len()].copy_from_slice(&SWEEP);
+        let action = PlanAction {
+            waypoint_count: SWEEP.len() as u32,
+            object_count: objects.len() as u32,
+            yaw: 0.0,
+            waypoints,
+            expected,
+        };
+        let mut actions = [action; MAX_ACTIONS];
+        actions[1..].iter_mut().for_each(|a| a.waypoint_count = 0);
+        Plan { id, perception_seq: 1, count: 1, success: 1, replan_seq, actions }
+    }
+}
+
+fn options(mode: Mode) -> ExecutorOptions {
+    ExecutorOptions { mode, ..ExecutorOptions::default() }
+}
+
+#[test]
+fn only_the_plan_awaited_is_taken() {
+    let mut rig = Rig::new(options(Mode::ClosedLoop));
+    rig.run(0.1, true);
+    assert_eq!((rig.state(), rig.hold()), (state::HOLDING, shm_types::hold::NO_PLAN), "waits for a plan");
+    // An answer to a request never made.
+    let stale = rig.one_sweep(7, 5, &[]);
+    assert_eq!(rig.plan(&stale), Some(Event::PlanIgnored { id: 7, replan_seq: 5 }));
+    // The planner's first plan, unasked.
+    let first = rig.one_sweep(8, 0, &[]);
+    assert_eq!(rig.plan(&first), Some(Event::PlanAccepted { id: 8, actions: 1 }));
+    // Another unasked plan while this one is prepared and run.
+    let again = rig.one_sweep(9, 0, &[]);
+    assert_eq!(rig.plan(&again), Some(Event::PlanIgnored { id: 9, replan_seq: 0 }));
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { actions: 1 }));
+    assert_eq!(rig.last.unwrap().status.plan_id, 8);
+}
+
+#[test]
+fn without_a_plan_it_asks_for_one_and_again_until_answered() {
+    let mut rig = Rig::new(ExecutorOptions { request_every: 1.0, ..options(Mode::ClosedLoop) });
+    rig.run(3.5, true);
+    let requests: Vec<f64> = rig
+        .events
+        .iter()
+        .filter(|(_, e)| matches!(e, Event::ReplanRequested { reason: ReplanReason::NoPlan, .. }))
+        .map(|(t, _)| *t)
+        .collect();
+    assert_eq!(requests.len(), 1, "one request, re-sent (not re-made) every second: {requests:?}");
+    let sent: Vec<u64> = rig.requests.iter().map(|r| r.seq).collect();
+    assert_eq!(sent, [1, 1, 1], "sent at 1, 2 and 3 s");
+    assert!((requests[0] - 1.0).abs() < 0.02, "made after a second without a plan: {requests:?}");
+    let seq = rig.request_seq();
+    let answer = rig.one_sweep(3, seq, &[]);
+    assert_eq!(rig.plan(&answer), Some(Event::PlanAccepted { id: 3, actions: 1 }));
+}
+
+#[test]
+fn no_plan_from_the_planner_fails_with_the_reason() {
+    let mut rig = Rig::new(options(Mode::ClosedLoop));
+    rig.run(0.1, true);
+    let mut none = rig.one_sweep(4, 0, &[]);
+    (none.success, none.count) = (0, 0);
+    assert_eq!(rig.plan(&none), Some(Event::PlanFailed { id: 4 }));
+    rig.run(0.1, true);
+    assert_eq!(rig.state(), state::FAILED);
+    assert!(rig.executor.error.as_deref().unwrap().contains("no plan"), "{:?}", rig.executor.error);
+}
+
+#[test]
+fn drift_in_closed_loop_replans_until_max_replans_then_fails() {
+    // Obstacle 1 expected 5 cm from where perception sees it.
+    let off = [(1, [0.05, 0.0])];
+    let mut rig = Rig::with_plan(ExecutorOptions { max_replans: 1, ..options(Mode::ClosedLoop) }, &off);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { reason: ReplanReason::Drift, .. }));
+    let Some(&(_, Event::ReplanRequested { drift, .. })) = rig.events.last() else { unreachable!() };
+    assert!((drift - 0.05).abs() < 1e-6, "the drift is the offset: {drift}");
+    assert_eq!(rig.last.unwrap().status.replans, 1);
+    // The answer drifts the same way: that is one replan too many.
+    let answer = rig.one_sweep(2, rig.request_seq(), &off);
+    assert_eq!(rig.plan(&answer), Some(Event::PlanAccepted { id: 2, actions: 1 }));
+    rig.run_until(120.0, |e| *e == Event::Failed);
+    rig.run(0.05, true);
+    assert_eq!(rig.state(), state::FAILED);
+    assert_eq!(rig.executor.error.as_deref(), Some("gave up after 1 replans"));
+}
+
+#[test]
+fn drift_in_open_loop_is_reported_and_the_plan_goes_on() {
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[(2, [0.0, -0.06])]);
+    rig.run_until(120.0, |e| *e == Event::GraspStarted);
+    let done: Vec<_> = rig
+        .events
+        .iter()
+        .filter_map(|(_, e)| if let Event::ActionDone { drift, .. } = e { Some(*drift) } else { None })
+        .collect();
+    assert_eq!(done.len(), 1);
+    assert!((done[0] - 0.06).abs() < 1e-6, "drift reported: {done:?}");
+    assert!(!rig.events.iter().any(|(_, e)| matches!(e, Event::ReplanRequested { .. })), "never replans");
+}
+
+#[test]
+fn a_plan_done_with_obstacles_still_in_the_path_asks_for_another_in_closed_loop() {
+    // The sweep moves nothing here: S2's cans stay in Π, where the plan expected them.
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[]);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { reason: ReplanReason::PathNotClear, .. }));
+    assert!(!rig.events.iter().any(|(_, e)| *e == Event::GraspStarted), "no grasp through obstacles");
+    rig.run(0.05, true);
+    assert_eq!((rig.state(), rig.hold()), (state::HOLDING, shm_types::hold::NO_PLAN));
+    let sent = rig.requests.last().expect("the request went out");
+    assert_eq!((sent.reason, sent.has_tip, sent.plan_id), (shm_types::reason::PATH_NOT_CLEAR, 1, 1));
+}
+
+#[test]
+fn stale_perception_holds_the_arm_and_fresh_frames_resume_it() {
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[]);
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { .. }));
+    rig.run(2.0, true);
+    assert_eq!(rig.state(), state::EXECUTING);
+    // The camera goes dark for a second.
+    let dark_from = rig.now;
+    rig.run(1.0, false);
+    let held = rig.events.iter().find(|(_, e)| *e == Event::Holding { hold: Hold::StalePerception });
+    let held_at = held.expect("a stale-perception hold").0;
+    let stale_after = ExecutorOptions::default().stale_after;
+    assert!(held_at > dark_from + stale_after - 0.05 && held_at < dark_from + stale_after + 0.1, "held at {held_at}");
+    assert_eq!((rig.state(), rig.hold()), (state::HOLDING, shm_types::hold::STALE_PERCEPTION));
+    // Braked to rest.
+    let c = rig.last.unwrap().command.unwrap();
+    assert!(c.velocities.iter().all(|v| v.abs() < 1e-9), "at rest while holding: {:?}", c.velocities);
+    let back = rig.now;
+    let resumed = rig.run_until(1.0, |e| *e == Event::Resumed);
+    assert!(resumed - back < 0.05, "resumed {} s after the first fresh frame", resumed - back);
+    rig.run(0.1, true);
+    assert_eq!(rig.state(), state::EXECUTING);
+    rig.run_until(120.0, |e| matches!(e, Event::ActionDone { index: 0, .. }));
+}
+
+#[test]
+fn a_rejected_message_holds_for_invalid_hold_then_resumes() {
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[]);
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { .. }));
+    rig.run(1.0, true);
+    let mut bad = rig.tags;
+    bad.tags[0].x = f64::NAN;
+    let at = rig.now;
+    assert!(rig.executor.on_tags(at, &bad).is_err(), "a NaN pose is rejected");
+    rig.run(0.02, true);
+    assert_eq!(rig.events.last().map(|(_, e)| *e), Some(Event::Holding { hold: Hold::InvalidMessage }));
+    assert_eq!(rig.last.unwrap().status.rejected, 1);
+    let resumed = rig.run_until(1.0, |e| *e == Event::Resumed);
+    let hold = ExecutorOptions::default().invalid_hold;
+    assert!((resumed - (at + hold)).abs() < 0.02, "held {} s", resumed - at);
+}
+
+#[test]
+fn a_grasp_out_of_reach_fails_with_the_reason() {
+    // Open loop grasps where the plan left the target: 2 m into the shelf.
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[(0, [1.0, 0.0])]);
+    rig.run_until(120.0, |e| *e == Event::GraspStarted);
+    rig.run_until(10.0, |e| *e == Event::Failed);
+    rig.run(0.05, true);
+    assert_eq!(rig.state(), state::FAILED);
+    let error = rig.executor.error.clone().unwrap();
+    assert!(error.contains("grasp"), "names the grasp: {error}");
+}
