@@ -10,7 +10,7 @@ mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
 mod roles;
-mod run_cmd;
+mod run;
 mod scene_cmd;
 mod scene_set;
 mod svg;
@@ -67,13 +67,14 @@ enum Command {
     /// The live pipeline on the simulated twin: twin, perception, planner and executor as
     /// processes over iceoryx2, until the target is retrieved (exit 0) or not (exit 1).
     /// Every process reads the config given with `phim --config FILE run`.
-    Run(run_cmd::RunArgs),
+    Run(run::RunArgs),
     /// Plans executed by the executor in the twin, in one process on the twin's clock,
     /// closed and open loop: retrieved, replans, drift per action; deterministic.
     Trial(trial_cmd::TrialArgs),
 }
 
 /// Bad input or a failure to carry out the command: the message. Exits 2.
+#[derive(Debug)]
 pub struct Failure(pub String);
 
 impl<E: std::fmt::Display> From<E> for Failure {
@@ -114,7 +115,7 @@ fn main() -> ExitCode {
             Command::Ik(args) => kinematics_cmd::ik(args),
             Command::Bench(args) => bench_cmd::run(args, &config).map(|()| true),
             Command::Otg(args) => otg_cmd::run(args, &config).map(|()| true),
-            Command::Run(args) => run_cmd::run(args, &config),
+            Command::Run(args) => run::run(args, &config),
             Command::Trial(args) => trial_cmd::run(args, &config),
         }
     };

@@ -66,6 +66,14 @@ pub fn service<T: Message>(node: &Node, name: &str) -> Result<Service<T>, String
         .map_err(ipc_error)
 }
 
+pub type Subscriber<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
+
+/// A subscriber to the service `name` that holds up to `T::MAX_BUFFER` samples: a
+/// watcher's or a recorder's, which must miss nothing between two looks.
+pub fn subscriber<T: Message>(node: &Node, name: &str) -> Result<Subscriber<T>, String> {
+    service::<T>(node, name)?.subscriber_builder().buffer_size(T::MAX_BUFFER).create().map_err(ipc_error)
+}
+
 /// The exit of a process's `run`: 0, or 2 with the message on stderr.
 pub fn exit(program: &str, result: Result<(), String>) -> ExitCode {
     match result {

@@ -1,0 +1,299 @@
+//! `phim run`: the whole pipeline as child processes — the twin (`phim sim`), the
+//! perception bridge (`phim perception`), the planner (`phim planner`) and the executor
+//! (`phim executor`) — on one service prefix of their own, watched over iceoryx2.
+//!
+//! It shows what happens (plans, action k of n, drift, replans, holds), records the
+//! streams when asked, and stops every child at the end, on Ctrl-C, or when one of them
+//! dies: SIGTERM first (each child leaves iceoryx2 cleanly on it), SIGKILL after 3 s. The
+//! children are also told to die with it (PR_SET_PDEATHSIG), so a killed `phim run`
+//! leaves no orphans. It succeeds only when the twin shows the target grasped and lifted.
+//! Every child reads the one config this command was given (`phim --config FILE run`),
+//! written whole to a file it passes them as `--config` (with `--record`, `config.toml`
+//! of the recording).
+
+mod launch;
+mod record;
+mod watch;
+
+use crate::Failure;
+use indicatif::{ProgressBar, ProgressStyle};
+use launch::{Children, Shared, ROLES};
+use record::Record;
+use robot::baxter::Side;
+use serde_json::json;
+use shm_types::process::{self, ipc_error};
+use shm_types::services::Services;
+use shm_types::{ExecutorStatus, JointCommand, Plan, TagPoses};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use watch::{Ending, Watch};
+use world::scene::{self, LoadOptions};
+use world::Config;
+
+/// The scene `phim run` uses without --scene: the paper's S2, from this repository.
+pub const DEFAULT_SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The scene the twin simulates and the planner plans in (default: the paper's S2).
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// closed-loop: replan when objects drift from the plan (> 2 cm) or the path is not
+    /// clear; open-loop: execute the whole plan as planned.
+    #[arg(long, default_value = "closed-loop", value_parser = ["closed-loop", "open-loop"])]
+    pub mode: String,
+    /// Perception: `sim` (the twin's ground truth, with --sigma noise) or `replay FILE` (a
+    /// tag log, e.g. the tags.log of an earlier --record).
+    #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], default_value = "sim")]
+    pub perception: Vec<String>,
+    /// Planning method: phim, phis, phia, ooa, grtc-h.
+    #[arg(long, default_value = "phim")]
+    pub method: String,
+    /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
+    #[arg(long, default_value_t = 100.0)]
+    pub rate: f64,
+    /// Write tags.log, plans.json, joints.csv, status.csv, summary.json, config.toml and the
+    /// processes' logs into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
+    /// No progress bar: one plain line per event (for logs and CI).
+    #[arg(long)]
+    pub headless: bool,
+    /// Perception noise σ on x and y (m).
+    #[arg(long, default_value_t = 0.0)]
+    pub sigma: f64,
+    /// Run this many times faster than real time (every process's clock scaled).
+    #[arg(long, default_value_t = 1.0)]
+    pub time_scale: f64,
+    /// Give up after this much pipeline time (s).
+    #[arg(long, default_value_t = 300.0)]
+    pub max_seconds: f64,
+    /// Service name prefix; default: one of its own per run (phim-run-PID).
+    #[arg(long)]
+    pub prefix: Option<String>,
+    /// At this pipeline time (s), the twin moves every object by --disturb-offset (tests).
+    #[arg(long)]
+    pub disturb_at: Option<f64>,
+    #[arg(long, default_value = "0,-0.06", value_name = "DX,DY", allow_hyphen_values = true)]
+    pub disturb_offset: String,
+    /// Seed of the planner and of the perception noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Removes a file when dropped.
+struct RemoveOnDrop(PathBuf);
+
+impl Drop for RemoveOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// The streams `phim run` watches (and records).
+struct Streams {
+    status: process::Subscriber<ExecutorStatus>,
+    plan: process::Subscriber<Plan>,
+    tags: process::Subscriber<TagPoses>,
+    truth: process::Subscriber<TagPoses>,
+    command: process::Subscriber<JointCommand>,
+}
+
+impl Streams {
+    fn open(node: &process::Node, services: &Services) -> Result<Streams, Failure> {
+        Ok(Streams {
+            status: process::subscriber(node, &services.executor_status)?,
+            plan: process::subscriber(node, &services.plan)?,
+            tags: process::subscriber(node, &services.tag_poses)?,
+            truth: process::subscriber(node, &services.ground_truth)?,
+            command: process::subscriber(node, &services.joint_command)?,
+        })
+    }
+}
+
+/// Prints a line above the progress bar, or plainly without one.
+struct Say {
+    bar: ProgressBar,
+    plain: bool,
+}
+
+impl Say {
+    fn line(&self, line: String) {
+        if self.plain {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
+    }
+}
+
+pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
+    process::check_time_scale(args.time_scale).map_err(Failure)?;
+    if !(args.max_seconds.is_finite() && args.max_seconds > 0.0) {
+        return Err(Failure("--max-seconds must be positive".into()));
+    }
+    let scene_path = args.scene.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_SCENE));
+    if !scene_path.exists() {
+        return Err(Failure(format!("{}: no such scene file (give one with --scene)", scene_path.display())));
+    }
+    let scene = scene::load(&scene_path, config, LoadOptions::default())?.scene;
+    let prefix = args.prefix.clone().unwrap_or_else(|| format!("phim-run-{}", std::process::id()));
+    // The arm starts level in front of the shelf, across from the pusher's start.
+    let ready = motion::Policy::baxter(Side::Right, &scene, config)?.ready(scene.pusher.tip[1])?;
+
+    let bar = if args.headless { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
+    bar.set_style(ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"));
+    // Without a terminal the bar is hidden, and so would be what it prints: plain lines then.
+    let say = Say { plain: args.headless || bar.is_hidden(), bar: bar.clone() };
+    let mut record = args.record.as_deref().map(Record::create).transpose()?;
+    let logs = args.record.as_ref().map(|d| d.join("logs"));
+    if let Some(l) = &logs {
+        std::fs::create_dir_all(l)?;
+    }
+    // One config for every process: the one this command was given, written whole into
+    // the recording (or beside the shared memory, removed at the end).
+    let config_path = match &args.record {
+        Some(dir) => dir.join("config.toml"),
+        None => std::env::temp_dir().join(format!("{prefix}.config.toml")),
+    };
+    std::fs::write(&config_path, config.to_toml())?;
+    let _remove_config = args.record.is_none().then(|| RemoveOnDrop(config_path.clone()));
+    let shared = Shared { prefix: &prefix, config: &config_path, scene: &scene_path, joints: ready.as_slice() };
+    let arguments = launch::arguments(args, &shared)?;
+
+    let node = process::node()?;
+    let streams = Streams::open(&node, &Services::with_prefix(&prefix))?;
+    let scaled = if args.time_scale != 1.0 { format!(", {}× real time", args.time_scale) } else { String::new() };
+    say.line(format!(
+        "phim run: {} on {}, {}, perception {}, {} Hz{scaled} (services {prefix}/…)",
+        args.method,
+        scene.name,
+        args.mode,
+        args.perception.join(" "),
+        args.rate,
+    ));
+    let mut children = Children { children: Vec::new() };
+    for (role, role_args) in ROLES.iter().zip(&arguments) {
+        children.children.push((role, launch::spawn(role, role_args, logs.as_deref(), &bar)?));
+    }
+    bar.enable_steady_tick(Duration::from_millis(120));
+
+    let started = Instant::now();
+    let mut watch = Watch::default();
+    let ending = watch_until_the_end(args, &node, &streams, &mut children, &mut watch, &mut record, &say, started)?;
+    // Let the last ground truth in before the twin stops.
+    std::thread::sleep(Duration::from_millis(50));
+    while let Ok(Some(t)) = streams.truth.receive() {
+        watch.on_truth(&t);
+    }
+    children.stop(Duration::from_secs(3));
+    // A child that had to be killed left its iceoryx2 resources behind: clean them.
+    if let Ok(n) = process::remove_dead_nodes().map_err(|e| say.line(format!("cleaning up: {e}"))) {
+        if n > 0 {
+            say.line(format!("removed what {n} killed processes left in shared memory"));
+        }
+    }
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64() * args.time_scale;
+    report(args, &scene.name, &prefix, &watch, &ending, seconds, record, &say)
+}
+
+/// The last line, `summary.json` and the run's result: retrieved or not, or an error
+/// when interrupted.
+#[allow(clippy::too_many_arguments)]
+fn report(
+    args: &RunArgs,
+    scene: &str,
+    prefix: &str,
+    watch: &Watch,
+    ending: &Ending,
+    seconds: f64,
+    record: Option<Record>,
+    say: &Say,
+) -> Result<bool, Failure> {
+    let last = watch.last.unwrap_or_default();
+    let (outcome, retrieved) = watch::outcome(ending, &last, watch.lift);
+    say.line(format!(
+        "{outcome}: {seconds:.1} s, {} plans, {} replans, last drift {:.1} cm, {} holds, {} messages rejected",
+        watch.plans,
+        last.replans,
+        last.max_drift * 100.0,
+        watch.holds,
+        last.rejected
+    ));
+    let summary = json!({
+        "retrieved": retrieved, "outcome": outcome, "seconds": seconds, "mode": args.mode,
+        "method": args.method, "scene": scene, "plans": watch.plans, "replans": last.replans,
+        "max_drift": last.max_drift, "rejected": last.rejected, "holds": watch.holds,
+        "target_lift": watch.lift, "rate": args.rate, "time_scale": args.time_scale, "prefix": prefix,
+    });
+    if let Some(r) = record {
+        r.finish(&summary)?;
+        say.line(format!("recorded into {}", args.record.as_ref().map_or(String::new(), |d| d.display().to_string())));
+    }
+    if ending.interrupted {
+        return Err(Failure("interrupted".into()));
+    }
+    Ok(retrieved)
+}
+
+/// Watches the streams until the executor exits, another child dies, a signal comes or
+/// `--max-seconds` of pipeline time pass.
+#[allow(clippy::too_many_arguments)]
+fn watch_until_the_end(
+    args: &RunArgs,
+    node: &process::Node,
+    streams: &Streams,
+    children: &mut Children,
+    watch: &mut Watch,
+    record: &mut Option<Record>,
+    say: &Say,
+    started: Instant,
+) -> Result<Ending, Failure> {
+    let mut ending = Ending::default();
+    loop {
+        if node.wait(Duration::from_millis(5)).is_err() {
+            ending.interrupted = true;
+            return Ok(ending);
+        }
+        while let Some(p) = streams.plan.receive().map_err(ipc_error)? {
+            if p.validate().is_ok() {
+                say.line(watch.on_plan(&p));
+                if let Some(r) = record.as_mut() {
+                    r.plan(&p);
+                }
+            }
+        }
+        while let Some(t) = streams.tags.receive().map_err(ipc_error)? {
+            record.as_mut().map(|r| r.frame(&t)).transpose()?;
+        }
+        while let Some(t) = streams.truth.receive().map_err(ipc_error)? {
+            watch.on_truth(&t);
+        }
+        while let Some(c) = streams.command.receive().map_err(ipc_error)? {
+            record.as_mut().map(|r| r.command(&c)).transpose()?;
+        }
+        while let Some(s) = streams.status.receive().map_err(ipc_error)? {
+            record.as_mut().map(|r| r.status(&s)).transpose()?;
+            let (lines, message) = watch.on_status(&s);
+            lines.into_iter().for_each(|l| say.line(l));
+            say.bar.set_message(message);
+        }
+        for (role, child) in &mut children.children {
+            if let Ok(Some(code)) = child.try_wait() {
+                if *role == "executor" {
+                    ending.executor = Some((code.success(), code.to_string()));
+                } else if ending.died.is_none() {
+                    ending.died = Some((role, code.to_string()));
+                }
+            }
+        }
+        if ending.executor.is_some() || ending.died.is_some() {
+            return Ok(ending);
+        }
+        if started.elapsed().as_secs_f64() * args.time_scale > args.max_seconds {
+            say.line(format!("phim run: no result after {} s of pipeline time; stopping", args.max_seconds));
+            return Ok(ending);
+        }
+    }
+}
