@@ -296,3 +296,61 @@ fn a_grasp_out_of_reach_fails_with_the_reason() {
     let error = rig.executor.error.clone().unwrap();
     assert!(error.contains("grasp"), "names the grasp: {error}");
 }
+
+/// Plans that pass validation but make no sense — waypoints anywhere within the wire's
+/// 10 m, any number of them, expected poses anywhere — and frames the same: the
+/// executor takes or refuses them, fails with a reason where it must, never panics.
+#[test]
+fn nonsense_that_passes_validation_never_panics_the_executor() {
+    use fuzz_input::{cases, no_panic, Mutator};
+    let coordinate = |m: &mut Mutator| (m.below(20_001) as f64 - 10_000.0) / 1000.0;
+    let accepted = no_panic(
+        41,
+        cases(150),
+        |m| {
+            let mut rig_plan = Plan::empty(1, 1);
+            rig_plan.success = 1;
+            rig_plan.count = 1 + m.below(3) as u32;
+            for a in rig_plan.actions.iter_mut().take(rig_plan.count as usize) {
+                a.waypoint_count = m.below(MAX_WAYPOINTS + 1) as u32;
+                a.object_count = m.below(MAX_OBJECTS + 1) as u32;
+                a.yaw = coordinate(m);
+                for w in a.waypoints.iter_mut() {
+                    // Mostly near the shelf, sometimes anywhere.
+                    *w = if m.below(3) == 0 {
+                        [coordinate(m), coordinate(m)]
+                    } else {
+                        [0.6 + m.below(600) as f64 / 1000.0, -0.6 + m.below(600) as f64 / 1000.0]
+                    };
+                }
+                for (k, e) in a.expected.iter_mut().enumerate() {
+                    *e = ObjectPose {
+                        id: k as u32,
+                        _reserved: 0,
+                        x: coordinate(m),
+                        y: coordinate(m),
+                        yaw: coordinate(m),
+                    };
+                }
+            }
+            let mode = if m.below(2) == 0 { Mode::ClosedLoop } else { Mode::OpenLoop };
+            (Box::new(rig_plan), mode, m.next_u64())
+        },
+        |(plan, mode, seed)| {
+            assert!(plan.validate().is_ok(), "the generator makes valid plans");
+            let mut rig = Rig::new(options(*mode));
+            rig.run(0.05, true);
+            rig.plan(plan);
+            // Frames that move about too: the target anywhere on the wire's range.
+            let mut m = Mutator::new(*seed);
+            for _ in 0..20 {
+                rig.tags.tags[0].x = coordinate(&mut m);
+                rig.run(0.1, true);
+            }
+            let state = rig.state();
+            assert!(state != state::FAILED || rig.executor.error.is_some(), "a failure says why");
+            state != state::FAILED
+        },
+    );
+    eprintln!("{accepted} of the plans still running after 2 s");
+}

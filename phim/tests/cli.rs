@@ -453,3 +453,83 @@ fn an_ik_budget_too_large_for_a_timer_is_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--budget 1e25 must be a positive number of ms"), "{}", stderr(&o));
 }
+
+/// Every numeric option of the quick commands, given each number that breaks parsers and
+/// arithmetic: exit 0 (a value that is fine), 1 (a result that is no: unreachable) or 2
+/// with a message naming the option or the value — never a panic (101), never silence.
+#[test]
+fn nasty_numbers_in_any_numeric_option_exit_cleanly_with_a_message() {
+    const NUMBERS: [&str; fuzz_input::NASTY.len()] = fuzz_input::NASTY;
+    let pose = "0.7,-0.4,0.1,0,1,0,0";
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["scene", "--random", "--obstacles"], "obstacles"),
+        (vec!["scene", "--random", "--seed"], "seed"),
+        (vec!["scene", "--random", "--min-gap"], "min-gap"),
+        (vec!["scene", "--random", "--in-path"], "in-path"),
+        (vec!["ph", "scenes/paper/S2.txt", "--nu"], "nu"),
+        (vec!["ph", "scenes/paper/S2.txt", "--h"], "h"),
+        (vec!["ik", "--tip", "right_hand", "--pose", pose, "--budget"], "budget"),
+        (vec!["ik", "--tip", "right_hand", "--pose", pose, "--tool"], "tool"),
+        (vec!["otg", "--from", "0,0,0", "--to", "1,0,0", "--limits", "1,1,1", "--dt"], "dt"),
+    ];
+    for (argv, option) in &cases {
+        for n in NUMBERS {
+            // `--flag=value`, as a negative value must be written.
+            let mut args = argv.clone();
+            let flag = args.pop().unwrap();
+            let value = format!("{flag}={n}");
+            args.push(&value);
+            let o = phim(&args);
+            let code = o.status.code();
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(matches!(code, Some(0..=2)), "phim {}: exit {code:?}\n{stderr}", args.join(" "));
+            if code == Some(2) {
+                assert!(
+                    stderr.contains(option)
+                        || stderr.contains(&option.replace('-', "_"))
+                        || (!n.is_empty() && stderr.contains(n)),
+                    "phim {}: the message names --{option} or {n:?}:\n{stderr}",
+                    args.join(" ")
+                );
+            }
+        }
+    }
+    // Components of a list option too: a pose, joints, states.
+    for n in NUMBERS {
+        for args in [
+            vec![
+                "ik".to_string(),
+                "--tip".into(),
+                "right_hand".into(),
+                "--pose".into(),
+                format!("0.7,{n},0.1,0,1,0,0"),
+            ],
+            vec!["fk".to_string(), "--tip".into(), "right_hand".into(), "--joints".into(), format!("0,0,{n},0,0,0,0")],
+            vec![
+                "otg".to_string(),
+                "--from".into(),
+                format!("0,{n},0"),
+                "--to".into(),
+                "1,0,0".into(),
+                "--limits".into(),
+                "1,1,1".into(),
+            ],
+            vec![
+                "otg".to_string(),
+                "--from".into(),
+                "0,0,0".into(),
+                "--to".into(),
+                "1,0,0".into(),
+                "--limits".into(),
+                format!("1,{n},1"),
+            ],
+        ] {
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = phim(&args);
+            let code = o.status.code();
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(matches!(code, Some(0..=2)), "phim {}: exit {code:?}\n{stderr}", args.join(" "));
+            assert!(code != Some(2) || !stderr.trim().is_empty(), "phim {}: exit 2 says why", args.join(" "));
+        }
+    }
+}
