@@ -119,8 +119,8 @@ pub struct Executor {
     /// Why the arm holds, and the rest it brakes to.
     holding: Option<(Hold, [State; 7])>,
     command_seq: u64,
-    /// Π's geometry for the end-of-plan check: the exact config, the shelf, the shapes.
-    exact: Config,
+    /// Π's geometry for the end-of-plan check: the config, the shelf, the shapes.
+    config: Config,
     shelf: Shelf,
     shapes: Vec<(u32, Shape)>,
     default_shape: Shape,
@@ -143,8 +143,6 @@ impl Executor {
             return Err(ExecutorError::Rate(options.rate));
         }
         let JointLimits { limits, position_min, position_max } = policy.otg_limits();
-        let mut exact = config.clone();
-        exact.planner.robust_margin = 0.0;
         let chain = policy.chain.clone();
         let home = policy.home(scene.pusher.tip[1]);
         let worker = if options.inline_worker {
@@ -189,7 +187,7 @@ impl Executor {
             shelf: scene.shelf.clone(),
             shapes: scene.objects().map(|o| (o.id, o.shape)).collect(),
             default_shape: Shape::default_cylinder(&config.objects),
-            exact,
+            config: config.clone(),
             chain,
             error: None,
         })
@@ -344,8 +342,8 @@ impl Executor {
     fn obstacles_in_region(&self) -> usize {
         let Some(target) = self.target_tag() else { return 0 };
         let tip = if self.plan.count > 0 { self.plan.actions[0].waypoints[0] } else { self.tip() };
-        let region = PathRegion::new([target.x, target.y], tip, &self.shelf, &self.exact);
-        let rule = self.exact.planner.path_membership;
+        let region = PathRegion::exact([target.x, target.y], tip, &self.shelf, &self.config);
+        let rule = self.config.planner.path_membership;
         self.tags
             .tags()
             .iter()

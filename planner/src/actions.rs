@@ -132,18 +132,16 @@ impl View {
 
 /// Obstacles in the true Π (no robust margin): how success is judged.
 pub fn in_true_region(scene: &Scene, poses: &[(Vec2, f64)], config: &Config) -> usize {
-    let mut exact = config.clone();
-    exact.planner.robust_margin = 0.0;
-    view(scene, poses, scene.pusher.tip, &exact).in_region.len()
+    let region = PathRegion::exact(poses[0].0, scene.pusher.tip, &scene.shelf, config);
+    let rule = config.planner.path_membership;
+    scene.obstacles.iter().zip(&poses[1..]).filter(|&(o, &pose)| region.holds(&footprint_at(o, pose), rule)).count()
 }
 
 /// How far the obstacles stand clear of the true Π (no robust margin): the smallest gap
 /// between an obstacle's footprint and Π (negative: one is in it). The slack a plan
 /// leaves against objects that are not quite where it thought.
 pub fn true_clearance(scene: &Scene, poses: &[(Vec2, f64)], config: &Config) -> f64 {
-    let mut exact = config.clone();
-    exact.planner.robust_margin = 0.0;
-    let region = PathRegion::new(poses[0].0, scene.pusher.tip, &scene.shelf, &exact).footprint();
+    let region = PathRegion::exact(poses[0].0, scene.pusher.tip, &scene.shelf, config).footprint();
     scene
         .obstacles
         .iter()

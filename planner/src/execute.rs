@@ -133,7 +133,7 @@ pub fn open_loop(
         }
         let outcome = world
             .push(&waypoints, a.action.yaw, config.pusher.speed)
-            .map_err(|source| PlanError::Push { action: k, source })?;
+            .map_err(|source| PlanError::Replay { step: k, source })?;
         poses = actions::outcome_poses(&outcome);
         if !outcome.feasible {
             let left = actions::in_true_region(actual, &poses, config);

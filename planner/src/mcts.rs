@@ -48,8 +48,14 @@ use world::Scene;
 pub enum PlanError {
     #[error(transparent)]
     World(#[from] WorldError),
-    #[error("action {action}: {source}")]
-    Push { action: usize, source: PushError },
+    /// A push the search tried could not be simulated: the one that would have been
+    /// action `step` (from 0) of the plan.
+    #[error("the push tried as action {} of the plan: {source}", .step + 1)]
+    Search { step: usize, source: PushError },
+    /// Action `step` (from 0) of a plan could not be simulated when it was replayed or
+    /// executed.
+    #[error("action {} of the plan: {source}", .step + 1)]
+    Replay { step: usize, source: PushError },
     #[error("the arm: {0}")]
     Arm(String),
 }
@@ -181,7 +187,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             continue;
         }
         let results = simulate(&mut worlds, &nodes[leaf].particles, &candidates, config.pusher.speed)
-            .map_err(|(action, source)| PlanError::Push { action, source })?;
+            .map_err(|source| PlanError::Search { step: nodes[leaf].depth, source })?;
         iterations += candidates.len();
         for (action, outcomes) in candidates.into_iter().zip(results) {
             let id = nodes.len();
@@ -416,14 +422,13 @@ type Simulated = Result<(PushOutcome, SimSnapshot), PushError>;
 type Outcomes = Vec<Vec<Option<(PushOutcome, SimSnapshot)>>>;
 
 /// Simulates each action from each living particle's state, spread over the worlds (one
-/// thread each); per action, per particle, the result (None for a dead particle). An
-/// error names the action's index.
+/// thread each); per action, per particle, the result (None for a dead particle).
 fn simulate(
     worlds: &mut [SimWorld],
     from: &[Particle],
     candidates: &[Action],
     speed: f64,
-) -> Result<Outcomes, (usize, PushError)> {
+) -> Result<Outcomes, PushError> {
     // One job per (action, living particle), in that order.
     let jobs: Vec<(usize, usize)> = (0..candidates.len())
         .flat_map(|a| from.iter().enumerate().filter(|(_, p)| p.state.is_some()).map(move |(k, _)| (a, k)))
@@ -461,7 +466,7 @@ fn simulate(
     }
     let mut out: Outcomes = (0..candidates.len()).map(|_| (0..from.len()).map(|_| None).collect()).collect();
     for (&(a, k), slot) in jobs.iter().zip(slots) {
-        out[a][k] = Some(slot.expect("every job is given to one thread").map_err(|e| (a, e))?);
+        out[a][k] = Some(slot.expect("every job is given to one thread")?);
     }
     Ok(out)
 }
@@ -473,7 +478,7 @@ pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Resu
     for (k, a) in actions.iter().enumerate() {
         let outcome = world
             .push(&a.action.waypoints, a.action.yaw, config.pusher.speed)
-            .map_err(|source| PlanError::Push { action: k, source })?;
+            .map_err(|source| PlanError::Replay { step: k, source })?;
         outcomes.push(outcome);
     }
     Ok(outcomes)
@@ -482,4 +487,18 @@ pub fn replay(scene: &Scene, config: &Config, actions: &[PlannedAction]) -> Resu
 /// The number of obstacles in the true Π (no robust margin) at the given poses (the target first).
 pub fn in_region_after(scene: &Scene, config: &Config, poses: &[(Vec2, f64)]) -> usize {
     actions::in_true_region(scene, poses, config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Steps count from 0 in the error, from 1 in what people read (as plans print).
+    #[test]
+    fn a_push_error_says_which_action_of_the_plan_in_the_plans_numbering() {
+        let e = PlanError::Replay { step: 2, source: PushError::BadSpeed(-1.0) };
+        assert_eq!(e.to_string(), "action 3 of the plan: speed -1 m/s must be finite and positive");
+        let e = PlanError::Search { step: 0, source: PushError::BadSpeed(f64::NAN) };
+        assert_eq!(e.to_string(), "the push tried as action 1 of the plan: speed NaN m/s must be finite and positive");
+    }
 }

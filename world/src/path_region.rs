@@ -48,9 +48,18 @@ impl PathRegion {
     /// Π for a target at `target` and a pusher tip starting at `tip`, widened by the
     /// config's `robust_margin` on both sides and toward the target.
     pub fn new(target: Vec2, tip: Vec2, shelf: &Shelf, config: &Config) -> PathRegion {
+        PathRegion::with_margin(target, tip, shelf, config, config.planner.robust_margin)
+    }
+
+    /// Π itself, without the planner's `robust_margin`: what success is judged on.
+    pub fn exact(target: Vec2, tip: Vec2, shelf: &Shelf, config: &Config) -> PathRegion {
+        PathRegion::with_margin(target, tip, shelf, config, 0.0)
+    }
+
+    fn with_margin(target: Vec2, tip: Vec2, shelf: &Shelf, config: &Config, margin: f64) -> PathRegion {
         let p = &config.planner;
-        let half = p.path_width / 2.0 + p.robust_margin;
-        let before = p.target_clearance_radii * config.objects.radius - p.robust_margin;
+        let half = p.path_width / 2.0 + margin;
+        let before = p.target_clearance_radii * config.objects.radius - margin;
         let [right, left] = shelf.interior_y;
         let near_right = target[1] - half < right;
         let near_left = target[1] + half > left;

@@ -194,11 +194,9 @@ pub fn plan_picture(scene: &Scene, config: &world::Config, plan: &planner::plan:
     let mut v = TopView::new(scene, 0.05);
     // The true Π filled, and the widened Π the planner works on outlined.
     let poses = planner::actions::scene_poses(scene);
-    let mut exact = config.clone();
-    exact.planner.robust_margin = 0.0;
-    let truth = planner::actions::view(scene, &poses, scene.pusher.tip, &exact);
+    let truth = world::path_region::PathRegion::exact(poses[0].0, scene.pusher.tip, &scene.shelf, config);
     let widened = planner::actions::view(scene, &poses, scene.pusher.tip, config);
-    v.shape(&truth.region.footprint(), "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"none\"");
+    v.shape(&truth.footprint(), "fill=\"#ffd92f\" fill-opacity=\"0.35\" stroke=\"none\"");
     v.shape(&widened.region.footprint(), "fill=\"none\" stroke=\"#c9a100\" stroke-dasharray=\"6 3\"");
     v.objects(scene, None, true);
     if let Some(last) = plan.actions.last() {

@@ -144,7 +144,7 @@ impl<'a> Rollout<'a> {
         let (outcome, snapshot) = self
             .world
             .try_action(&self.snapshot, action, self.config.pusher.speed)
-            .map_err(|source| PlanError::Push { action: self.actions.len(), source })?;
+            .map_err(|source| PlanError::Search { step: self.actions.len(), source })?;
         let poses: Poses = actions::outcome_poses(&outcome);
         let after = actions::view(self.scene, &poses, self.tip, self.config);
         Ok(Trial { outcome, snapshot, after })

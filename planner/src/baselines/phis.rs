@@ -51,7 +51,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             iterations += 1;
             let (outcome, snapshot) = world
                 .try_action(&nodes[at].snapshot, &action, config.pusher.speed)
-                .map_err(|source| PlanError::Push { action: nodes[at].depth, source })?;
+                .map_err(|source| PlanError::Search { step: nodes[at].depth, source })?;
             if !outcome.feasible {
                 continue;
             }
