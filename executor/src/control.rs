@@ -14,7 +14,7 @@
 use crate::events::{Event, Events, ReplanReason};
 use crate::hold::{self, Hold};
 use crate::options::{ExecutorOptions, Mode};
-use crate::worker::{Job, Prepared, Worker};
+use crate::worker::{Discard, Job, Prepared, Worker};
 use motion::segment::{path_parameter_limits, JointLimits};
 use motion::{JointPath, Policy, Segment};
 use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
@@ -412,7 +412,8 @@ impl Executor {
                 match result {
                     Ok(actions) => {
                         let n = actions.len();
-                        self.actions = actions;
+                        let replaced = std::mem::replace(&mut self.actions, actions);
+                        self.worker.discard(Discard::Actions(replaced));
                         if n == 0 {
                             self.start_grasp()
                         } else {
@@ -430,7 +431,8 @@ impl Executor {
             }
             (Prepared::Grasp { result }, Phase::PreparingGrasp) => match result {
                 Ok(waypoints) => {
-                    self.grasp = waypoints;
+                    let replaced = std::mem::replace(&mut self.grasp, waypoints);
+                    self.worker.discard(Discard::Grasp(replaced));
                     self.phase = Phase::Moving { sequence: Sequence::Grasp, waypoint: 0, dwell_until: None };
                     None
                 }
@@ -441,7 +443,10 @@ impl Executor {
                 }
             },
             // A result for a plan no longer wanted.
-            _ => None,
+            (late, _) => {
+                self.worker.discard(Discard::Prepared(late));
+                None
+            }
         }
     }
 

@@ -3,7 +3,9 @@
 //! nothing while a motion is prepared.
 //!
 //! The loop hands a job over with `try_send` on a one-slot channel (the slot allocated at
-//! start-up) and picks the result up with `try_recv`: it never waits for the worker.
+//! start-up) and picks the result up with `try_recv`: it never waits for the worker. What
+//! the loop no longer needs (the motions a new plan replaces, a result that came too late)
+//! goes to a thread of its own to be freed: the loop frees nothing either.
 
 use motion::{Joints, Policy, Segment};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError, TrySendError};
@@ -62,15 +64,28 @@ fn prepare(policy: &Policy, job: &Job) -> Prepared {
 /// machine's load, so a seed gives the same run; the cycle that prepares takes
 /// milliseconds and allocates).
 pub enum Worker {
-    Thread { jobs: SyncSender<Job>, results: Receiver<Prepared> },
+    Thread { jobs: SyncSender<Job>, results: Receiver<Prepared>, discards: SyncSender<Discard> },
     Inline { policy: Box<Policy>, ready: Option<Prepared> },
 }
+
+/// Something the loop lets go of, freed off the loop's thread.
+#[derive(Debug)]
+pub enum Discard {
+    Actions(Vec<Vec<Segment>>),
+    Grasp(Vec<Segment>),
+    Prepared(Prepared),
+}
+
+/// Discards in flight before the loop would free one itself (a plan's motions are
+/// replaced a few times a minute at most).
+const DISCARDS: usize = 8;
 
 impl Worker {
     /// Starts the thread; it ends when the `Worker` is dropped.
     pub fn spawn(policy: Policy) -> std::io::Result<Worker> {
         let (jobs, job_rx) = sync_channel::<Job>(1);
         let (result_tx, results) = sync_channel::<Prepared>(1);
+        let (discards, discarded) = sync_channel::<Discard>(DISCARDS);
         std::thread::Builder::new().name("motion-worker".into()).spawn(move || {
             while let Ok(job) = job_rx.recv() {
                 if result_tx.send(prepare(&policy, &job)).is_err() {
@@ -78,7 +93,9 @@ impl Worker {
                 }
             }
         })?;
-        Ok(Worker::Thread { jobs, results })
+        // Frees what it is given; ends when the Worker is dropped.
+        std::thread::Builder::new().name("motion-discards".into()).spawn(move || while discarded.recv().is_ok() {})?;
+        Ok(Worker::Thread { jobs, results, discards })
     }
 
     /// Prepares on the caller's thread.
@@ -100,6 +117,14 @@ impl Worker {
                 *ready = Some(prepare(policy, &job));
                 true
             }
+        }
+    }
+
+    /// Lets go of `what` without freeing it on this thread (a full channel, which the
+    /// loop's pace never fills, frees it here after all).
+    pub fn discard(&mut self, what: Discard) {
+        if let Worker::Thread { discards, .. } = self {
+            let _ = discards.try_send(what);
         }
     }
 

@@ -1,5 +1,6 @@
-//! The control loop allocates nothing once the executor is built: a counting allocator
-//! counts every allocation made on this thread inside a call into the executor, over a
+//! The control loop allocates and frees nothing once the executor is built: a counting
+//! allocator counts every allocation and every free made on this thread inside a call
+//! into the executor, over a
 //! whole retrieval on S2 (plans accepted, motions picked up from the worker, drift checks,
 //! replan requests, the grasp) and a perception blackout that holds the arm. The worker
 //! thread's allocations (IK) are not the loop's and are not counted.
@@ -13,6 +14,7 @@ use trial::Setup;
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+static FREES: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
@@ -27,6 +29,9 @@ unsafe impl GlobalAlloc for Counting {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if COUNTING.with(|c| c.get()) {
+            FREES.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.dealloc(ptr, layout) }
     }
 
@@ -52,6 +57,8 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
         rate: 500.0,
         max_seconds: 120.0,
         blackout: Some((5.0, 6.0)),
+        // Every object moved 4 cm mid-sweep: a replan, whose motions replace the first's.
+        disturb: Some((16.0, [0.0, 0.04])),
         around_executor: Some(counting),
         inline_worker: false,
         ..Setup::default()
@@ -65,10 +72,14 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
     assert!(cycles > 10_000, "{cycles} cycles");
     // The blackout held the arm: the check ran through a hold.
     assert!(r.outputs.iter().any(|o| o.status.hold == shm_types::hold::STALE_PERCEPTION));
+    // The disturbance was replanned: a second plan's motions replaced the first's.
+    assert!(r.outputs.last().unwrap().status.replans >= 1, "{:?}", r.events);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "allocations in {cycles} cycles");
+    assert_eq!(FREES.load(Ordering::Relaxed), 0, "frees in {cycles} cycles");
     // The counter sees an allocation when there is one.
     counting(true);
     let boxed = std::hint::black_box(Box::new(cycles));
+    drop(boxed);
     counting(false);
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 1, "{boxed}");
+    assert_eq!((ALLOCATIONS.load(Ordering::Relaxed), FREES.load(Ordering::Relaxed)), (1, 1));
 }
