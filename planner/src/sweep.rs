@@ -17,7 +17,7 @@
 //! into the shelf at the sweep's depth (the 6 cm back cylinder, once the tip is 18 cm
 //! deep), and the sweep stops one obstacle diameter short of the wall it sweeps toward,
 //! so a can is not crushed into it, and within the arm's reach (`planner.reach_x`).
-//! These are the original's choices (shared/scenes/paper/plans: with its settings S2's
+//! These are the original's choices (scenes/paper/plans: with its settings S2's
 //! first sweep comes out to 0.1 mm).
 
 use crate::cluster::Rect;

@@ -109,7 +109,7 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
     assert_eq!(ids, vec![4, 5]);
     let acts = v.actions(&s, tip, &c);
     let up = acts.iter().find(|a| a.direction == Direction::Up).expect("an up sweep");
-    // shared/scenes/paper/plans/S2_PHIM.txt, first block, from (0.72, −0.30):
+    // scenes/paper/plans/S2_PHIM.txt, first block, from (0.72, −0.30):
     // [0,−1] 0.08249, [1,0] 0.24045, [0,1] 0.18811.
     let original = [[0.72, -0.30], [0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
     for (k, (ours, theirs)) in up.waypoints.iter().zip(original).enumerate() {

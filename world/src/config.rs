@@ -1,7 +1,7 @@
 //! Every constant of the system in one place, with the paper's defaults.
 //!
 //! [`Config`] is the single source of truth: the shelf geometry of the original simulation
-//! (`shared/scenes/README.md`), the default objects, the pusher stick, the physics tuning,
+//! (`scenes/paper/README.md`), the default objects, the pusher stick, the physics tuning,
 //! the feasibility thresholds and the planner's parameters. It deserialises from TOML
 //! where every key is optional (missing keys keep the defaults) and unknown keys are
 //! rejected, so a typo in a config file is an error rather than a silently ignored value.

@@ -15,7 +15,7 @@ fn s2(config: &Config) -> Scene {
     scene::load(&path, config, LoadOptions::default()).unwrap().scene
 }
 
-/// The first sweep of the original PHIM plan for S2 (shared/scenes/paper/plans/S2_PHIM.txt).
+/// The first sweep of the original PHIM plan for S2 (scenes/paper/plans/S2_PHIM.txt).
 const S2_SWEEP: [[f64; 2]; 3] = [[0.72, -0.38249], [0.96045, -0.38249], [0.96045, -0.19438]];
 
 #[test]

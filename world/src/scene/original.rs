@@ -23,7 +23,7 @@ pub enum OriginalShapes {
     Ycb,
 }
 
-/// The original runs' M-scene obstacles by line order (shared/scenes/README.md); the two
+/// The original runs' M-scene obstacles by line order (scenes/paper/README.md); the two
 /// meshes are approximated by cylinders of a 500 ml bottle and a 330 ml can.
 pub const YCB_SHAPES: [Shape; 7] = [
     Shape::Cylinder { radius: 0.0513, height: 0.140 },
