@@ -16,4 +16,4 @@ pub mod services;
 mod validate;
 
 pub use messages::*;
-pub use validate::{WireError, MAX_DISTANCE, MAX_JOINT};
+pub use validate::{Field, WireError, MAX_DISTANCE, MAX_JOINT};

@@ -2,22 +2,99 @@
 
 use crate::messages::*;
 
-/// Why a message was rejected: the message type, the field, and what is wrong.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+/// Why a message was rejected: the message type, the field, and what is wrong. Made
+/// without allocating (a receiver's loop may reject a message and go on).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum WireError {
     #[error("{message}.{field}: {value} is not finite")]
-    NotFinite { message: &'static str, field: String, value: f64 },
+    NotFinite { message: &'static str, field: Field, value: f64 },
     #[error("{message}.{field}: count {count} exceeds the {max} entries")]
     TooMany { message: &'static str, field: &'static str, count: u32, max: usize },
     #[error("{message}.{field}: unknown code {code}")]
-    UnknownCode { message: &'static str, field: String, code: u32 },
+    UnknownCode { message: &'static str, field: Field, code: u32 },
     #[error("{message}.{field}: {value} is outside [{min}, {max}]")]
-    OutOfRange { message: &'static str, field: String, value: f64, min: f64, max: f64 },
+    OutOfRange { message: &'static str, field: Field, value: f64, min: f64, max: f64 },
 }
 
-fn finite(message: &'static str, field: impl Fn() -> String, values: &[f64]) -> Result<(), WireError> {
+/// Where in a message, as it reads: `tags[3].role`, `actions[1].waypoints[3]`, `arm`.
+/// Held inline (up to three names, each with an index or none): no allocation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Field {
+    names: [&'static str; 3],
+    /// `NO_INDEX` for a name without one.
+    indices: [u32; 3],
+    len: u8,
+}
+
+const NO_INDEX: u32 = u32::MAX;
+
+impl Field {
+    pub const fn of(name: &'static str) -> Field {
+        Field { names: [name, "", ""], indices: [NO_INDEX; 3], len: 1 }
+    }
+
+    pub const fn at(name: &'static str, index: usize) -> Field {
+        Field { names: [name, "", ""], indices: [index as u32, NO_INDEX, NO_INDEX], len: 1 }
+    }
+
+    /// A field inside this one (at most three deep; deeper names are dropped).
+    pub const fn then(self, name: &'static str, index: Option<usize>) -> Field {
+        let mut f = self;
+        if (f.len as usize) < 3 {
+            f.names[f.len as usize] = name;
+            f.indices[f.len as usize] = match index {
+                Some(i) => i as u32,
+                None => NO_INDEX,
+            };
+            f.len += 1;
+        }
+        f
+    }
+}
+
+impl std::fmt::Display for Field {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for k in 0..self.len as usize {
+            if k > 0 {
+                f.write_str(".")?;
+            }
+            f.write_str(self.names[k])?;
+            if self.indices[k] != NO_INDEX {
+                write!(f, "[{}]", self.indices[k])?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl PartialEq<&str> for Field {
+    fn eq(&self, other: &&str) -> bool {
+        // Compared as text without allocating: write into a fixed buffer.
+        let mut buf = [0u8; 96];
+        let mut w = Buf { buf: &mut buf, len: 0 };
+        use std::fmt::Write;
+        write!(w, "{self}").is_ok() && &w.buf[..w.len] == other.as_bytes()
+    }
+}
+
+struct Buf<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+}
+
+impl std::fmt::Write for Buf<'_> {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let end = self.len + s.len();
+        let slot = self.buf.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+        slot.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+fn finite(message: &'static str, field: Field, values: &[f64]) -> Result<(), WireError> {
     match values.iter().find(|v| !v.is_finite()) {
-        Some(&value) => Err(WireError::NotFinite { message, field: field(), value }),
+        Some(&value) => Err(WireError::NotFinite { message, field, value }),
         None => Ok(()),
     }
 }
@@ -29,10 +106,10 @@ pub const MAX_DISTANCE: f64 = 10.0;
 /// executor's to check.
 pub const MAX_JOINT: f64 = 10.0;
 
-fn within(message: &'static str, field: impl Fn() -> String, values: &[f64], max: f64) -> Result<(), WireError> {
-    finite(message, &field, values)?;
+fn within(message: &'static str, field: Field, values: &[f64], max: f64) -> Result<(), WireError> {
+    finite(message, field, values)?;
     match values.iter().find(|v| v.abs() > max) {
-        Some(&value) => Err(WireError::OutOfRange { message, field: field(), value, min: -max, max }),
+        Some(&value) => Err(WireError::OutOfRange { message, field, value, min: -max, max }),
         None => Ok(()),
     }
 }
@@ -45,11 +122,11 @@ fn count(message: &'static str, field: &'static str, count: u32, max: usize) -> 
     }
 }
 
-fn code(message: &'static str, field: impl Fn() -> String, code: u32, known: &[u32]) -> Result<(), WireError> {
+fn code(message: &'static str, field: Field, code: u32, known: &[u32]) -> Result<(), WireError> {
     if known.contains(&code) {
         Ok(())
     } else {
-        Err(WireError::UnknownCode { message, field: field(), code })
+        Err(WireError::UnknownCode { message, field, code })
     }
 }
 
@@ -58,13 +135,13 @@ impl TagPoses {
         const M: &str = "TagPoses";
         let n = count(M, "count", self.count, MAX_TAGS)?;
         for (i, t) in self.tags[..n].iter().enumerate() {
-            code(M, || format!("tags[{i}].role"), t.role, &[role::TARGET, role::OBSTACLE, role::WALL])?;
-            finite(M, || format!("tags[{i}]"), &[t.yaw, t.quality])?;
-            within(M, || format!("tags[{i}]"), &[t.x, t.y, t.z], MAX_DISTANCE)?;
+            code(M, Field::at("tags", i).then("role", None), t.role, &[role::TARGET, role::OBSTACLE, role::WALL])?;
+            finite(M, Field::at("tags", i), &[t.yaw, t.quality])?;
+            within(M, Field::at("tags", i), &[t.x, t.y, t.z], MAX_DISTANCE)?;
             if !(0.0..=1.0).contains(&t.quality) {
                 return Err(WireError::OutOfRange {
                     message: M,
-                    field: format!("tags[{i}].quality"),
+                    field: Field::at("tags", i).then("quality", None),
                     value: t.quality,
                     min: 0.0,
                     max: 1.0,
@@ -79,17 +156,17 @@ impl Plan {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "Plan";
         let n = count(M, "count", self.count, MAX_ACTIONS)?;
-        code(M, || "success".into(), self.success, &[0, 1])?;
+        code(M, Field::of("success"), self.success, &[0, 1])?;
         for (i, a) in self.actions[..n].iter().enumerate() {
             let w = count(M, "actions[].waypoint_count", a.waypoint_count, MAX_WAYPOINTS)?;
             let o = count(M, "actions[].object_count", a.object_count, MAX_OBJECTS)?;
-            finite(M, || format!("actions[{i}].yaw"), &[a.yaw])?;
+            finite(M, Field::at("actions", i).then("yaw", None), &[a.yaw])?;
             for (k, p) in a.waypoints[..w].iter().enumerate() {
-                within(M, || format!("actions[{i}].waypoints[{k}]"), p, MAX_DISTANCE)?;
+                within(M, Field::at("actions", i).then("waypoints", Some(k)), p, MAX_DISTANCE)?;
             }
             for (k, e) in a.expected[..o].iter().enumerate() {
-                finite(M, || format!("actions[{i}].expected[{k}].yaw"), &[e.yaw])?;
-                within(M, || format!("actions[{i}].expected[{k}]"), &[e.x, e.y], MAX_DISTANCE)?;
+                finite(M, Field::at("actions", i).then("expected", Some(k)).then("yaw", None), &[e.yaw])?;
+                within(M, Field::at("actions", i).then("expected", Some(k)), &[e.x, e.y], MAX_DISTANCE)?;
             }
         }
         Ok(())
@@ -99,21 +176,21 @@ impl Plan {
 impl JointCommand {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "JointCommand";
-        code(M, || "arm".into(), self.arm, &[arm::LEFT, arm::RIGHT])?;
-        code(M, || "mode".into(), self.mode, &[mode::POSITION, mode::HOLD])?;
-        code(M, || "gripper".into(), self.gripper, &[gripper::CLOSED, gripper::OPEN])?;
-        within(M, || "positions".into(), &self.positions, MAX_JOINT)?;
-        finite(M, || "velocities".into(), &self.velocities)?;
-        finite(M, || "accelerations".into(), &self.accelerations)
+        code(M, Field::of("arm"), self.arm, &[arm::LEFT, arm::RIGHT])?;
+        code(M, Field::of("mode"), self.mode, &[mode::POSITION, mode::HOLD])?;
+        code(M, Field::of("gripper"), self.gripper, &[gripper::CLOSED, gripper::OPEN])?;
+        within(M, Field::of("positions"), &self.positions, MAX_JOINT)?;
+        finite(M, Field::of("velocities"), &self.velocities)?;
+        finite(M, Field::of("accelerations"), &self.accelerations)
     }
 }
 
 impl JointState {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "JointState";
-        code(M, || "arm".into(), self.arm, &[arm::LEFT, arm::RIGHT])?;
-        within(M, || "positions".into(), &self.positions, MAX_JOINT)?;
-        finite(M, || "velocities".into(), &self.velocities)
+        code(M, Field::of("arm"), self.arm, &[arm::LEFT, arm::RIGHT])?;
+        within(M, Field::of("positions"), &self.positions, MAX_JOINT)?;
+        finite(M, Field::of("velocities"), &self.velocities)
     }
 }
 
@@ -122,7 +199,7 @@ impl ExecutorStatus {
         const M: &str = "ExecutorStatus";
         code(
             M,
-            || "state".into(),
+            Field::of("state"),
             self.state,
             &[state::IDLE, state::EXECUTING, state::HOLDING, state::DONE, state::FAILED],
         )?;
@@ -130,7 +207,7 @@ impl ExecutorStatus {
         count(M, "action_count", self.action_count, MAX_ACTIONS)?;
         code(
             M,
-            || "hold".into(),
+            Field::of("hold"),
             self.hold,
             &[
                 hold::NONE,
@@ -141,7 +218,7 @@ impl ExecutorStatus {
                 hold::UNREACHABLE,
             ],
         )?;
-        finite(M, || "max_drift".into(), &[self.max_drift])
+        finite(M, Field::of("max_drift"), &[self.max_drift])
     }
 }
 
@@ -150,12 +227,12 @@ impl ReplanRequest {
         const M: &str = "ReplanRequest";
         code(
             M,
-            || "reason".into(),
+            Field::of("reason"),
             self.reason,
             &[reason::DRIFT, reason::PATH_NOT_CLEAR, reason::OPERATOR, reason::NO_PLAN],
         )?;
-        code(M, || "has_tip".into(), self.has_tip, &[0, 1])?;
-        finite(M, || "drift".into(), &[self.drift])?;
-        within(M, || "tip".into(), &self.tip, MAX_DISTANCE)
+        code(M, Field::of("has_tip"), self.has_tip, &[0, 1])?;
+        finite(M, Field::of("drift"), &[self.drift])?;
+        within(M, Field::of("tip"), &self.tip, MAX_DISTANCE)
     }
 }

@@ -76,6 +76,16 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
     assert!(r.outputs.last().unwrap().status.replans >= 1, "{:?}", r.events);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "allocations in {cycles} cycles");
     assert_eq!(FREES.load(Ordering::Relaxed), 0, "frees in {cycles} cycles");
+    // A message rejected in the loop is rejected without allocating: its error names
+    // the field without text.
+    let mut bad = shm_types::TagPoses::empty(1, 0);
+    bad.count = 3;
+    bad.tags[2].x = f64::NAN;
+    counting(true);
+    let rejected = std::hint::black_box(bad.validate());
+    counting(false);
+    assert!(rejected.is_err());
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0, "rejecting {rejected:?}");
     // The counter sees an allocation when there is one.
     counting(true);
     let boxed = std::hint::black_box(Box::new(cycles));
