@@ -140,8 +140,8 @@ impl Rig {
             waypoints,
             expected,
         };
-        let mut actions = [action; MAX_ACTIONS];
-        actions[1..].iter_mut().for_each(|a| a.waypoint_count = 0);
+        let mut actions = [PlanAction::EMPTY; MAX_ACTIONS];
+        actions[0] = action;
         Plan { id, perception_seq: 1, count: 1, success: 1, replan_seq, actions }
     }
 }

@@ -39,15 +39,7 @@ pub fn stopping_position(s: State, limits: &Limits) -> f64 {
 mod tests {
     use super::*;
     use crate::{Problem, Trajectory};
-
-    /// A tiny seeded generator (splitmix64): the same states on every run.
-    fn unit(state: &mut u64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use fuzz_input::Mutator;
 
     /// From 2,000 seeded states within the limits, the time-optimal move to rest at the
     /// stopping position never passes it (it is not short of where a stop can end, to
@@ -55,15 +47,14 @@ mod tests {
     /// of motion (it is not behind the state either).
     #[test]
     fn a_stop_ends_at_the_stopping_position_without_passing_it() {
-        let mut seed = 3;
+        let mut m = Mutator::new(3);
         for _ in 0..2000 {
-            let (v_max, a_max, j_max) =
-                (0.3 + 2.7 * unit(&mut seed), 0.5 + 7.5 * unit(&mut seed), 2.0 + 58.0 * unit(&mut seed));
+            let (v_max, a_max, j_max) = (0.3 + 2.7 * m.unit(), 0.5 + 7.5 * m.unit(), 2.0 + 58.0 * m.unit());
             let limits = Limits::symmetric(v_max, a_max, j_max);
-            let v = (2.0 * unit(&mut seed) - 1.0) * v_max;
+            let v = (2.0 * m.unit() - 1.0) * v_max;
             // Accelerations that the jerk limit can still turn before the velocity limit.
             let a_room = (2.0 * j_max * (v_max - v.abs())).sqrt().min(a_max);
-            let a = (2.0 * unit(&mut seed) - 1.0) * a_room;
+            let a = (2.0 * m.unit() - 1.0) * a_room;
             let s = State::new(0.0, v, a);
             let stop = stopping_position(s, &limits);
             let problem = Problem::new([s], [State::new(stop, 0.0, 0.0)], [limits]);

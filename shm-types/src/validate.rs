@@ -67,31 +67,6 @@ impl std::fmt::Display for Field {
     }
 }
 
-impl PartialEq<&str> for Field {
-    fn eq(&self, other: &&str) -> bool {
-        // Compared as text without allocating: write into a fixed buffer.
-        let mut buf = [0u8; 96];
-        let mut w = Buf { buf: &mut buf, len: 0 };
-        use std::fmt::Write;
-        write!(w, "{self}").is_ok() && &w.buf[..w.len] == other.as_bytes()
-    }
-}
-
-struct Buf<'a> {
-    buf: &'a mut [u8],
-    len: usize,
-}
-
-impl std::fmt::Write for Buf<'_> {
-    fn write_str(&mut self, s: &str) -> std::fmt::Result {
-        let end = self.len + s.len();
-        let slot = self.buf.get_mut(self.len..end).ok_or(std::fmt::Error)?;
-        slot.copy_from_slice(s.as_bytes());
-        self.len = end;
-        Ok(())
-    }
-}
-
 fn finite(message: &'static str, field: Field, values: &[f64]) -> Result<(), WireError> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(&value) => Err(WireError::NotFinite { message, field, value }),

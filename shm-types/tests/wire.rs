@@ -28,7 +28,7 @@ fn validation_accepts_good_messages_and_names_what_is_wrong() {
     let mut f = frame(1);
     f.tags[2].y = f64::NAN;
     assert!(
-        matches!(f.validate(), Err(WireError::NotFinite { ref field, .. }) if *field == "tags[2]"),
+        matches!(f.validate(), Err(WireError::NotFinite { ref field, .. }) if field.to_string() == "tags[2]"),
         "{:?}",
         f.validate()
     );

@@ -20,6 +20,21 @@ fn usable(s: &scene::Scene, config: &Config) -> bool {
         && scene::validate(s, config, &s.name).is_ok()
 }
 
+/// Whether the scene was accepted; an accepted one must be usable, a refusal must name
+/// the file.
+fn accepted_usable(result: Result<scene::Scene, scene::SceneError>, file: &str, text: &str, config: &Config) -> bool {
+    match result {
+        Ok(s) => {
+            assert!(usable(&s, config), "accepted an unusable scene:\n{text}");
+            true
+        }
+        Err(e) => {
+            assert!(e.to_string().contains(file), "the error names the file: {e}");
+            false
+        }
+    }
+}
+
 #[test]
 fn original_format_scenes_load_or_fail_with_an_error() {
     let config = Config::default();
@@ -34,16 +49,8 @@ fn original_format_scenes_load_or_fail_with_an_error() {
         },
         |(text, ycb)| {
             let shapes = if *ycb { OriginalShapes::Ycb } else { OriginalShapes::Cylinders };
-            match scene::parse_original(text, "fuzz.txt", "fuzz", &config, shapes) {
-                Ok(loaded) => {
-                    assert!(usable(&loaded.scene, &config), "accepted an unusable scene:\n{text}");
-                    true
-                }
-                Err(e) => {
-                    assert!(e.to_string().contains("fuzz.txt"), "the error names the file: {e}");
-                    false
-                }
-            }
+            let loaded = scene::parse_original(text, "fuzz.txt", "fuzz", &config, shapes).map(|l| l.scene);
+            accepted_usable(loaded, "fuzz.txt", text, &config)
         },
     );
     assert!(accepted > 1000, "{accepted} accepted: the mutations must leave many scenes valid");
@@ -57,16 +64,7 @@ fn native_scenes_load_or_fail_with_an_error() {
         12,
         cases(20_000),
         |m| m.mutate(&text),
-        |text| match scene::parse_toml(text, "fuzz.toml", "fuzz", &config) {
-            Ok(s) => {
-                assert!(usable(&s, &config), "accepted an unusable scene:\n{text}");
-                true
-            }
-            Err(e) => {
-                assert!(e.to_string().contains("fuzz.toml"), "the error names the file: {e}");
-                false
-            }
-        },
+        |text| accepted_usable(scene::parse_toml(text, "fuzz.toml", "fuzz", &config), "fuzz.toml", text, &config),
     );
     assert!(accepted > 500, "{accepted}");
 }
