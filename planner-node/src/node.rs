@@ -21,6 +21,9 @@ pub enum FrameError {
     Targets { seq: u64, targets: usize },
     #[error("frame {seq}: {why}")]
     Scene { seq: u64, why: String },
+    /// A tag's height says its object is not standing: toppled, or fallen onto something.
+    #[error("frame {seq}: object {id} is not standing upright: its centre is {:.1} cm from its upright height (toppled?); the planner plans upright objects only", .off * 100.0)]
+    NotUpright { seq: u64, id: u32, off: f64 },
 }
 
 /// The scene a frame shows: the template's shelf, pusher and shapes (by tag id; unknown
@@ -34,6 +37,15 @@ pub fn scene_from_tags(template: &Scene, tags: &TagPoses, config: &Config) -> Re
         return Err(FrameError::Targets { seq, targets: targets.len() });
     }
     let known = |id: u32| template.objects().find(|o| o.id == id);
+    // An object lying on its side or on another has its centre well off its upright
+    // height: the fall depth of a push's feasibility, or a quarter of a short object.
+    for t in tags.tags() {
+        let shape = known(t.id).map_or(Shape::default_cylinder(&config.objects), |o| o.shape);
+        let off = t.z - (template.shelf.table_top_z + shape.height() / 2.0);
+        if off.abs() > config.feasibility.fall_depth.min(shape.height() / 4.0) {
+            return Err(FrameError::NotUpright { seq, id: t.id, off });
+        }
+    }
     let object = |t: &shm_types::Tag, friction: f64| {
         let shape = known(t.id).map_or(Shape::default_cylinder(&config.objects), |o| o.shape);
         let mass = known(t.id).map_or(config.objects.mass, |o| o.mass);

@@ -160,3 +160,19 @@ fn frames_that_never_become_a_scene_are_answered_with_no_plan() {
     assert_eq!((answer.success, answer.count, answer.replan_seq), (0, 0, 1));
     assert!(node.poll().is_none(), "answered once");
 }
+
+#[test]
+fn a_toppled_can_is_named_not_planned_as_if_upright() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut frame = tags_of(&scene, 7, 0);
+    // Obstacle 3 lies on its side: its centre at its radius above the table.
+    let lying = frame.tags.iter().position(|t| t.id == 3).unwrap();
+    frame.tags[lying].z = scene.shelf.table_top_z + 0.039;
+    let e = planner_node::node::scene_from_tags(&scene, &frame, &config).unwrap_err();
+    assert_eq!(e, planner_node::node::FrameError::NotUpright { seq: 7, id: 3, off: frame.tags[lying].z - 0.1175 });
+    assert!(e.to_string().starts_with("frame 7: object 3 is not standing upright: its centre is -7.8 cm"), "{e}");
+    // A centimetre of perception error in height is no topple.
+    frame.tags[lying].z = scene.shelf.table_top_z + 0.1175 + 0.01;
+    planner_node::node::scene_from_tags(&scene, &frame, &config).unwrap();
+}

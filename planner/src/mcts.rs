@@ -24,13 +24,17 @@
 //! executor will find the world elsewhere and replan. With no particles this is the
 //! paper's single-world search.
 //!
-//! The result is the successful sequence of the least cost (actions, fragile ones twice),
-//! ties broken by the shorter, then by the more particles whose Π it clears, then by the
+//! The result is, with `planner.sure_first` on, a *sure* plan if one is found (Π clear
+//! in every particle, no action fragile), then the successful sequence of the least cost
+//! (actions, fragile ones twice), ties broken by the shorter, then by the more particles whose Π it clears, then by the
 //! larger total reward, then by the larger clearance its final state leaves around the
 //! true Π (the slack against objects that are not quite where the plan thought), then by
 //! the order of discovery. With `prune_longer` the search does not expand nodes that
-//! could only lead to costlier plans than the best one found, and stops as soon as a
-//! one-action plan that is not fragile exists.
+//! could only lead to costlier plans than the best one found once that one is sure, and
+//! stops as soon as a sure one-action plan exists (every plan is sure with the option
+//! off). A plan that is not sure is usually
+//! one push that a fraction of a millimetre decides: open loop loses it, closed loop
+//! replans after it, and a longer plan of steady pushes beats it on both counts.
 
 use crate::actions::{self, Action, Poses, View};
 use crate::particles::{self, Particle};
@@ -163,7 +167,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         if nodes[0].terminal {
             break Stop::AlreadyClear;
         }
-        if p.prune_longer && best.as_ref().is_some_and(|b| b.cost == 1) {
+        if p.prune_longer && best.as_ref().is_some_and(|b| b.cost == 1 && b.sure) {
             break Stop::Shortest;
         }
         if iterations >= p.iterations {
@@ -172,8 +176,9 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         if started.elapsed().as_secs_f64() >= deadline {
             break Stop::TimeLimit;
         }
+        // A plan that is not sure leaves the search free to look deeper for one that is.
         let limit = match &best {
-            Some(b) if p.prune_longer => b.cost - 1,
+            Some(b) if p.prune_longer && b.sure => b.cost - 1,
             _ => p.max_actions,
         };
         let Some(leaf) = select(&mut nodes, limit, p.uct_c, &mut rng) else { break Stop::Exhausted };
@@ -280,7 +285,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 } else {
                     0
                 };
-                let found = Best { cost, depth, cleared, robust, total, slack, node: id };
+                let sure = !p.sure_first || (cleared == nodes[id].particles.len() && cost == depth);
+                let found = Best { sure, cost, depth, cleared, robust, total, slack, node: id };
                 if best.as_ref().is_none_or(|b| found.better_than(b)) {
                     best = Some(found);
                 }
@@ -310,6 +316,9 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
 
 /// The best plan found so far, and what ranks it.
 struct Best {
+    /// Π is clear in every particle and no action on the way is fragile (every plan is,
+    /// with `sure_first` off).
+    sure: bool,
     cost: usize,
     depth: usize,
     cleared: usize,
@@ -320,11 +329,11 @@ struct Best {
 }
 
 impl Best {
-    /// Less cost, then fewer actions, then more particles cleared, more noisy worlds
-    /// cleared, more reward, more slack; a tie keeps the first found.
+    /// Sure before not, then less cost, then fewer actions, then more particles cleared,
+    /// more noisy worlds cleared, more reward, more slack; a tie keeps the first found.
     fn better_than(&self, other: &Best) -> bool {
         use std::cmp::Reverse;
-        let key = |b: &Best| (Reverse(b.cost), Reverse(b.depth), b.cleared, b.robust, b.total, b.slack);
+        let key = |b: &Best| (b.sure, Reverse(b.cost), Reverse(b.depth), b.cleared, b.robust, b.total, b.slack);
         key(self) > key(other)
     }
 }

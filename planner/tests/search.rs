@@ -127,3 +127,38 @@ fn sweeps_stay_within_the_arm_reach_table() {
     config.planner.reach_x = vec![[0.0, 1.0], [-0.1, 1.0]];
     assert!(config.validate().unwrap_err().contains("planner.reach_x[1]"));
 }
+
+/// How many of `worlds` copies of `scene`, every object moved 2 mm (seeded, not the
+/// particles' draws), the plan clears open loop.
+fn cleared_in_noisy_worlds(scene: &world::Scene, config: &Config, plan: &Plan, worlds: u64) -> usize {
+    use planner::execute::{displace, open_loop, Noise};
+    let noise = Noise { magnitude: 0.002, ..Default::default() };
+    (0..worlds)
+        .filter(|&w| {
+            let actual = displace(scene, config, &noise, 0xd1ce + w);
+            open_loop(&actual, config, &plan.actions, &noise, 0xd1ce + w).unwrap().success
+        })
+        .count()
+}
+
+#[test]
+fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
+    // `phim trial --random 100 --seed 5`'s scene 13, with its plan seed: the cheapest plan
+    // is two pushes that clear Π in one of the three particles; a third push makes it sure.
+    let mut config = Config::default();
+    let options =
+        GeneratorOptions { seed: 17_037_514_763_933_247_753, obstacles: 7, min_in_path: 2, ..Default::default() };
+    let s = scene::generate(&options, &config).unwrap();
+    let seed = 4_786_531_208_643_599_782;
+    config.planner.sure_first = true;
+    let sure = mcts::plan(&s, &config, seed).unwrap();
+    config.planner.sure_first = false;
+    let cheapest = mcts::plan(&s, &config, seed).unwrap();
+    assert!(sure.success && cheapest.success);
+    assert!(cheapest.expected_success < Some(1.0), "{:?}", cheapest.expected_success);
+    assert_eq!(sure.expected_success, Some(1.0));
+    assert!(sure.actions.iter().all(|a| a.divergence.unwrap() <= config.planner.max_divergence));
+    assert!(sure.actions.len() > cheapest.actions.len());
+    let (a, b) = (cleared_in_noisy_worlds(&s, &config, &sure, 8), cleared_in_noisy_worlds(&s, &config, &cheapest, 8));
+    assert!(a > b, "the sure plan clears Π in {a} of 8 noisy worlds, the cheapest in {b}");
+}

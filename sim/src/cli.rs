@@ -104,7 +104,13 @@ pub fn run(args: &Args) -> Result<(), String> {
             }
         }
         if !disturbed && args.disturb_at.is_some_and(|t| twin.now() >= t) {
-            twin.disturb([offset[0], offset[1]]);
+            let [x, y] = twin.disturb([offset[0], offset[1]]);
+            eprintln!(
+                "phim-sim: disturbance at {:.2} s: every object moved ({x:.3}, {y:.3}) m of the ({:.3}, {:.3}) m asked",
+                twin.now(),
+                offset[0],
+                offset[1]
+            );
             disturbed = true;
         }
         twin.step();

@@ -250,9 +250,10 @@ impl Twin {
         self.body.ids().iter().filter_map(|&id| self.world.kinematic_pose(id)).collect()
     }
 
-    /// Moves every object by `offset` (a disturbance, for tests).
-    pub fn disturb(&mut self, offset: [f64; 2]) {
-        self.world.displace_objects(offset);
+    /// Moves every object by `offset`, or as much of it as keeps them out of the walls (a
+    /// disturbance, for tests); returns the offset applied.
+    pub fn disturb(&mut self, offset: [f64; 2]) -> [f64; 2] {
+        self.world.displace_objects(offset)
     }
 }
 

@@ -112,3 +112,22 @@ fn a_disturbance_moves_every_object_and_the_truth_reports_it() {
         assert!((a.x - b.x - 0.02).abs() < 1e-3 && (a.y - b.y + 0.01).abs() < 1e-3, "{b:?} -> {a:?}");
     }
 }
+
+#[test]
+fn a_disturbance_presses_no_can_into_a_wall() {
+    // A can 1 cm from the right wall (y = −0.555): 4 cm toward it would put it into the wall.
+    let near_wall = -0.555 + 0.039 + 0.01;
+    let (mut twin, _, _, _) = setup(&[[0.95, near_wall], [0.9, -0.30]]);
+    let before = twin.ground_truth(0);
+    let applied = twin.disturb([0.0, -0.04]);
+    assert!(applied[1] > -0.0101 && applied[1] < 0.0 && applied[0] == 0.0, "applied {applied:?}");
+    for _ in 0..200 {
+        twin.step();
+    }
+    let after = twin.ground_truth(1);
+    assert_eq!(after.count, before.count);
+    for (b, a) in before.tags().iter().zip(after.tags()) {
+        assert!((a.z - b.z).abs() < 1e-3, "object {} toppled or sank: z {} -> {}", a.id, b.z, a.z);
+        assert!((a.y - b.y - applied[1]).abs() < 2e-3, "object {}: y {} -> {}", a.id, b.y, a.y);
+    }
+}

@@ -292,6 +292,14 @@ pub struct PlannerConfig {
     /// Stop expanding nodes that could only give plans longer than the best found. With
     /// this off the search spends its whole budget.
     pub prune_longer: bool,
+    /// Prefer a *sure* plan — one that clears Π in every particle with no fragile action
+    /// — over any cheaper plan, and while the best plan found is not sure, keep searching
+    /// deeper for one (within the budget). Off: the least-cost plan, whatever its
+    /// particles say. A plan that is not sure is one open loop may well lose. Off by
+    /// default for now: where no sure plan exists the search spends its whole budget
+    /// (S2: 1.1 s instead of 0.3 s), and in `phim run` that delay moves when the arm
+    /// does what (docs/BENCHMARKS.md, "Sure plans first").
+    pub sure_first: bool,
     /// Threads simulating a node's children (1 or more; the plan is the same for any).
     pub threads: usize,
 }
@@ -334,6 +342,7 @@ impl Default for PlannerConfig {
             time_limit: 500.0,
             max_actions: 8,
             prune_longer: true,
+            sure_first: false,
             threads: 2,
         }
     }

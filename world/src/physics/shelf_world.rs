@@ -337,14 +337,64 @@ impl ShelfWorld {
         }
     }
 
-    /// Moves every object by `offset` in the table plane at once (a disturbance).
-    pub fn displace_objects(&mut self, offset: Vec2) {
+    /// Moves every object by `offset` in the table plane at once (a disturbance), or by
+    /// as much of it (to 0.1 %) as presses no object into a wall or into a body the
+    /// caller moves (the arm): there the solver would fling it out and topple it, which
+    /// no hand nudging cans does. Moving them all alike keeps them apart from each
+    /// other. Returns the offset applied.
+    pub fn displace_objects(&mut self, offset: Vec2) -> Vec2 {
+        let scaled = |f: f64| [offset[0] * f, offset[1] * f];
+        let fraction = if self.shift_overlaps(offset) {
+            // Bisect the fraction that still fits: `lo` fits, `hi` does not.
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..10 {
+                let mid = (lo + hi) / 2.0;
+                if self.shift_overlaps(scaled(mid)) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            lo
+        } else {
+            1.0
+        };
+        let applied = scaled(fraction);
         for o in &self.objects {
             if let Some(b) = self.physics.bodies.get_mut(o.handle) {
                 let t = b.translation();
-                b.set_translation(Vector::new(t.x + offset[0] as f32, t.y + offset[1] as f32, t.z), true);
+                b.set_translation(Vector::new(t.x + applied[0] as f32, t.y + applied[1] as f32, t.z), true);
             }
         }
+        applied
+    }
+
+    /// Whether some object moved by `shift` would overlap a wall or a moved body that it
+    /// does not overlap now.
+    fn shift_overlaps(&self, shift: Vec2) -> bool {
+        use rapier3d::parry::query::intersection_test;
+        let p = &self.physics;
+        let colliders_of = |h: RigidBodyHandle| p.bodies.get(h).map(|b| b.colliders().to_vec()).unwrap_or_default();
+        let fixed: Vec<ColliderHandle> = self
+            .walls
+            .iter()
+            .flat_map(|w| colliders_of(w.handle))
+            .chain(self.kinematic.iter().map(|&(_, c)| c))
+            .collect();
+        let by = Vector::new(shift[0] as f32, shift[1] as f32, 0.0);
+        self.objects.iter().flat_map(|o| colliders_of(o.handle)).any(|c| {
+            let object = &p.colliders[c];
+            let mut moved = *object.position();
+            moved.translation += by;
+            fixed.iter().any(|&f| {
+                let other = &p.colliders[f];
+                let meets = |at: &Pose| {
+                    intersection_test(at, object.shape(), other.position(), other.shape())
+                        .map_or(true, |i| i.intersecting)
+                };
+                meets(&moved) && !meets(object.position())
+            })
+        })
     }
 
     /// One physics step.
