@@ -30,14 +30,32 @@ fn prefix(test: &str) -> String {
     format!("phim-test-{test}-{}", std::process::id())
 }
 
-fn record_dir(test: &str) -> PathBuf {
+fn record_dir(test: &str) -> Recording {
     let d = std::env::temp_dir().join(prefix(test));
     let _ = std::fs::remove_dir_all(&d);
-    d
+    Recording(d)
+}
+
+/// A test's recording directory: removed when the test passes, kept to read when it fails.
+struct Recording(PathBuf);
+
+impl std::ops::Deref for Recording {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Recording {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// `phim run` with the test's prefix, recording into a fresh directory.
-fn phim_run(test: &str, extra: &[&str]) -> (Output, serde_json::Value, PathBuf) {
+fn phim_run(test: &str, extra: &[&str]) -> (Output, serde_json::Value, Recording) {
     let dir = record_dir(test);
     let scale = SCALE.to_string();
     let p = prefix(test);
