@@ -114,6 +114,25 @@ pub struct PlannerNode {
     pub rejected: usize,
     /// Frames in a row that could not become a scene while a plan was due.
     unplannable: usize,
+    /// The last plan published, and the frame it was made from.
+    last: Option<(TagPoses, Plan)>,
+}
+
+/// Objects that moved less than this (m) since a plan was made have not moved for the
+/// planner: well under the executor's drift threshold and any perception resolves.
+pub const UNMOVED: f64 = 0.002;
+
+/// Whether `now` shows the same objects as `then`, none moved by [`UNMOVED`] or more.
+fn unmoved(then: &TagPoses, now: &TagPoses) -> bool {
+    then.count == now.count
+        && now.tags().iter().all(|t| {
+            then.tags().iter().any(|u| {
+                u.id == t.id
+                    && u.role == t.role
+                    && (u.x - t.x).hypot(u.y - t.y) < UNMOVED
+                    && (u.z - t.z).abs() < UNMOVED
+            })
+        })
 }
 
 /// After this many frames in a row that cannot become a scene (1 s of perception at
@@ -136,6 +155,7 @@ impl PlannerNode {
             answered: None,
             rejected: 0,
             unplannable: 0,
+            last: None,
         }
     }
 
@@ -166,13 +186,23 @@ impl PlannerNode {
         }
         let tags = self.latest?;
         let request = self.replan.take();
+        let stick = self.config.pusher.model == world::config::PusherModel::Stick;
+        // An executor that started without a plan asks for one, and the node may have
+        // published one since from the first frame. If the world has not moved, that plan
+        // is the answer: searching again would find it again, at the cost of a search.
+        if let (Some(r), Some((from, plan))) = (request, &self.last) {
+            if r.reason == shm_types::reason::NO_PLAN && !(stick && r.has_tip == 1) && unmoved(from, &tags) {
+                let (from, plan) = (*from, plan.clone());
+                self.planned = true;
+                return Some(Ok(self.publish(&plan, &from, request)));
+            }
+        }
         // The new plan starts where the gripper is, unless the stick would start inside an
         // object there (the planner's stick is wider than the real finger) or no plan
         // starts there: then from the template's start, and the executor moves the
         // gripper there first.
         // With the arm, every plan starts from the waiting point outside the shelf: the
         // executor's motions take the arm out of the shelf first.
-        let stick = self.config.pusher.model == world::config::PusherModel::Stick;
         let from_tip = request.filter(|r| r.has_tip == 1 && stick).and_then(|r| {
             let mut template = self.template.clone();
             template.pusher.tip = r.tip;
@@ -182,7 +212,7 @@ impl PlannerNode {
         });
         if let Some(plan) = from_tip {
             self.planned = true;
-            return Some(Ok(self.publish(&plan, tags.seq, request)));
+            return Some(Ok(self.publish(&plan, &tags, request)));
         }
         let scene = match scene_from_tags(&self.template, &tags, &self.config) {
             Ok(s) => s,
@@ -197,7 +227,7 @@ impl PlannerNode {
                 }
                 self.unplannable = 0;
                 self.planned = true;
-                return Some(Ok(self.publish(&self.no_plan(), tags.seq, request)));
+                return Some(Ok(self.publish(&self.no_plan(), &tags, request)));
             }
         };
         self.unplannable = 0;
@@ -206,7 +236,7 @@ impl PlannerNode {
             Ok(p) => p,
             Err(e) => return Some(Err(FrameError::Scene { seq: tags.seq, why: e.to_string() })),
         };
-        Some(Ok(self.publish(&plan, tags.seq, request)))
+        Some(Ok(self.publish(&plan, &tags, request)))
     }
 
     /// A plan that says none was found.
@@ -226,11 +256,13 @@ impl PlannerNode {
         }
     }
 
-    /// The wire form of `plan` under the next id, answering `request`.
-    fn publish(&mut self, plan: &Plan, perception_seq: u64, request: Option<ReplanRequest>) -> Box<shm_types::Plan> {
+    /// The wire form of `plan`, made from frame `from`, under the next id, answering
+    /// `request`.
+    fn publish(&mut self, plan: &Plan, from: &TagPoses, request: Option<ReplanRequest>) -> Box<shm_types::Plan> {
         let id = self.next_id;
         self.next_id += 1;
-        let mut wire = to_wire(plan, id, perception_seq);
+        let mut wire = to_wire(plan, id, from.seq);
+        self.last = Some((*from, plan.clone()));
         if let Some(r) = request {
             wire.replan_seq = r.seq;
             self.answered = Some(r.seq);

@@ -176,3 +176,29 @@ fn a_toppled_can_is_named_not_planned_as_if_upright() {
     frame.tags[lying].z = scene.shelf.table_top_z + 0.1175 + 0.01;
     planner_node::node::scene_from_tags(&scene, &frame, &config).unwrap();
 }
+
+#[test]
+fn a_start_up_request_in_an_unmoved_world_is_answered_with_the_plan_already_made() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
+    node.on_tags(&tags_of(&scene, 1, 10)).unwrap();
+    let first = node.poll().unwrap().unwrap();
+    // The executor's request from before the first plan reached it, with a later frame of
+    // the same world.
+    node.on_tags(&tags_of(&scene, 2, 20)).unwrap();
+    let no_plan = ReplanRequest { seq: 1, reason: shm_types::reason::NO_PLAN, ..Default::default() };
+    node.on_replan(&no_plan).unwrap();
+    let answer = node.poll().unwrap().unwrap();
+    // Made from frame 1: the plan already published, not a new search on frame 2.
+    assert_eq!((answer.id, answer.perception_seq, answer.replan_seq), (2, 1, 1));
+    assert_eq!(answer.count, first.count);
+    assert_eq!(answer.actions[..first.count as usize], first.actions[..first.count as usize]);
+    // Once an object has moved, the same request gets a new search from the latest frame.
+    let mut moved = tags_of(&scene, 3, 30);
+    moved.tags[2].y += 0.01;
+    node.on_tags(&moved).unwrap();
+    node.on_replan(&ReplanRequest { seq: 2, ..no_plan }).unwrap();
+    let replanned = node.poll().unwrap().unwrap();
+    assert_eq!((replanned.id, replanned.perception_seq, replanned.replan_seq), (3, 3, 2));
+}
