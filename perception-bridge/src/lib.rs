@@ -11,7 +11,7 @@
 pub mod cli;
 pub mod log;
 
-use shm_types::{role, TagPoses};
+use shm_types::TagPoses;
 use std::collections::VecDeque;
 use world::rng::Rng;
 use world::Scene;
@@ -80,19 +80,10 @@ impl Degrade {
 
 /// A perception frame of a scene (tests, the simulated source): one tag per object.
 pub fn tags_of(scene: &Scene, seq: u64, stamp_ns: u64) -> TagPoses {
-    let mut f = TagPoses::empty(seq, stamp_ns);
     let z = scene.shelf.table_top_z;
-    for (k, o) in scene.objects().take(shm_types::MAX_TAGS).enumerate() {
-        f.tags[k] = shm_types::Tag {
-            id: o.id,
-            role: if k == 0 { role::TARGET } else { role::OBSTACLE },
-            x: o.position[0],
-            y: o.position[1],
-            z: z + o.shape.height() / 2.0,
-            yaw: o.yaw,
-            quality: 1.0,
-        };
-        f.count = k as u32 + 1;
-    }
-    f
+    let objects = scene
+        .objects()
+        .enumerate()
+        .map(|(k, o)| (o.id, k == 0, [o.position[0], o.position[1], z + o.shape.height() / 2.0], o.yaw));
+    TagPoses::of_objects(seq, stamp_ns, objects)
 }

@@ -277,4 +277,20 @@ impl TagPoses {
     pub fn tags(&self) -> &[Tag] {
         &self.tags[..(self.count as usize).min(MAX_TAGS)]
     }
+
+    /// A frame that sees every object perfectly: one tag per `(id, is the target,
+    /// [x, y, z] of its centre, yaw)`, the first [`MAX_TAGS`] of them.
+    pub fn of_objects(
+        seq: u64,
+        stamp_ns: u64,
+        objects: impl IntoIterator<Item = (u32, bool, [f64; 3], f64)>,
+    ) -> TagPoses {
+        let mut f = TagPoses::empty(seq, stamp_ns);
+        for (k, (id, target, [x, y, z], yaw)) in objects.into_iter().take(MAX_TAGS).enumerate() {
+            let role = if target { role::TARGET } else { role::OBSTACLE };
+            f.tags[k] = Tag { id, role, x, y, z, yaw, quality: 1.0 };
+            f.count = k as u32 + 1;
+        }
+        f
+    }
 }

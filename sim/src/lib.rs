@@ -21,7 +21,7 @@ use motion::ArmInWorld;
 use nalgebra::{Isometry3, SVector, Translation3, UnitQuaternion};
 use robot::body::ArmBody;
 use robot::Chain;
-use shm_types::{arm, gripper, mode, role, JointCommand, JointState, TagPoses, WireError};
+use shm_types::{arm, gripper, mode, JointCommand, JointState, TagPoses, WireError};
 use world::{Config, Scene, ShelfWorld};
 
 /// The twin's tunables.
@@ -225,23 +225,11 @@ impl Twin {
 
     /// Every object's true pose as a perception frame (the target first).
     pub fn ground_truth(&self, seq: u64) -> TagPoses {
-        let mut f = TagPoses::empty(seq, (self.now * 1e9) as u64);
         // An object that fell off the table is out of the camera's view: no tag.
         let floor = self.target_rest_z - 0.1;
-        let seen = self.world.object_poses().into_iter().enumerate().filter(|(_, o)| o.z > floor);
-        for (k, (index, o)) in seen.take(shm_types::MAX_TAGS).enumerate() {
-            f.tags[k] = shm_types::Tag {
-                id: o.id,
-                role: if index == 0 { role::TARGET } else { role::OBSTACLE },
-                x: o.position[0],
-                y: o.position[1],
-                z: o.z,
-                yaw: o.yaw,
-                quality: 1.0,
-            };
-            f.count = k as u32 + 1;
-        }
-        f
+        let poses = self.world.object_poses().into_iter().enumerate().filter(|(_, o)| o.z > floor);
+        let seen = poses.map(|(index, o)| (o.id, index == 0, [o.position[0], o.position[1], o.z], o.yaw));
+        TagPoses::of_objects(seq, (self.now * 1e9) as u64, seen)
     }
 
     /// Every part of the arm's body as the twin's world holds it now: position and unit
