@@ -99,14 +99,18 @@ impl View {
         cluster::clusters(&self.persistence, r).len()
     }
 
-    /// The actions R(X) × {up, down}, without duplicates (two radii can pick the same
-    /// cluster, hence the same sweep), in order of radius then direction.
+    /// The actions R(X) × {up, down} (and the closest obstacle alone, with
+    /// `planner.single_obstacle_actions`), without duplicates (two radii can pick the same
+    /// cluster, hence the same sweep), in order of radius then direction, the single
+    /// obstacle last.
     pub fn actions(&self, scene: &Scene, tip: Vec2, config: &Config) -> Vec<Action> {
         let mut actions: Vec<Action> = Vec::new();
         if self.in_region.is_empty() {
             return actions;
         }
-        for &r in &self.radii {
+        // The closest obstacle alone is the cluster at radius 0.
+        let single = config.planner.single_obstacle_actions.then_some(0.0);
+        for r in self.radii.iter().copied().chain(single) {
             let clusters = cluster::clusters(&self.persistence, r);
             let k = cluster::closest(&clusters, &self.points, self.tip_local);
             let rect = cluster::rectangle(&clusters[k], &self.points);

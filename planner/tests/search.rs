@@ -162,3 +162,20 @@ fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
     let (a, b) = (cleared_in_noisy_worlds(&s, &config, &sure, 8), cleared_in_noisy_worlds(&s, &config, &cheapest, 8));
     assert!(a > b, "the sure plan clears Π in {a} of 8 noisy worlds, the cheapest in {b}");
 }
+
+#[test]
+fn the_closest_obstacle_alone_rescues_a_world_where_every_cluster_sweep_fails() {
+    let mut config = Config::default();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/s5_replan.toml");
+    let s = scene::load(&path, &config, LoadOptions::default()).unwrap().scene;
+    let paper_actions = mcts::plan(&s, &config, 0).unwrap();
+    assert!(!paper_actions.success, "the cluster sweeps alone: {:?}", paper_actions.stop);
+    assert_eq!(paper_actions.stop, Stop::Exhausted);
+    config.planner.single_obstacle_actions = true;
+    let plan = mcts::plan(&s, &config, 0).unwrap();
+    assert!(plan.success, "{:?}", plan.stop);
+    assert!(plan.actions.iter().any(|a| a.action.radius == 0.0 && a.action.cluster.len() == 1));
+    let last = mcts::replay(&s, &config, &plan.actions).unwrap();
+    let poses: Vec<_> = last.last().unwrap().objects.iter().map(|o| (o.position, o.yaw)).collect();
+    assert_eq!(mcts::in_region_after(&s, &config, &poses), 0);
+}

@@ -281,6 +281,15 @@ pub struct PlannerConfig {
     /// (`wall_clearance` in front of it) rather than at the tip's start depth, so that it
     /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
     pub sideways_outside: bool,
+    /// Besides R(X) × {up, down}, offer the sweeps of the obstacle closest to the gripper
+    /// alone (radius 0). R_ν,h keeps only radii the gripper fits between, so with its
+    /// obstacles closer than h the paper's action set never moves one without the others,
+    /// and where every cluster sweep is infeasible (a can pinned at the back wall, the
+    /// target beside it) the tree dies although OOA's one-obstacle sweeps would clear Π.
+    /// Off by default for now: it cuts the paper scenes' replans per run from 0.27 to
+    /// 0.07, but the larger tree raises the median planning time from 0.37 s to 0.66 s
+    /// (docs/BENCHMARKS.md, "The closest obstacle alone").
+    pub single_obstacle_actions: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
     /// Simulated pushes (expansions) the search may spend at most.
@@ -337,6 +346,7 @@ impl Default for PlannerConfig {
             particle_noise: 0.001,
             max_divergence: 0.01,
             sideways_outside: true,
+            single_obstacle_actions: false,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
             time_limit: 500.0,
