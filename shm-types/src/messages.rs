@@ -106,9 +106,13 @@ pub struct Tag {
     pub id: u32,
     /// A [`role`] code.
     pub role: u32,
+    /// The object's centre, not the tag's: a source that sees a tag on an object's top
+    /// (a camera) reports the centre below it. The planner reads z to tell a standing
+    /// object from a toppled one.
     pub x: f64,
     pub y: f64,
     pub z: f64,
+    /// Rotation about z (rad).
     pub yaw: f64,
     /// Detection quality in [0, 1].
     pub quality: f64,
