@@ -14,12 +14,14 @@
 use crate::events::{Event, Events, ReplanReason};
 use crate::hold::{self, Hold};
 use crate::options::{ExecutorOptions, Mode};
+use crate::phase::{Phase, Sequence};
+use crate::requests::{Due, Requests};
 use crate::worker::{Discard, Job, Prepared, Worker};
 use motion::segment::{path_parameter_limits, JointLimits};
 use motion::{JointPath, Policy, Segment};
 use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
 use shm_types::{
-    gripper, mode, role, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
+    gripper, mode, role, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
 };
 use world::config::Config;
 use world::path_region::PathRegion;
@@ -34,36 +36,6 @@ pub struct Output {
     pub replan: Option<ReplanRequest>,
     /// Every event of the cycle, in order.
     pub events: Events,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Sequence {
-    Action(usize),
-    Grasp,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Phase {
-    /// No joint state yet.
-    Start,
-    /// Waiting for a plan (the first, or the answer to a replan request).
-    AwaitPlan,
-    /// The worker turns the plan into motions.
-    Preparing,
-    PreparingGrasp,
-    Moving {
-        sequence: Sequence,
-        waypoint: usize,
-        dwell_until: Option<f64>,
-    },
-    /// An action is done (at `since`); the objects settle before they are compared with
-    /// the plan.
-    Settle {
-        action: usize,
-        since: f64,
-    },
-    Done,
-    Failed,
 }
 
 /// Why the executor cannot be built.
@@ -92,7 +64,6 @@ pub struct Executor {
     worker_busy: bool,
     plan: Box<Plan>,
     plan_id: Option<u64>,
-    had_plan: bool,
     actions: Vec<Vec<Segment>>,
     grasp: Vec<Segment>,
     /// The path parameter of the sweep or path being followed, and its generator.
@@ -109,12 +80,8 @@ pub struct Executor {
     settle_speed: f64,
     max_settle: f64,
     invalid_until: f64,
-    /// The request awaited, and when it was last sent.
-    request: ReplanRequest,
-    request_sent_at: Option<f64>,
+    requests: Requests,
     rejected: u32,
-    /// Replans asked for because of drift or a blocked path (not the start's requests).
-    replans: u32,
     max_drift: f64,
     /// Why the arm holds, and the rest it brakes to.
     holding: Option<(Hold, [State; 7])>,
@@ -151,6 +118,7 @@ impl Executor {
             Worker::spawn(policy).map_err(|e| ExecutorError::Thread(e.to_string()))?
         };
         let rate = options.rate;
+        let requests = Requests::new(options.request_every, options.max_replans);
         Ok(Executor {
             limits,
             position_min,
@@ -165,7 +133,6 @@ impl Executor {
             worker_busy: false,
             plan: Box::new(Plan::empty(0, 0)),
             plan_id: None,
-            had_plan: false,
             actions: Vec::new(),
             grasp: Vec::new(),
             path_state: State::default(),
@@ -177,10 +144,8 @@ impl Executor {
             settle_speed: config.physics.settle_linear_speed,
             max_settle: config.physics.max_settle_time,
             invalid_until: f64::NEG_INFINITY,
-            request: ReplanRequest::default(),
-            request_sent_at: None,
+            requests,
             rejected: 0,
-            replans: 0,
             max_drift: 0.0,
             holding: None,
             command_seq: 0,
@@ -243,9 +208,7 @@ impl Executor {
     /// outstanding, or the planner's first plan when there has been none).
     pub fn on_plan(&mut self, now: f64, plan: &Plan) -> Result<Option<Event>, WireError> {
         plan.validate().inspect_err(|_| self.reject(now))?;
-        let awaited = self.phase == Phase::AwaitPlan
-            && ((self.request.seq > 0 && plan.replan_seq == self.request.seq)
-                || (plan.replan_seq == 0 && !self.had_plan));
+        let awaited = self.phase == Phase::AwaitPlan && self.requests.answers(plan);
         if !awaited {
             return Ok(Some(Event::PlanIgnored { id: plan.id, replan_seq: plan.replan_seq }));
         }
@@ -256,8 +219,7 @@ impl Executor {
         }
         *self.plan = *plan;
         self.plan_id = Some(plan.id);
-        self.had_plan = true;
-        self.request_sent_at = None;
+        self.requests.accepted();
         self.max_drift = 0.0;
         self.phase = Phase::Preparing;
         Ok(Some(Event::PlanAccepted { id: plan.id, actions: plan.count }))
@@ -273,49 +235,29 @@ impl Executor {
         [t.x, t.y]
     }
 
-    /// The wire's state and hold codes.
-    fn status_code(&self) -> (u32, u32) {
-        let none = shm_types::hold::NONE;
-        match (self.phase, self.holding) {
-            (Phase::Start, _) => (state::IDLE, none),
-            (Phase::Done, _) => (state::DONE, none),
-            (Phase::Failed, _) => (state::FAILED, none),
-            (_, Some((hold, _))) => (state::HOLDING, hold.code()),
-            (Phase::AwaitPlan | Phase::Preparing, None) => (state::HOLDING, Hold::NoPlan.code()),
-            _ => (state::EXECUTING, none),
-        }
-    }
-
-    fn action_index(&self) -> u32 {
-        match self.phase {
-            Phase::Moving { sequence: Sequence::Action(k), .. } | Phase::Settle { action: k, .. } => k as u32,
-            Phase::Moving { sequence: Sequence::Grasp, .. } | Phase::PreparingGrasp | Phase::Done => self.plan.count,
-            _ => 0,
-        }
-    }
-
     /// Asks for a new plan (or gives up after too many).
     fn request_replan(&mut self, now: f64, why: ReplanReason, drift: f64) -> Option<Event> {
-        let replan = why.is_replan();
-        if replan && self.replans >= self.options.max_replans {
-            self.phase = Phase::Failed;
-            self.error = Some(format!("gave up after {} replans", self.replans));
-            return Some(Event::Failed);
-        }
-        self.replans += replan as u32;
         let tip = self.tip();
-        self.request = ReplanRequest {
-            seq: self.request.seq + 1,
-            stamp_ns: (now * 1e9) as u64,
-            reason: why.code(),
-            has_tip: (why != ReplanReason::NoPlan) as u32,
-            drift,
-            plan_id: self.plan_id.unwrap_or(0),
-            tip,
-        };
-        self.request_sent_at = None;
-        self.phase = Phase::AwaitPlan;
-        Some(Event::ReplanRequested { seq: self.request.seq, reason: why, drift })
+        let plan_id = self.plan_id.unwrap_or(0);
+        let asked = self.requests.ask(why, |request| {
+            request.stamp_ns = (now * 1e9) as u64;
+            request.has_tip = (why != ReplanReason::NoPlan) as u32;
+            request.drift = drift;
+            request.plan_id = plan_id;
+            request.tip = tip;
+        });
+        match asked {
+            Ok(request) => {
+                let seq = request.seq;
+                self.phase = Phase::AwaitPlan;
+                Some(Event::ReplanRequested { seq, reason: why, drift })
+            }
+            Err(gave_up) => {
+                self.phase = Phase::Failed;
+                self.error = Some(format!("gave up after {} replans", gave_up.replans));
+                Some(Event::Failed)
+            }
+        }
     }
 
     /// The largest distance of an object from where action `k` expected it.
@@ -394,7 +336,7 @@ impl Executor {
         if last {
             events.push(self.start_grasp());
         } else {
-            self.phase = Phase::Moving { sequence: Sequence::Action(k + 1), waypoint: 0, dwell_until: None };
+            self.phase = Phase::moving(Sequence::Action(k + 1));
         }
     }
 
@@ -417,8 +359,7 @@ impl Executor {
                         if n == 0 {
                             self.start_grasp()
                         } else {
-                            self.phase =
-                                Phase::Moving { sequence: Sequence::Action(0), waypoint: 0, dwell_until: None };
+                            self.phase = Phase::moving(Sequence::Action(0));
                             Some(Event::MotionReady { actions: n })
                         }
                     }
@@ -433,7 +374,7 @@ impl Executor {
                 Ok(waypoints) => {
                     let replaced = std::mem::replace(&mut self.grasp, waypoints);
                     self.worker.discard(Discard::Grasp(replaced));
-                    self.phase = Phase::Moving { sequence: Sequence::Grasp, waypoint: 0, dwell_until: None };
+                    self.phase = Phase::moving(Sequence::Grasp);
                     None
                 }
                 Err(e) => {
@@ -496,35 +437,31 @@ impl Executor {
         event
     }
 
-    /// While a plan is awaited: the request to send this cycle, if any. The planner's
-    /// first plan is waited for a `request_every` before one is asked for; a request
-    /// unanswered is sent again every `request_every`.
+    /// While a plan is awaited: the request to send this cycle, if any ([`Requests::due`]).
     fn ask_for_plan(&mut self, now: f64, events: &mut Events) -> Option<ReplanRequest> {
         if self.phase != Phase::AwaitPlan {
             return None;
         }
-        if self.request.seq == 0 && !self.had_plan && self.request_sent_at.is_none() {
-            self.request_sent_at = Some(now);
-            return None;
+        match self.requests.due(now) {
+            Due::Nothing => None,
+            Due::FirstRequest => {
+                events.push(self.request_replan(now, ReplanReason::NoPlan, 0.0));
+                Some(self.requests.sent(now))
+            }
+            Due::Send => Some(self.requests.sent(now)),
         }
-        if self.request_sent_at.is_some_and(|t| now - t < self.options.request_every) {
-            return None;
-        }
-        if self.request.seq == 0 {
-            events.push(self.request_replan(now, ReplanReason::NoPlan, 0.0));
-        }
-        self.request_sent_at = Some(now);
-        (self.phase == Phase::AwaitPlan).then_some(self.request)
     }
 
     /// Starts, changes or ends the hold ([`hold::wanted`]); a new hold brakes to the
     /// nearest rest.
     fn decide_hold(&mut self, now: f64, events: &mut Events) {
         let stale = self.tags_at.is_none_or(|t| now - t > self.options.stale_after);
-        let among_objects = matches!(self.phase, Phase::Moving { .. } | Phase::Settle { .. } | Phase::PreparingGrasp);
-        let waiting = matches!(self.phase, Phase::AwaitPlan | Phase::Preparing | Phase::PreparingGrasp);
-        let wanted =
-            hold::wanted(now < self.invalid_until, stale && among_objects, waiting, self.phase == Phase::Failed);
+        let wanted = hold::wanted(
+            now < self.invalid_until,
+            stale && self.phase.among_objects(),
+            self.phase.waiting(),
+            self.phase == Phase::Failed,
+        );
         match (wanted, self.holding) {
             (Some(hold), None) => {
                 self.holding = Some((hold, self.stop_state()));
@@ -597,15 +534,15 @@ impl Executor {
     }
 
     fn status(&self, now: f64) -> ExecutorStatus {
-        let (code, hold_now) = self.status_code();
+        let (code, hold_now) = self.phase.status_code(self.holding.map(|(hold, _)| hold));
         ExecutorStatus {
             stamp_ns: (now * 1e9) as u64,
             plan_id: self.plan_id.unwrap_or(0),
             state: code,
-            action_index: self.action_index(),
+            action_index: self.phase.action_index(self.plan.count),
             action_count: self.plan.count,
             hold: hold_now,
-            replans: self.replans,
+            replans: self.requests.replans(),
             rejected: self.rejected,
             max_drift: self.max_drift,
         }
@@ -662,39 +599,20 @@ impl Executor {
         }
     }
 
-    /// The waypoint is reached: dwell, then the next one, the end of an action or the end.
+    /// The segment's end is reached: [`Phase::reached`].
     fn advance(&mut self, now: f64) -> Option<Event> {
-        let Phase::Moving { sequence, waypoint, dwell_until } = self.phase else { return None };
-        let dwell = match self.waypoints(sequence).get(waypoint) {
+        let Phase::Moving { sequence, waypoint, .. } = self.phase else { return None };
+        let segments = self.waypoints(sequence);
+        let dwell = match segments.get(waypoint) {
             Some(Segment::Dwell { seconds, .. }) => *seconds,
             _ => 0.0,
         };
-        if dwell > 0.0 {
-            match dwell_until {
-                None => {
-                    self.phase = Phase::Moving { sequence, waypoint, dwell_until: Some(now + dwell) };
-                    return None;
-                }
-                Some(t) if now < t => return None,
-                Some(_) => {}
-            }
+        let transition = self.phase.reached(now, dwell, segments.len());
+        if transition.left_segment {
+            self.path_state = State::default();
         }
-        let next = waypoint + 1;
-        self.path_state = State::default();
-        if next < self.waypoints(sequence).len() {
-            self.phase = Phase::Moving { sequence, waypoint: next, dwell_until: None };
-            return None;
-        }
-        match sequence {
-            Sequence::Action(k) => {
-                self.phase = Phase::Settle { action: k, since: now };
-                None
-            }
-            Sequence::Grasp => {
-                self.phase = Phase::Done;
-                Some(Event::Done)
-            }
-        }
+        self.phase = transition.phase;
+        transition.event
     }
 }
 
