@@ -125,7 +125,12 @@ fn sweeps_stay_within_the_arm_reach_table() {
     assert_eq!(config.planner.reach_at(-1.0), 1.0, "held beyond the ends");
     // A table out of order is refused by name.
     config.planner.reach_x = vec![[0.0, 1.0], [-0.1, 1.0]];
-    assert!(config.validate().unwrap_err().contains("planner.reach_x[1]"));
+    let refused = config.validate().unwrap_err();
+    assert_eq!(
+        refused,
+        world::config::InvalidValue::Order { key: "planner.reach_x", index: 1, rule: "y must increase" }
+    );
+    assert_eq!(refused.to_string(), "planner.reach_x[1]: y must increase");
 }
 
 /// How many of `worlds` copies of `scene`, every object moved 2 mm (seeded, not the

@@ -204,9 +204,7 @@ fn a_world_is_not_built_from_a_bad_scene_or_config() {
     let mut bad = c.clone();
     bad.physics.dt = 0.0;
     let s = scene_with(&c, [1.15, -0.30], &[[0.90, -0.30]]);
-    assert!(
-        matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(m)) if m.contains("physics.dt"))
-    );
+    assert!(matches!(ShelfWorld::new(&s, &bad), Err(world::physics::WorldError::Config(e)) if e.key() == "physics.dt"));
 }
 
 #[test]

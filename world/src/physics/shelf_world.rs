@@ -1,8 +1,8 @@
 //! Building the rapier world from a scene, stepping it, and snapshots of its state.
 
-use crate::config::Config;
+use crate::config::{Config, PusherConfig};
 use crate::footprint::Vec2;
-use crate::scene::{Scene, Shape};
+use crate::scene::{Object, Scene, Shape, Shelf, Wall};
 use rapier3d::prelude::*;
 use std::f32::consts::FRAC_PI_2;
 
@@ -10,7 +10,7 @@ use std::f32::consts::FRAC_PI_2;
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum WorldError {
     #[error("config: {0}")]
-    Config(String),
+    Config(#[from] crate::config::InvalidValue),
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),
 }
@@ -115,95 +115,12 @@ impl ShelfWorld {
 
         let shelf = &scene.shelf;
         let top = shelf.table_top_z;
-        // The table: a slab whose top face is the table top.
-        let table_half =
-            [(shelf.table_x[1] - shelf.table_x[0]) / 2.0, (shelf.table_y[1] - shelf.table_y[0]) / 2.0, 0.025];
-        physics.insert(
-            RigidBodyBuilder::fixed().translation(v3(
-                (shelf.table_x[0] + shelf.table_x[1]) / 2.0,
-                (shelf.table_y[0] + shelf.table_y[1]) / 2.0,
-                top - table_half[2],
-            )),
-            ColliderBuilder::cuboid(table_half[0] as f32, table_half[1] as f32, table_half[2] as f32)
-                .friction(shelf.table_friction as f32)
-                .friction_combine_rule(CoefficientCombineRule::Min),
-        );
-
-        let walls = shelf
-            .walls
-            .iter()
-            .map(|w| {
-                let half = [w.size[0] / 2.0, w.size[1] / 2.0, w.size[2] / 2.0];
-                let (handle, _) = physics.insert(
-                    RigidBodyBuilder::dynamic().translation(v3(w.center[0], w.center[1], w.center[2])),
-                    ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
-                        .mass(w.mass as f32)
-                        .friction(w.friction as f32)
-                        .friction_combine_rule(CoefficientCombineRule::Min),
-                );
-                WallBody { name: w.name.clone(), handle, half }
-            })
-            .collect();
-
-        let objects = scene
-            .objects()
-            .map(|o| {
-                let rest_z = top + o.shape.height() / 2.0;
-                let collider = match o.shape {
-                    Shape::Cylinder { radius, height } => {
-                        ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32)
-                            .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2)))
-                    }
-                    Shape::Box { size } => {
-                        ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32)
-                    }
-                };
-                let (handle, _) = physics.insert(
-                    RigidBodyBuilder::dynamic()
-                        .translation(v3(o.position[0], o.position[1], rest_z))
-                        .rotation(Vector::new(0.0, 0.0, o.yaw as f32))
-                        .ccd_enabled(false),
-                    collider
-                        .mass(o.mass as f32)
-                        .friction(o.friction as f32)
-                        .friction_combine_rule(CoefficientCombineRule::Min),
-                );
-                let reach = match o.shape {
-                    Shape::Cylinder { radius, .. } => radius,
-                    Shape::Box { size } => (size[0] / 2.0).hypot(size[1] / 2.0),
-                };
-                Body { id: o.id, handle, rest_z, reach }
-            })
-            .collect();
-
+        insert_table(&mut physics, shelf);
+        let walls = shelf.walls.iter().map(|w| insert_wall(&mut physics, w)).collect();
+        let objects = scene.objects().map(|o| insert_object(&mut physics, o, top)).collect();
         let p = &config.pusher;
-        let along_x = Rotation::from_rotation_z(-FRAC_PI_2);
-        let cylinder = |radius: f64, [from, to]: [f64; 2]| {
-            (
-                Pose::from_parts(v3((from + to) / 2.0, 0.0, 0.0), along_x),
-                SharedShape::cylinder(((to - from) / 2.0) as f32, radius as f32),
-            )
-        };
-        let finger_from = p.middle_extent[1];
-        let finger = (
-            Pose::from_translation(v3((finger_from + p.tip_offset) / 2.0, 0.0, 0.0)),
-            SharedShape::cuboid(
-                ((p.tip_offset - finger_from) / 2.0) as f32,
-                (p.finger_width / 2.0) as f32,
-                (p.finger_height / 2.0) as f32,
-            ),
-        );
         let pusher_z = top + scene.pusher.height;
-        let (pusher, pusher_collider) = physics.insert(
-            RigidBodyBuilder::kinematic_position_based(),
-            ColliderBuilder::compound(vec![
-                cylinder(p.back_radius, p.back_extent),
-                cylinder(p.middle_radius, p.middle_extent),
-                finger,
-            ])
-            .friction(p.friction as f32)
-            .friction_combine_rule(CoefficientCombineRule::Min),
-        );
+        let (pusher, pusher_collider) = insert_stick(&mut physics, p);
 
         let mut world = ShelfWorld {
             physics,
@@ -439,4 +356,89 @@ impl ShelfWorld {
 
 pub(crate) fn v3(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x as f32, y as f32, z as f32)
+}
+
+/// The table: a fixed slab whose top face is the table top.
+fn insert_table(physics: &mut PhysicsWorld, shelf: &Shelf) {
+    let top = shelf.table_top_z;
+    let table_half = [(shelf.table_x[1] - shelf.table_x[0]) / 2.0, (shelf.table_y[1] - shelf.table_y[0]) / 2.0, 0.025];
+    physics.insert(
+        RigidBodyBuilder::fixed().translation(v3(
+            (shelf.table_x[0] + shelf.table_x[1]) / 2.0,
+            (shelf.table_y[0] + shelf.table_y[1]) / 2.0,
+            top - table_half[2],
+        )),
+        ColliderBuilder::cuboid(table_half[0] as f32, table_half[1] as f32, table_half[2] as f32)
+            .friction(shelf.table_friction as f32)
+            .friction_combine_rule(CoefficientCombineRule::Min),
+    );
+}
+
+/// A wall: dynamic and heavy, so that a push that shoves it is seen (infeasible) rather
+/// than silently resisted.
+fn insert_wall(physics: &mut PhysicsWorld, w: &Wall) -> WallBody {
+    let half = [w.size[0] / 2.0, w.size[1] / 2.0, w.size[2] / 2.0];
+    let (handle, _) = physics.insert(
+        RigidBodyBuilder::dynamic().translation(v3(w.center[0], w.center[1], w.center[2])),
+        ColliderBuilder::cuboid(half[0] as f32, half[1] as f32, half[2] as f32)
+            .mass(w.mass as f32)
+            .friction(w.friction as f32)
+            .friction_combine_rule(CoefficientCombineRule::Min),
+    );
+    WallBody { name: w.name.clone(), handle, half }
+}
+
+/// An object standing upright on the table top at `top`.
+fn insert_object(physics: &mut PhysicsWorld, o: &Object, top: f64) -> Body {
+    let rest_z = top + o.shape.height() / 2.0;
+    let collider = match o.shape {
+        Shape::Cylinder { radius, height } => ColliderBuilder::cylinder((height / 2.0) as f32, radius as f32)
+            .position(Pose::from_rotation(Rotation::from_rotation_x(FRAC_PI_2))),
+        Shape::Box { size } => {
+            ColliderBuilder::cuboid((size[0] / 2.0) as f32, (size[1] / 2.0) as f32, (size[2] / 2.0) as f32)
+        }
+    };
+    let (handle, _) = physics.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(v3(o.position[0], o.position[1], rest_z))
+            .rotation(Vector::new(0.0, 0.0, o.yaw as f32))
+            .ccd_enabled(false),
+        collider.mass(o.mass as f32).friction(o.friction as f32).friction_combine_rule(CoefficientCombineRule::Min),
+    );
+    let reach = match o.shape {
+        Shape::Cylinder { radius, .. } => radius,
+        Shape::Box { size } => (size[0] / 2.0).hypot(size[1] / 2.0),
+    };
+    Body { id: o.id, handle, rest_z, reach }
+}
+
+/// The original's stick: back and middle cylinders along its axis and the finger box at
+/// the tip, one kinematic compound body.
+fn insert_stick(physics: &mut PhysicsWorld, p: &PusherConfig) -> (RigidBodyHandle, ColliderHandle) {
+    let along_x = Rotation::from_rotation_z(-FRAC_PI_2);
+    let cylinder = |radius: f64, [from, to]: [f64; 2]| {
+        (
+            Pose::from_parts(v3((from + to) / 2.0, 0.0, 0.0), along_x),
+            SharedShape::cylinder(((to - from) / 2.0) as f32, radius as f32),
+        )
+    };
+    let finger_from = p.middle_extent[1];
+    let finger = (
+        Pose::from_translation(v3((finger_from + p.tip_offset) / 2.0, 0.0, 0.0)),
+        SharedShape::cuboid(
+            ((p.tip_offset - finger_from) / 2.0) as f32,
+            (p.finger_width / 2.0) as f32,
+            (p.finger_height / 2.0) as f32,
+        ),
+    );
+    physics.insert(
+        RigidBodyBuilder::kinematic_position_based(),
+        ColliderBuilder::compound(vec![
+            cylinder(p.back_radius, p.back_extent),
+            cylinder(p.middle_radius, p.middle_extent),
+            finger,
+        ])
+        .friction(p.friction as f32)
+        .friction_combine_rule(CoefficientCombineRule::Min),
+    )
 }

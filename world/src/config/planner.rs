@@ -1,0 +1,179 @@
+//! The planner's parameters: Π's geometry (read by `world::path_region` too, and by
+//! the executor's end-of-plan check), the action set, the particles and the search's
+//! budget.
+
+use serde::{Deserialize, Serialize};
+
+use super::check::{at_most, count_in, non_negative, positive, InvalidValue};
+
+/// Which obstacles count as in the path region Π.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PathMembership {
+    /// An obstacle whose footprint overlaps Π: anything the arm's swept band would touch.
+    #[default]
+    Footprint,
+    /// An obstacle whose centre lies in Π (the original code's rule: it misses cans that
+    /// stick into the band from beside it).
+    Centre,
+}
+
+/// The planner's parameters (the paper's defaults).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// ν: a death radius persists when the next death comes more than ν later (m).
+    pub persistence_nu: f64,
+    /// h: the gripper fits between clusters merging at more than h (m). The paper states
+    /// 0.05 m; the original runs used 0.08 m for S1–S4 and 0.04 m for S5 and the M scenes.
+    pub gripper_width_h: f64,
+    /// w: the width of the path region around the target's y (m).
+    pub path_width: f64,
+    /// Which obstacles count as in the path region.
+    pub path_membership: PathMembership,
+    /// The path region ends this many obstacle radii before the target's centre (1.1).
+    pub target_clearance_radii: f64,
+    /// A sweep drives at most this far past the near edge of the cluster's rectangle (m):
+    /// the original's arm length of 0.2 m.
+    pub sweep_reach: f64,
+    /// Gap kept between the pusher's finger and the shelf's walls (m).
+    pub wall_clearance: f64,
+    /// The arm's reach: (y, largest tip x) samples, in increasing y, linearly interpolated
+    /// (and held beyond the ends); no sweep goes deeper. Empty: no limit (the paper's
+    /// stick). `phim planner --reach right` fills it from the Baxter arm's IK.
+    pub reach_x: Vec<[f64; 2]>,
+    /// Planning widens Π by this much on every side but the gripper's (m), so that a plan
+    /// still clears the true Π when the objects, the target among them, are not quite where
+    /// perception put them. Success is always judged on the true Π; 0 plans on the nominal
+    /// Π alone. 1.5 cm measured best under the paper's 3 cm noise (docs/BENCHMARKS.md):
+    /// a wider margin makes plans longer and some scenes unplannable.
+    pub robust_margin: f64,
+    /// PHIM extension, off by default (0): score every plan found by executing it
+    /// open-loop in this many worlds perturbed by `robust_noise` (seeded from the search's
+    /// seed) and prefer, among the shortest, the one that clears Π in the most of them.
+    pub robust_trials: usize,
+    /// The perturbation of those worlds: each object moved this far (m).
+    pub robust_noise: f64,
+    /// PHIM simulates every action in the scene and in this many copies of it with every
+    /// object moved by `particle_noise` (seeded); 0 is the paper's single-world search.
+    pub particles: usize,
+    /// How far each object of a particle is moved (m). A millimetre is less than any
+    /// perception resolves, and more than the differences between a plan's simulation
+    /// and its execution.
+    pub particle_noise: f64,
+    /// An action whose outcomes in the particles diverge by more than this (m) is fragile:
+    /// it counts as two actions in the plan's cost. Ties the plan to the executor's drift
+    /// threshold: a fragile push is one the executor would find drifted and replan.
+    pub max_divergence: f64,
+    /// Run each sweep's first, sideways segment just outside the shelf's open front
+    /// (`wall_clearance` in front of it) rather than at the tip's start depth, so that it
+    /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
+    pub sideways_outside: bool,
+    /// Besides R(X) × {up, down}, offer the sweeps of the obstacle closest to the gripper
+    /// alone (radius 0). R_ν,h keeps only radii the gripper fits between, so with its
+    /// obstacles closer than h the paper's action set never moves one without the others,
+    /// and where every cluster sweep is infeasible (a can pinned at the back wall, the
+    /// target beside it) the tree dies although OOA's one-obstacle sweeps would clear Π.
+    /// Off by default for now: it cuts the paper scenes' replans per run from 0.27 to
+    /// 0.07, but the larger tree raises the median planning time from 0.37 s to 0.66 s
+    /// (docs/BENCHMARKS.md, "The closest obstacle alone").
+    pub single_obstacle_actions: bool,
+    /// UCT exploration constant c (√2, with the natural log).
+    pub uct_c: f64,
+    /// Simulated pushes (expansions) the search may spend at most.
+    pub iterations: usize,
+    /// Wall-time limit of one search (s), the paper's threshold.
+    pub time_limit: f64,
+    /// The longest plan searched (actions).
+    pub max_actions: usize,
+    /// Stop expanding nodes that could only give plans longer than the best found. With
+    /// this off the search spends its whole budget.
+    pub prune_longer: bool,
+    /// Prefer a *sure* plan — one that clears Π in every particle with no fragile action
+    /// — over any cheaper plan, and while the best plan found is not sure, keep searching
+    /// deeper for one (within the budget). Off: the least-cost plan, whatever its
+    /// particles say. A plan that is not sure is one open loop may well lose. Off by
+    /// default for now: where no sure plan exists the search spends its whole budget
+    /// (S2: 1.1 s instead of 0.3 s), and in `phim run` that delay moves when the arm
+    /// does what (docs/BENCHMARKS.md, "Sure plans first").
+    pub sure_first: bool,
+    /// Threads simulating a node's children (1 or more; the plan is the same for any).
+    pub threads: usize,
+}
+
+impl PlannerConfig {
+    /// The deepest tip x the arm reaches at `y` (∞ without a reach table).
+    pub fn reach_at(&self, y: f64) -> f64 {
+        let r = &self.reach_x;
+        match r.iter().position(|p| p[0] >= y) {
+            None => r.last().map_or(f64::INFINITY, |p| p[1]),
+            Some(0) => r[0][1],
+            Some(k) => {
+                let (a, b) = (r[k - 1], r[k]);
+                a[1] + (b[1] - a[1]) * (y - a[0]) / (b[0] - a[0])
+            }
+        }
+    }
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            persistence_nu: 0.015,
+            gripper_width_h: 0.05,
+            path_width: 0.16,
+            path_membership: PathMembership::Footprint,
+            target_clearance_radii: 1.1,
+            sweep_reach: 0.2,
+            wall_clearance: 0.005,
+            reach_x: Vec::new(),
+            robust_margin: 0.015,
+            robust_trials: 0,
+            robust_noise: 0.03,
+            particles: 2,
+            particle_noise: 0.001,
+            max_divergence: 0.01,
+            sideways_outside: true,
+            single_obstacle_actions: false,
+            uct_c: std::f64::consts::SQRT_2,
+            iterations: 256,
+            time_limit: 500.0,
+            max_actions: 8,
+            prune_longer: true,
+            sure_first: false,
+            threads: 2,
+        }
+    }
+}
+
+impl PlannerConfig {
+    pub fn validate(&self) -> Result<(), InvalidValue> {
+        non_negative("planner.persistence_nu", self.persistence_nu)?;
+        non_negative("planner.gripper_width_h", self.gripper_width_h)?;
+        positive("planner.path_width", self.path_width)?;
+        non_negative("planner.target_clearance_radii", self.target_clearance_radii)?;
+        positive("planner.sweep_reach", self.sweep_reach)?;
+        non_negative("planner.wall_clearance", self.wall_clearance)?;
+        let reach = &self.reach_x;
+        if let Some((index, r)) = reach.iter().enumerate().find(|(_, r)| !(r[0].is_finite() && r[1].is_finite())) {
+            return Err(InvalidValue::Entry { key: "planner.reach_x", index, value: format!("{r:?}"), rule: "finite" });
+        }
+        if let Some(index) = (1..reach.len()).find(|&k| reach[k][0] <= reach[k - 1][0]) {
+            return Err(InvalidValue::Order { key: "planner.reach_x", index, rule: "y must increase" });
+        }
+        non_negative("planner.robust_margin", self.robust_margin)?;
+        at_most("planner.robust_margin", self.robust_margin, 0.2)?;
+        non_negative("planner.robust_noise", self.robust_noise)?;
+        at_most("planner.robust_noise", self.robust_noise, 0.2)?;
+        non_negative("planner.particle_noise", self.particle_noise)?;
+        at_most("planner.particle_noise", self.particle_noise, 0.2)?;
+        non_negative("planner.max_divergence", self.max_divergence)?;
+        count_in("planner.particles", self.particles, 0, 64)?;
+        count_in("planner.robust_trials", self.robust_trials, 0, 1000)?;
+        positive("planner.time_limit", self.time_limit)?;
+        count_in("planner.iterations", self.iterations, 1, usize::MAX)?;
+        count_in("planner.max_actions", self.max_actions, 1, usize::MAX)?;
+        count_in("planner.threads", self.threads, 1, 64)?;
+        non_negative("planner.uct_c", self.uct_c)
+    }
+}
