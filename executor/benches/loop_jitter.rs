@@ -54,13 +54,8 @@ fn run(cycles: usize, spin: Duration) {
     let prefix = format!("phim-bench-jitter-{}", std::process::id());
     let services = Services::with_prefix(&prefix);
     let node = process::node().unwrap();
-    let commands =
-        process::service::<JointCommand>(&node, &services.joint_command).unwrap().publisher_builder().create().unwrap();
-    let status = process::service::<ExecutorStatus>(&node, &services.executor_status)
-        .unwrap()
-        .publisher_builder()
-        .create()
-        .unwrap();
+    let commands = process::publisher::<JointCommand>(&node, &services.joint_command).unwrap();
+    let status = process::publisher::<ExecutorStatus>(&node, &services.executor_status).unwrap();
 
     let mut lateness = Vec::with_capacity(cycles);
     let mut work = Vec::with_capacity(cycles);

@@ -76,14 +76,22 @@ pub fn extremals(s0: State, target: State, lim: &Limits) -> Extremals {
     out
 }
 
-/// The candidate durations of the up-direction shapes (jerk pattern +J, 0, −J, 0, −J, 0, +J).
+/// The candidate durations of the up-direction shapes (jerk pattern +J, 0, −J, 0, −J, 0, +J),
+/// one function per shape.
 fn up(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
+    with_cruise(s0, target, lim, emit);
+    let t = Terms::new(s0, target, lim);
+    no_plateau(&t, emit);
+    plateau_at_max(&t, emit);
+    plateau_at_min(&t, emit);
+    both_plateaus(&t, lim, emit);
+}
+
+/// With a cruise at v_max: the first half reaches (v_max, 0), the second leaves it.
+fn with_cruise(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
     let j = lim.j_max;
     let (v0, a0, vf, af) = (s0.v, s0.a, target.v, target.a);
     let (a_max, a_min, v_max) = (lim.a_max, lim.a_min, lim.v_max);
-    let pd = target.p - s0.p;
-
-    // With a cruise at v_max: the first half reaches (v_max, 0), the second leaves it.
     let first = a0 * a0 / 2.0 + j * (v_max - v0);
     let second = af * af / 2.0 + j * (v_max - vf);
     if first >= 0.0 && second >= 0.0 {
@@ -114,145 +122,249 @@ fn up(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
         t[3] = (target.p - s.p) / v_max;
         emit(t);
     }
+}
 
-    let p = Powers::new(j, a0, af);
-    let (j2, j3, j4, j5) = (j * j, j * j * j, p.j4, p.j4 * j);
-    let (a0_2, a0_3, a0_4) = (p.a0_2, p.a0_3, p.a0_4);
-    let (af_2, af_3, af_4) = (p.af_2, p.af_3, p.af_4);
-    let (v0_2, vf_2) = (v0 * v0, vf * vf);
-    let k_vel = 2.0 * j * (vf - v0) + a0_2 - af_2;
-
-    // No plateau: x is the middle ramp's duration, the peak follows from the velocity equation.
-    {
-        let c2 = -3.0 * a0_4 / 2.0 + 3.0 * a0_2 * af_2 + 6.0 * a0_2 * j * v0
-            - 6.0 * a0_2 * j * vf
-            - 3.0 * af_4 / 2.0
-            - 6.0 * af_2 * j * v0
-            + 6.0 * af_2 * j * vf
-            - 6.0 * j2 * v0_2
-            + 12.0 * j2 * v0 * vf
-            - 6.0 * j2 * vf_2;
-        let c3 = 8.0 * a0_3 * j - 24.0 * a0 * j2 * v0 - 8.0 * af_3 * j + 24.0 * af * j2 * vf - 24.0 * j3 * pd;
-        let c4 = -12.0 * a0_2 * j2 - 12.0 * af_2 * j2 + 24.0 * j3 * v0 + 24.0 * j3 * vf;
-        let lo = ((a0 - af) / j).max(0.0);
-        let hi = (a_max - a_min) / j;
-        for &x in roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
-            if x <= 0.0 {
-                continue;
-            }
-            let peak = (k_vel / 2.0 + j2 * x * x) / (2.0 * j * x);
-            emit([(peak - a0) / j, 0.0, x, 0.0, 0.0, 0.0, (af - peak + j * x) / j]);
+/// No plateau: x is the middle ramp's duration, the peak follows from the velocity equation.
+fn no_plateau(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
+    let Terms {
+        j,
+        j2,
+        j3,
+        j4,
+        a0,
+        a0_2,
+        a0_3,
+        a0_4,
+        af,
+        af_2,
+        af_3,
+        af_4,
+        v0,
+        vf,
+        v0_2,
+        vf_2,
+        pd,
+        k_vel,
+        a_max,
+        a_min,
+        ..
+    } = *t;
+    let c2 = -3.0 * a0_4 / 2.0 + 3.0 * a0_2 * af_2 + 6.0 * a0_2 * j * v0
+        - 6.0 * a0_2 * j * vf
+        - 3.0 * af_4 / 2.0
+        - 6.0 * af_2 * j * v0
+        + 6.0 * af_2 * j * vf
+        - 6.0 * j2 * v0_2
+        + 12.0 * j2 * v0 * vf
+        - 6.0 * j2 * vf_2;
+    let c3 = 8.0 * a0_3 * j - 24.0 * a0 * j2 * v0 - 8.0 * af_3 * j + 24.0 * af * j2 * vf - 24.0 * j3 * pd;
+    let c4 = -12.0 * a0_2 * j2 - 12.0 * af_2 * j2 + 24.0 * j3 * v0 + 24.0 * j3 * vf;
+    let lo = ((a0 - af) / j).max(0.0);
+    let hi = (a_max - a_min) / j;
+    for &x in roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
+        if x <= 0.0 {
+            continue;
         }
-    }
-
-    // Plateau at a_max: x is the ramp down from it to the trough.
-    {
-        let am = a_max;
-        let (am2, am3) = (am * am, am * am * am);
-        let c0 = -3.0 * a0_4 * am * j + 8.0 * a0_3 * am2 * j - 6.0 * a0_2 * am3 * j + 12.0 * a0_2 * am * j2 * v0
-            - 24.0 * a0 * am2 * j2 * v0
-            + 6.0 * am3 * af_2 * j
-            + 12.0 * am3 * j2 * v0
-            - 12.0 * am3 * j2 * vf
-            - 8.0 * am2 * af_3 * j
-            + 24.0 * am2 * af * j2 * vf
-            - 24.0 * am2 * j3 * pd
-            + 3.0 * am * af_4 * j
-            - 12.0 * am * af_2 * j2 * vf
-            - 12.0 * am * j3 * v0_2
-            + 12.0 * am * j3 * vf_2;
-        let c2 = 12.0 * am3 * j3 - 12.0 * am * af_2 * j3 + 24.0 * am * j4 * vf;
-        let c3 = -24.0 * am2 * j4;
-        let c4 = 12.0 * am * j5;
-        let lo = ((am - af) / j).max(0.0);
-        let hi = (am - a_min) / j;
-        for &x in roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
-            let trough = am - j * x;
-            let t1 = (vf - v0 - (2.0 * am2 - a0_2 - 2.0 * trough * trough + af_2) / (2.0 * j)) / am;
-            emit([(am - a0) / j, t1, x, 0.0, 0.0, 0.0, (af - trough) / j]);
-        }
-    }
-
-    // Plateau at a_min: x is the first ramp, up to the peak.
-    {
-        let an = a_min;
-        let (an2, an3) = (an * an, an * an * an);
-        let c0 = -3.0 * a0_4 * an * j + 8.0 * a0_3 * an2 * j - 6.0 * a0_2 * an3 * j - 12.0 * a0_2 * an * j2 * v0
-            + 24.0 * a0 * an2 * j2 * v0
-            + 6.0 * an3 * af_2 * j
-            - 12.0 * an3 * j2 * v0
-            - 12.0 * an3 * j2 * vf
-            - 8.0 * an2 * af_3 * j
-            + 24.0 * an2 * af * j2 * vf
-            - 24.0 * an2 * j3 * pd
-            + 3.0 * an * af_4 * j
-            - 12.0 * an * af_2 * j2 * vf
-            - 12.0 * an * j3 * v0_2
-            + 12.0 * an * j3 * vf_2;
-        let c1 = -24.0 * a0_3 * an * j2 + 48.0 * a0_2 * an2 * j2 - 24.0 * a0 * an3 * j2 - 48.0 * a0 * an * j3 * v0
-            + 48.0 * an2 * j3 * v0;
-        let c2 = -60.0 * a0_2 * an * j3 + 72.0 * a0 * an2 * j3 - 12.0 * an3 * j3 - 24.0 * an * j4 * v0;
-        let c3 = -48.0 * a0 * an * j4 + 24.0 * an2 * j4;
-        let c4 = -12.0 * an * j5;
-        let lo = ((an - a0) / j).max(0.0);
-        let hi = (a_max - a0) / j;
-        for &x in roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
-            let peak = a0 + j * x;
-            let t5 = (vf - v0 - (2.0 * peak * peak - a0_2 - 2.0 * an2 + af_2) / (2.0 * j)) / an;
-            emit([x, 0.0, (peak - an) / j, 0.0, 0.0, t5, (af - an) / j]);
-        }
-    }
-
-    // Both plateaus: x is the time held at a_min; the velocity equation gives the a_max hold.
-    {
-        let (am, an) = (a_max, a_min);
-        let (am2, an2, an3, an4) = (am * am, an * an, an * an * an, an * an * an * an);
-        let c0 = -3.0 * a0_4 + 8.0 * a0_3 * am - 6.0 * a0_2 * am2 + 12.0 * a0_2 * j * v0 - 24.0 * a0 * am * j * v0
-            + 12.0 * am2 * an2
-            - 6.0 * am2 * af_2
-            + 12.0 * am2 * j * v0
-            + 12.0 * am2 * j * vf
-            - 24.0 * am * an3
-            + 24.0 * am * an * af_2
-            - 48.0 * am * an * j * vf
-            - 8.0 * am * af_3
-            + 24.0 * am * af * j * vf
-            - 24.0 * am * j2 * pd
-            + 12.0 * an4
-            - 12.0 * an2 * af_2
-            + 24.0 * an2 * j * vf
-            + 3.0 * af_4
-            - 12.0 * af_2 * j * vf
-            - 12.0 * j2 * v0_2
-            + 12.0 * j2 * vf_2;
-        let c1 = -12.0 * am2 * an * j + 36.0 * am * an2 * j - 12.0 * am * af_2 * j + 24.0 * am * j2 * vf
-            - 24.0 * an3 * j
-            + 12.0 * an * af_2 * j
-            - 24.0 * an * j2 * vf;
-        let c2 = -12.0 * am * an * j2 + 12.0 * an2 * j2;
-        let cv = vf - v0 - (2.0 * am2 - a0_2 - 2.0 * an2 + af_2) / (2.0 * j);
-        // Holding a_min longer than it takes to cross the velocity range twice is never needed.
-        let hi = 2.0 * (lim.v_max - lim.v_min) / -an;
-        for &x in roots_in(&[c0, c1, c2], 0.0, hi).as_slice() {
-            emit([(am - a0) / j, (cv - an * x) / am, (am - an) / j, 0.0, 0.0, x, (af - an) / j]);
-        }
+        let peak = (k_vel / 2.0 + j2 * x * x) / (2.0 * j * x);
+        emit([(peak - a0) / j, 0.0, x, 0.0, 0.0, 0.0, (af - peak + j * x) / j]);
     }
 }
 
-/// Powers shared by the shapes' polynomials.
-struct Powers {
+/// Plateau at a_max: x is the ramp down from it to the trough.
+fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
+    let Terms {
+        j,
+        j2,
+        j3,
+        j4,
+        j5,
+        a0,
+        a0_2,
+        a0_3,
+        a0_4,
+        af,
+        af_2,
+        af_3,
+        af_4,
+        v0,
+        vf,
+        v0_2,
+        vf_2,
+        pd,
+        a_max,
+        a_min,
+        ..
+    } = *t;
+    let am = a_max;
+    let (am2, am3) = (am * am, am * am * am);
+    let c0 = -3.0 * a0_4 * am * j + 8.0 * a0_3 * am2 * j - 6.0 * a0_2 * am3 * j + 12.0 * a0_2 * am * j2 * v0
+        - 24.0 * a0 * am2 * j2 * v0
+        + 6.0 * am3 * af_2 * j
+        + 12.0 * am3 * j2 * v0
+        - 12.0 * am3 * j2 * vf
+        - 8.0 * am2 * af_3 * j
+        + 24.0 * am2 * af * j2 * vf
+        - 24.0 * am2 * j3 * pd
+        + 3.0 * am * af_4 * j
+        - 12.0 * am * af_2 * j2 * vf
+        - 12.0 * am * j3 * v0_2
+        + 12.0 * am * j3 * vf_2;
+    let c2 = 12.0 * am3 * j3 - 12.0 * am * af_2 * j3 + 24.0 * am * j4 * vf;
+    let c3 = -24.0 * am2 * j4;
+    let c4 = 12.0 * am * j5;
+    let lo = ((am - af) / j).max(0.0);
+    let hi = (am - a_min) / j;
+    for &x in roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
+        let trough = am - j * x;
+        let t1 = (vf - v0 - (2.0 * am2 - a0_2 - 2.0 * trough * trough + af_2) / (2.0 * j)) / am;
+        emit([(am - a0) / j, t1, x, 0.0, 0.0, 0.0, (af - trough) / j]);
+    }
+}
+
+/// Plateau at a_min: x is the first ramp, up to the peak.
+fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
+    let Terms {
+        j,
+        j2,
+        j3,
+        j4,
+        j5,
+        a0,
+        a0_2,
+        a0_3,
+        a0_4,
+        af,
+        af_2,
+        af_3,
+        af_4,
+        v0,
+        vf,
+        v0_2,
+        vf_2,
+        pd,
+        a_max,
+        a_min,
+        ..
+    } = *t;
+    let an = a_min;
+    let (an2, an3) = (an * an, an * an * an);
+    let c0 = -3.0 * a0_4 * an * j + 8.0 * a0_3 * an2 * j - 6.0 * a0_2 * an3 * j - 12.0 * a0_2 * an * j2 * v0
+        + 24.0 * a0 * an2 * j2 * v0
+        + 6.0 * an3 * af_2 * j
+        - 12.0 * an3 * j2 * v0
+        - 12.0 * an3 * j2 * vf
+        - 8.0 * an2 * af_3 * j
+        + 24.0 * an2 * af * j2 * vf
+        - 24.0 * an2 * j3 * pd
+        + 3.0 * an * af_4 * j
+        - 12.0 * an * af_2 * j2 * vf
+        - 12.0 * an * j3 * v0_2
+        + 12.0 * an * j3 * vf_2;
+    let c1 = -24.0 * a0_3 * an * j2 + 48.0 * a0_2 * an2 * j2 - 24.0 * a0 * an3 * j2 - 48.0 * a0 * an * j3 * v0
+        + 48.0 * an2 * j3 * v0;
+    let c2 = -60.0 * a0_2 * an * j3 + 72.0 * a0 * an2 * j3 - 12.0 * an3 * j3 - 24.0 * an * j4 * v0;
+    let c3 = -48.0 * a0 * an * j4 + 24.0 * an2 * j4;
+    let c4 = -12.0 * an * j5;
+    let lo = ((an - a0) / j).max(0.0);
+    let hi = (a_max - a0) / j;
+    for &x in roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
+        let peak = a0 + j * x;
+        let t5 = (vf - v0 - (2.0 * peak * peak - a0_2 - 2.0 * an2 + af_2) / (2.0 * j)) / an;
+        emit([x, 0.0, (peak - an) / j, 0.0, 0.0, t5, (af - an) / j]);
+    }
+}
+
+/// Both plateaus: x is the time held at a_min; the velocity equation gives the a_max hold.
+fn both_plateaus(t: &Terms, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
+    let Terms { j, j2, a0, a0_2, a0_3, a0_4, af, af_2, af_3, af_4, v0, vf, v0_2, vf_2, pd, a_max, a_min, .. } = *t;
+    let (am, an) = (a_max, a_min);
+    let (am2, an2, an3, an4) = (am * am, an * an, an * an * an, an * an * an * an);
+    let c0 = -3.0 * a0_4 + 8.0 * a0_3 * am - 6.0 * a0_2 * am2 + 12.0 * a0_2 * j * v0 - 24.0 * a0 * am * j * v0
+        + 12.0 * am2 * an2
+        - 6.0 * am2 * af_2
+        + 12.0 * am2 * j * v0
+        + 12.0 * am2 * j * vf
+        - 24.0 * am * an3
+        + 24.0 * am * an * af_2
+        - 48.0 * am * an * j * vf
+        - 8.0 * am * af_3
+        + 24.0 * am * af * j * vf
+        - 24.0 * am * j2 * pd
+        + 12.0 * an4
+        - 12.0 * an2 * af_2
+        + 24.0 * an2 * j * vf
+        + 3.0 * af_4
+        - 12.0 * af_2 * j * vf
+        - 12.0 * j2 * v0_2
+        + 12.0 * j2 * vf_2;
+    let c1 = -12.0 * am2 * an * j + 36.0 * am * an2 * j - 12.0 * am * af_2 * j + 24.0 * am * j2 * vf - 24.0 * an3 * j
+        + 12.0 * an * af_2 * j
+        - 24.0 * an * j2 * vf;
+    let c2 = -12.0 * am * an * j2 + 12.0 * an2 * j2;
+    let cv = vf - v0 - (2.0 * am2 - a0_2 - 2.0 * an2 + af_2) / (2.0 * j);
+    // Holding a_min longer than it takes to cross the velocity range twice is never needed.
+    let hi = 2.0 * (lim.v_max - lim.v_min) / -an;
+    for &x in roots_in(&[c0, c1, c2], 0.0, hi).as_slice() {
+        emit([(am - a0) / j, (cv - an * x) / am, (am - an) / j, 0.0, 0.0, x, (af - an) / j]);
+    }
+}
+
+/// The problem's terms and their powers, shared by the shapes' polynomials.
+#[derive(Clone, Copy)]
+struct Terms {
+    j: f64,
+    j2: f64,
+    j3: f64,
     j4: f64,
+    j5: f64,
+    a0: f64,
     a0_2: f64,
     a0_3: f64,
     a0_4: f64,
+    af: f64,
     af_2: f64,
     af_3: f64,
     af_4: f64,
+    v0: f64,
+    vf: f64,
+    v0_2: f64,
+    vf_2: f64,
+    /// The distance to go.
+    pd: f64,
+    /// 2J(vf − v0) + a0² − af²: the velocity equation's constant.
+    k_vel: f64,
+    a_max: f64,
+    a_min: f64,
 }
 
-impl Powers {
-    fn new(j: f64, a0: f64, af: f64) -> Self {
+impl Terms {
+    fn new(s0: State, target: State, lim: &Limits) -> Self {
+        let j = lim.j_max;
+        let (v0, a0, vf, af) = (s0.v, s0.a, target.v, target.a);
         let (a0_2, af_2) = (a0 * a0, af * af);
-        Self { j4: j * j * j * j, a0_2, a0_3: a0_2 * a0, a0_4: a0_2 * a0_2, af_2, af_3: af_2 * af, af_4: af_2 * af_2 }
+        let j4 = j * j * j * j;
+        Terms {
+            j,
+            j2: j * j,
+            j3: j * j * j,
+            j4,
+            j5: j4 * j,
+            a0,
+            a0_2,
+            a0_3: a0_2 * a0,
+            a0_4: a0_2 * a0_2,
+            af,
+            af_2,
+            af_3: af_2 * af,
+            af_4: af_2 * af_2,
+            v0,
+            vf,
+            v0_2: v0 * v0,
+            vf_2: vf * vf,
+            pd: target.p - s0.p,
+            k_vel: 2.0 * j * (vf - v0) + a0_2 - af_2,
+            a_max: lim.a_max,
+            a_min: lim.a_min,
+        }
     }
 }

@@ -61,61 +61,75 @@ enum Source {
     Replay(Vec<TagPoses>),
 }
 
-pub fn run(args: &Args) -> Result<(), String> {
-    let bad = |what: &str| Err(what.to_string());
+impl Source {
+    /// `--source KIND [FILE]`, its file read (a scene filled in from `config`).
+    fn from_args(source: &[String], config: &Config) -> Result<Source, String> {
+        match (source[0].as_str(), source.get(1).map(PathBuf::from)) {
+            ("sim", None) => Ok(Source::Sim),
+            ("scene", Some(path)) => Ok(Source::Scene(Box::new(
+                scene::load(&path, config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
+            ))),
+            ("replay", Some(path)) => {
+                let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                Ok(Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?))
+            }
+            (kind, _) => Err(format!("--source {kind}: expected `sim`, `scene FILE` or `replay FILE`")),
+        }
+    }
+
+    /// What the source shows at frame `tick` (numbered `seq`, stamped `now`): None at the
+    /// end of a replay, Some(None) when there is nothing to see yet (no twin).
+    fn frame(&self, tick: u32, seq: u64, now: Duration, latest_truth: Option<TagPoses>) -> Option<Option<TagPoses>> {
+        let stamp_ns = now.as_nanos() as u64;
+        match self {
+            Source::Sim => Some(latest_truth.map(|t| TagPoses { seq, stamp_ns, ..t })),
+            Source::Scene(s) => Some(Some(crate::tags_of(s, seq, stamp_ns))),
+            Source::Replay(frames) => frames.get(tick as usize).map(|f| Some(*f)),
+        }
+    }
+}
+
+/// The imperfections asked for, checked.
+fn imperfection(args: &Args) -> Result<Imperfection, String> {
     if !(args.rate.is_finite() && args.rate > 0.0 && args.rate <= 1000.0) {
-        return bad("--rate must be 0 to 1000 frames per second");
+        return Err("--rate must be 0 to 1000 frames per second".into());
     }
     let ok = |v: f64| v.is_finite() && v >= 0.0;
     if !(ok(args.sigma) && ok(args.sigma_yaw) && ok(args.latency) && (0.0..=1.0).contains(&args.dropout)) {
-        return bad("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]");
+        return Err("--sigma, --sigma-yaw and --latency must be finite and ≥ 0, --dropout in [0, 1]".into());
     }
-    let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
-    eprintln!("phim-perception: {}", Config::source_line(args.config.as_deref()));
-    let file = args.source.get(1).map(PathBuf::from);
-    let source = match (args.source[0].as_str(), file) {
-        ("sim", None) => Source::Sim,
-        ("scene", Some(path)) => Source::Scene(Box::new(
-            scene::load(&path, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
-        )),
-        ("replay", Some(path)) => {
-            let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?)
-        }
-        (kind, _) => return Err(format!("--source {kind}: expected `sim`, `scene FILE` or `replay FILE`")),
-    };
-    let mut record = match &args.record {
-        Some(p) => {
-            let mut f = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            writeln!(f, "{}", log::HEADER).map_err(|e| e.to_string())?;
-            Some(f)
-        }
-        None => None,
-    };
-    let imperfection = Imperfection {
+    process::check_time_scale(args.time_scale)?;
+    Ok(Imperfection {
         sigma: [args.sigma, args.sigma, 0.0, args.sigma_yaw],
         dropout: args.dropout,
         latency: args.latency,
-    };
-    let mut degrade = Degrade::new(imperfection, args.seed);
+    })
+}
+
+/// The `--record` log, its header written.
+fn open_record(path: Option<&std::path::Path>) -> Result<Option<std::fs::File>, String> {
+    let Some(p) = path else { return Ok(None) };
+    let mut f = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
+    writeln!(f, "{}", log::HEADER).map_err(|e| e.to_string())?;
+    Ok(Some(f))
+}
+
+pub fn run(args: &Args) -> Result<(), String> {
+    let mut degrade = Degrade::new(imperfection(args)?, args.seed);
+    let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
+    eprintln!("phim-perception: {}", Config::source_line(args.config.as_deref()));
+    let source = Source::from_args(&args.source, &config)?;
+    let mut record = open_record(args.record.as_deref())?;
 
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
-    let publisher =
-        process::service::<TagPoses>(&node, &services.tag_poses)?.publisher_builder().create().map_err(ipc_error)?;
+    let publisher = process::publisher::<TagPoses>(&node, &services.tag_poses)?;
     let truth = match source {
-        Source::Sim => Some(
-            process::service::<TagPoses>(&node, &services.ground_truth)?
-                .subscriber_builder()
-                .buffer_size(process::BUFFER)
-                .create()
-                .map_err(ipc_error)?,
-        ),
+        Source::Sim => Some(process::control_subscriber::<TagPoses>(&node, &services.ground_truth)?),
         _ => None,
     };
     let mut latest_truth: Option<TagPoses> = None;
 
-    process::check_time_scale(args.time_scale)?;
     let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
     let started = Instant::now();
     let mut tick: u32 = 0;
@@ -125,7 +139,6 @@ pub fn run(args: &Args) -> Result<(), String> {
         if args.max_seconds.is_some_and(|m| now.as_secs_f64() >= m) {
             break;
         }
-        let seq = tick as u64 + 1;
         if let Some(sub) = &truth {
             while let Some(sample) = sub.receive().map_err(ipc_error)? {
                 // The twin's truth is checked like any message; a bad one is skipped.
@@ -134,17 +147,9 @@ pub fn run(args: &Args) -> Result<(), String> {
                 }
             }
         }
-        let truth = match &source {
-            // No twin yet: nothing to see this tick.
-            Source::Sim => latest_truth.map(|t| TagPoses { seq, stamp_ns: now.as_nanos() as u64, ..t }),
-            Source::Scene(s) => Some(crate::tags_of(s, seq, now.as_nanos() as u64)),
-            Source::Replay(frames) => match frames.get(tick as usize) {
-                Some(f) => Some(*f),
-                None => break,
-            },
-        };
-        for frame in truth.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
-            publisher.loan_uninit().map_err(ipc_error)?.write_payload(frame).send().map_err(ipc_error)?;
+        let Some(seen) = source.frame(tick, tick as u64 + 1, now, latest_truth) else { break };
+        for frame in seen.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
+            process::send(&publisher, frame)?;
             if let Some(f) = record.as_mut() {
                 f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;
             }

@@ -64,16 +64,9 @@ pub fn run(args: &Args) -> Result<(), String> {
     let mut node_logic = PlannerNode::new(template, config, method, args.seed);
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
-    let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let replan_sub = process::service::<ReplanRequest>(&node, &services.replan_request)?
-        .subscriber_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let plan_pub = process::service::<Plan>(&node, &services.plan)?.publisher_builder().create().map_err(ipc_error)?;
+    let tag_sub = process::control_subscriber::<TagPoses>(&node, &services.tag_poses)?;
+    let replan_sub = process::control_subscriber::<ReplanRequest>(&node, &services.replan_request)?;
+    let plan_pub = process::publisher::<Plan>(&node, &services.plan)?;
     let started = Instant::now();
     let mut published = 0;
     // `node.wait` sleeps between polls and is where SIGINT/SIGTERM are noticed.
@@ -93,8 +86,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
         match node_logic.poll() {
             Some(Ok(plan)) => {
-                let sample = plan_pub.loan_uninit().map_err(ipc_error)?;
-                sample.write_payload(*plan).send().map_err(ipc_error)?;
+                process::send(&plan_pub, *plan)?;
                 published += 1;
                 eprintln!(
                     "phim-planner: plan {} ({} actions, from frame {})",

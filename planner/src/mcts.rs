@@ -144,174 +144,242 @@ fn views(scene: &Scene, node: &Node, tip: Vec2, config: &Config) -> Vec<Option<V
 pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError> {
     let started = Instant::now();
     let scene = &*planning_scene(scene, config);
-    let p = &config.planner;
-    let tip = scene.pusher.tip;
-    let threads = p.threads.max(1);
-    let mut worlds: Vec<SimWorld> = (0..threads).map(|_| SimWorld::new(scene, config)).collect::<Result<_, _>>()?;
-    let mut rng = Rng::new(seed);
-
-    let mut root = Node::new(None, 0, particles::root(scene, config, &worlds[0], seed)?);
-    let root_views = views(scene, &root, tip, config);
-    let initial_in_region = root_views[0].as_ref().map_or(0, |v| v.in_region.len());
-    let scale = initial_in_region.max(1) as f64;
-    root.in_region = initial_in_region;
-    root.terminal = initial_in_region == 0;
-    root.cleared = root_views.iter().flatten().filter(|v| v.in_region.is_empty()).count();
-    let mut nodes = vec![root];
-    // (cost, depth, particles cleared, worlds cleared under sampled noise, total reward,
-    // clearance left, node)
-    let mut best: Option<Best> = None;
-    let mut iterations = 0;
-    let deadline = p.time_limit;
+    let mut search = Search::new(scene, config, seed, started)?;
     let stop = loop {
-        if nodes[0].terminal {
-            break Stop::AlreadyClear;
-        }
-        if p.prune_longer && best.as_ref().is_some_and(|b| b.cost == 1 && b.sure) {
-            break Stop::Shortest;
-        }
-        if iterations >= p.iterations {
-            break Stop::Iterations;
-        }
-        if started.elapsed().as_secs_f64() >= deadline {
-            break Stop::TimeLimit;
+        if let Some(stop) = search.spent() {
+            break stop;
         }
         // A plan that is not sure leaves the search free to look deeper for one that is.
-        let limit = match &best {
+        let p = &config.planner;
+        let limit = match &search.best {
             Some(b) if p.prune_longer && b.sure => b.cost - 1,
             _ => p.max_actions,
         };
-        let Some(leaf) = select(&mut nodes, limit, p.uct_c, &mut rng) else { break Stop::Exhausted };
+        let Some(leaf) = select(&mut search.nodes, limit, p.uct_c, &mut search.rng) else { break Stop::Exhausted };
+        search.expand(leaf)?;
+    };
+    Ok(search.finish(stop))
+}
 
-        let before = views(scene, &nodes[leaf], tip, config);
+/// One search's state: the tree, the physics worlds it simulates in, and the best plan so
+/// far.
+struct Search<'a> {
+    scene: &'a Scene,
+    config: &'a Config,
+    seed: u64,
+    tip: Vec2,
+    /// Rewards are divided by the obstacles initially in Π so that values stay near [0, 1].
+    scale: f64,
+    initial_in_region: usize,
+    worlds: Vec<SimWorld>,
+    rng: Rng,
+    nodes: Vec<Node>,
+    best: Option<Best>,
+    /// Pushes simulated (in the scene; the particles' copies are not counted).
+    iterations: usize,
+    started: Instant,
+}
+
+impl<'a> Search<'a> {
+    /// The root: the scene and its particles, one physics world per thread.
+    fn new(scene: &'a Scene, config: &'a Config, seed: u64, started: Instant) -> Result<Search<'a>, PlanError> {
+        let tip = scene.pusher.tip;
+        let threads = config.planner.threads.max(1);
+        let worlds: Vec<SimWorld> = (0..threads).map(|_| SimWorld::new(scene, config)).collect::<Result<_, _>>()?;
+        let mut root = Node::new(None, 0, particles::root(scene, config, &worlds[0], seed)?);
+        let root_views = views(scene, &root, tip, config);
+        let initial_in_region = root_views[0].as_ref().map_or(0, |v| v.in_region.len());
+        root.in_region = initial_in_region;
+        root.terminal = initial_in_region == 0;
+        root.cleared = root_views.iter().flatten().filter(|v| v.in_region.is_empty()).count();
+        Ok(Search {
+            scene,
+            config,
+            seed,
+            tip,
+            scale: initial_in_region.max(1) as f64,
+            initial_in_region,
+            worlds,
+            rng: Rng::new(seed),
+            nodes: vec![root],
+            best: None,
+            iterations: 0,
+            started,
+        })
+    }
+
+    /// Why the search ends before its next expansion, if it does.
+    fn spent(&self) -> Option<Stop> {
+        let p = &self.config.planner;
+        if self.nodes[0].terminal {
+            Some(Stop::AlreadyClear)
+        } else if p.prune_longer && self.best.as_ref().is_some_and(|b| b.cost == 1 && b.sure) {
+            Some(Stop::Shortest)
+        } else if self.iterations >= p.iterations {
+            Some(Stop::Iterations)
+        } else if self.started.elapsed().as_secs_f64() >= p.time_limit {
+            Some(Stop::TimeLimit)
+        } else {
+            None
+        }
+    }
+
+    /// Simulates every action `leaf` offers in every particle; adds the children, backs up
+    /// their rewards and keeps the best plan among them.
+    fn expand(&mut self, leaf: usize) -> Result<(), PlanError> {
+        let (scene, config, tip) = (self.scene, self.config, self.tip);
+        let before = views(scene, &self.nodes[leaf], tip, config);
         let view = before[0].as_ref().expect("a node expanded is alive in particle 0");
         let candidates = view.actions(scene, tip, config);
-        nodes[leaf].expanded = true;
+        self.nodes[leaf].expanded = true;
         if candidates.is_empty() {
-            nodes[leaf].exhausted = true;
-            continue;
+            self.nodes[leaf].exhausted = true;
+            return Ok(());
         }
-        let results = simulate(&mut worlds, &nodes[leaf].particles, &candidates, config.pusher.speed)
-            .map_err(|source| PlanError::Search { step: nodes[leaf].depth, source })?;
-        iterations += candidates.len();
+        let results = simulate(&mut self.worlds, &self.nodes[leaf].particles, &candidates, config.pusher.speed)
+            .map_err(|source| PlanError::Search { step: self.nodes[leaf].depth, source })?;
+        self.iterations += candidates.len();
         for (action, outcomes) in candidates.into_iter().zip(results) {
-            let id = nodes.len();
-            let depth = nodes[leaf].depth + 1;
-            let parent = &nodes[leaf];
-            let nominal = outcomes[0].as_ref().expect("particle 0 is simulated").0.clone();
-            let mut children: Vec<Particle> = Vec::with_capacity(outcomes.len());
-            let (mut reward_sum, mut divergence, mut cleared) = (0.0, 0.0_f64, 0);
-            // Particles the action made infeasible (a can dropped or toppled, a wall
-            // moved) while it was not in particle 0: what a millimetre decides.
-            let mut lost = 0;
-            let mut nominal_reward = (0, 0, 0.0);
-            let mut after0: Option<View> = None;
-            for (k, result) in outcomes.into_iter().enumerate() {
-                let Some((outcome, state)) = result.filter(|(o, _)| o.feasible) else {
-                    lost += (k > 0 && nominal.feasible && parent.particles[k].state.is_some()) as usize;
-                    children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
-                    continue;
-                };
-                let poses = actions::outcome_poses(&outcome);
-                let after = actions::view(scene, &poses, tip, config);
-                let before_k = before[k].as_ref().expect("a particle simulated was alive");
-                let r = actions::reward(before_k, &after, action.radius);
-                reward_sum += r.2;
-                cleared += after.in_region.is_empty() as usize;
-                if k == 0 {
-                    nominal_reward = r;
-                    after0 = Some(after);
-                } else if children[0].state.is_some() {
-                    let p0 = &parent.particles[0].poses;
-                    divergence = divergence.max(particles::divergence(
-                        p0,
-                        &children[0].poses,
-                        &parent.particles[k].poses,
-                        &poses,
-                    ));
-                }
-                children.push(Particle { state: Some(state), poses });
+            let mut child = self.child(leaf, &before, action, outcomes);
+            if child.terminal {
+                self.check_grasp(&mut child);
             }
-            let fragile = divergence > p.max_divergence || lost > 0;
-            let cost = parent.cost + 1 + fragile as usize;
-            let mut child = Node::new(Some(leaf), depth, children);
-            child.action = Some(action);
-            child.failed = nominal.infeasibility.clone();
-            child.divergence = divergence;
-            child.cost = cost;
-            child.cleared = cleared;
-            if let Some(after) = after0 {
-                child.in_region = after.in_region.len();
-                (child.removed, child.clusters_created, child.nominal_reward) = nominal_reward;
-                child.reward = reward_sum / child.particles.len() as f64;
-                child.terminal = child.in_region == 0;
-                child.value = child.reward / scale;
-                if child.terminal {
-                    // A clear path is a plan only if the arm can then grasp the target.
-                    let radius = scene.target.shape.grip_radius();
-                    if let Some(failure) = worlds[0].grasp_fails(child.state(), child.poses()[0].0, radius) {
-                        // Π is clear but the arm's approach runs into obstacles beside it:
-                        // those are what the next push must move. With none to move, the
-                        // grasp cannot be made from here.
-                        child.terminal = false;
-                        if failure.in_the_way.is_empty() {
-                            child.failed = Some(Infeasibility::Unreachable { why: failure.why });
-                        }
-                        child.in_the_way = failure.in_the_way;
-                    }
-                }
-            }
-            child.outcome = Some(nominal);
             let (reward, terminal, failed) = (child.reward, child.terminal, child.failed.is_some());
-            nodes.push(child);
-            nodes[leaf].children.push(id);
+            let id = self.nodes.len();
+            self.nodes.push(child);
+            self.nodes[leaf].children.push(id);
             if failed {
                 continue;
             }
-            // Back up the return from each ancestor down to the new child.
-            let mut ret = reward / scale;
-            let mut at = Some(leaf);
-            while let Some(a) = at {
-                nodes[a].visits += 1.0;
-                nodes[a].value += ret;
-                ret += nodes[a].reward / scale;
-                at = nodes[a].parent;
-            }
+            self.back_up(leaf, reward);
             if terminal {
-                let total = path(&nodes, id).iter().map(|&n| nodes[n].reward).sum::<f64>();
-                let slack = actions::true_clearance(scene, nodes[id].poses(), config);
-                let robust = if p.robust_trials > 0 && best.as_ref().is_none_or(|b| cost <= b.cost) {
-                    robustness(scene, config, &nodes, id, seed)?
-                } else {
-                    0
-                };
-                let sure = !p.sure_first || (cleared == nodes[id].particles.len() && cost == depth);
-                let found = Best { sure, cost, depth, cleared, robust, total, slack, node: id };
-                if best.as_ref().is_none_or(|b| found.better_than(b)) {
-                    best = Some(found);
-                }
+                self.consider(id)?;
             }
         }
-    };
+        Ok(())
+    }
 
-    let (actions, expected_success) = match &best {
-        Some(b) => (planned(scene, config, &nodes, b.node), b.cleared as f64 / nodes[b.node].particles.len() as f64),
-        None if stop == Stop::AlreadyClear => (Vec::new(), nodes[0].cleared as f64 / nodes[0].particles.len() as f64),
-        None => (Vec::new(), 0.0),
-    };
-    Ok(Plan {
-        method: "phim".into(),
-        scene: scene.name.clone(),
-        seed,
-        success: best.is_some() || stop == Stop::AlreadyClear,
-        actions,
-        initial_in_region,
-        iterations,
-        nodes: nodes.len(),
-        stop,
-        expected_success: Some(expected_success),
-        planning_time_s: started.elapsed().as_secs_f64(),
-    })
+    /// The child of `leaf` that `action` leads to, from its outcome in each particle
+    /// (`before`: Π in each of `leaf`'s particles).
+    fn child(&self, leaf: usize, before: &[Option<View>], action: Action, outcomes: Vec<Option<Pushed>>) -> Node {
+        let (scene, config, tip) = (self.scene, self.config, self.tip);
+        let parent = &self.nodes[leaf];
+        let nominal = outcomes[0].as_ref().expect("particle 0 is simulated").0.clone();
+        let mut children: Vec<Particle> = Vec::with_capacity(outcomes.len());
+        let (mut reward_sum, mut divergence, mut cleared) = (0.0, 0.0_f64, 0);
+        // Particles the action made infeasible (a can dropped or toppled, a wall moved)
+        // while it was not in particle 0: what a millimetre decides.
+        let mut lost = 0;
+        let mut nominal_reward = (0, 0, 0.0);
+        let mut after0: Option<View> = None;
+        for (k, result) in outcomes.into_iter().enumerate() {
+            let Some((outcome, state)) = result.filter(|(o, _)| o.feasible) else {
+                lost += (k > 0 && nominal.feasible && parent.particles[k].state.is_some()) as usize;
+                children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
+                continue;
+            };
+            let poses = actions::outcome_poses(&outcome);
+            let after = actions::view(scene, &poses, tip, config);
+            let before_k = before[k].as_ref().expect("a particle simulated was alive");
+            let r = actions::reward(before_k, &after, action.radius);
+            reward_sum += r.2;
+            cleared += after.in_region.is_empty() as usize;
+            if k == 0 {
+                nominal_reward = r;
+                after0 = Some(after);
+            } else if children[0].state.is_some() {
+                let p0 = &parent.particles[0].poses;
+                divergence =
+                    divergence.max(particles::divergence(p0, &children[0].poses, &parent.particles[k].poses, &poses));
+            }
+            children.push(Particle { state: Some(state), poses });
+        }
+        let fragile = divergence > config.planner.max_divergence || lost > 0;
+        let mut child = Node::new(Some(leaf), parent.depth + 1, children);
+        child.cost = parent.cost + 1 + fragile as usize;
+        child.action = Some(action);
+        child.failed = nominal.infeasibility.clone();
+        child.divergence = divergence;
+        child.cleared = cleared;
+        if let Some(after) = after0 {
+            child.in_region = after.in_region.len();
+            (child.removed, child.clusters_created, child.nominal_reward) = nominal_reward;
+            child.reward = reward_sum / child.particles.len() as f64;
+            child.terminal = child.in_region == 0;
+            child.value = child.reward / self.scale;
+        }
+        child.outcome = Some(nominal);
+        child
+    }
+
+    /// A clear path is a plan only if the arm can then grasp the target: where its
+    /// approach runs into obstacles beside Π, those are what the next push must move;
+    /// with none to move, the grasp cannot be made from here.
+    fn check_grasp(&mut self, child: &mut Node) {
+        let radius = self.scene.target.shape.grip_radius();
+        if let Some(failure) = self.worlds[0].grasp_fails(child.state(), child.poses()[0].0, radius) {
+            child.terminal = false;
+            if failure.in_the_way.is_empty() {
+                child.failed = Some(Infeasibility::Unreachable { why: failure.why });
+            }
+            child.in_the_way = failure.in_the_way;
+        }
+    }
+
+    /// Backs up the return from each ancestor of a new child of `leaf` down to it.
+    fn back_up(&mut self, leaf: usize, reward: f64) {
+        let mut ret = reward / self.scale;
+        let mut at = Some(leaf);
+        while let Some(a) = at {
+            let node = &mut self.nodes[a];
+            node.visits += 1.0;
+            node.value += ret;
+            ret += node.reward / self.scale;
+            at = node.parent;
+        }
+    }
+
+    /// The terminal node `id` is a plan: kept if it ranks above the best so far.
+    fn consider(&mut self, id: usize) -> Result<(), PlanError> {
+        let (scene, config, p) = (self.scene, self.config, &self.config.planner);
+        let node = &self.nodes[id];
+        let (cost, depth, cleared) = (node.cost, node.depth, node.cleared);
+        let total = path(&self.nodes, id).iter().map(|&n| self.nodes[n].reward).sum::<f64>();
+        let slack = actions::true_clearance(scene, node.poses(), config);
+        let robust = if p.robust_trials > 0 && self.best.as_ref().is_none_or(|b| cost <= b.cost) {
+            robustness(scene, config, &self.nodes, id, self.seed)?
+        } else {
+            0
+        };
+        let sure = !p.sure_first || (cleared == node.particles.len() && cost == depth);
+        let found = Best { sure, cost, depth, cleared, robust, total, slack, node: id };
+        if self.best.as_ref().is_none_or(|b| found.better_than(b)) {
+            self.best = Some(found);
+        }
+        Ok(())
+    }
+
+    fn finish(self, stop: Stop) -> Plan {
+        let share = |node: &Node| node.cleared as f64 / node.particles.len() as f64;
+        let (actions, expected_success) = match &self.best {
+            Some(b) => (planned(self.scene, self.config, &self.nodes, b.node), share(&self.nodes[b.node])),
+            None if stop == Stop::AlreadyClear => (Vec::new(), share(&self.nodes[0])),
+            None => (Vec::new(), 0.0),
+        };
+        Plan {
+            method: "phim".into(),
+            scene: self.scene.name.clone(),
+            seed: self.seed,
+            success: self.best.is_some() || stop == Stop::AlreadyClear,
+            actions,
+            initial_in_region: self.initial_in_region,
+            iterations: self.iterations,
+            nodes: self.nodes.len(),
+            stop,
+            expected_success: Some(expected_success),
+            planning_time_s: self.started.elapsed().as_secs_f64(),
+        }
+    }
 }
 
 /// The best plan found so far, and what ranks it.
@@ -425,10 +493,13 @@ fn select(nodes: &mut [Node], limit: usize, c: f64, rng: &mut Rng) -> Option<usi
     }
 }
 
-type Simulated = Result<(PushOutcome, SimSnapshot), PushError>;
+type Simulated = Result<Pushed, PushError>;
+
+/// One push's outcome and the state after it.
+type Pushed = (PushOutcome, SimSnapshot);
 
 /// Per action, per particle: the outcome and the state after it (None: a dead particle).
-type Outcomes = Vec<Vec<Option<(PushOutcome, SimSnapshot)>>>;
+type Outcomes = Vec<Vec<Option<Pushed>>>;
 
 /// Simulates each action from each living particle's state, spread over the worlds (one
 /// thread each); per action, per particle, the result (None for a dead particle).

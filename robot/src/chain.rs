@@ -92,23 +92,7 @@ impl<const N: usize> Chain<N> {
                 return Err(ModelError::MissingLink { file: f(), link: link.to_string() });
             }
         }
-        // Walk up from the tip to the base through each link's one parent joint.
-        let mut path = Vec::new();
-        let mut at = tip.to_string();
-        while at != base {
-            let parents: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.child.link == at).collect();
-            match parents.len() {
-                0 => return Err(ModelError::NoChain { file: f(), base: base.into(), tip: tip.into() }),
-                1 => {}
-                n => return Err(ModelError::NotATree { file: f(), link: at, parents: n }),
-            }
-            path.push(parents[0]);
-            at = parents[0].parent.link.clone();
-            if path.len() > robot.joints.len() {
-                return Err(ModelError::NotATree { file: f(), link: at, parents: 1 });
-            }
-        }
-        path.reverse();
+        let path = joint_path(&robot, file, base, tip)?;
 
         let mut joints: Vec<Joint> = Vec::with_capacity(N);
         let mut pending = Isometry3::identity();
@@ -134,38 +118,7 @@ impl<const N: usize> Chain<N> {
                     })
                 }
             };
-            let axis = *j.axis.xyz;
-            if axis.iter().any(|v| !v.is_finite()) {
-                return Err(ModelError::NotFinite { file: f(), joint: j.name.clone(), field: "axis" });
-            }
-            let axis = Unit::try_new(Vector3::from(axis), 1e-12).ok_or(ModelError::ZeroAxis {
-                file: f(),
-                joint: j.name.clone(),
-                axis,
-            })?;
-            let l = &j.limit;
-            let (lower, upper) = match kind {
-                JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                _ => (l.lower, l.upper),
-            };
-            let missing = (l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0)
-                || !lower.is_finite() && kind != JointKind::Continuous;
-            if missing || !(l.velocity.is_finite() && l.velocity > 0.0) || lower > upper {
-                if [l.lower, l.upper, l.velocity].iter().any(|v| v.is_nan()) {
-                    return Err(ModelError::NotFinite { file: f(), joint: j.name.clone(), field: "limit" });
-                }
-                return Err(ModelError::JointWithoutLimits { file: f(), joint: j.name.clone() });
-            }
-            joints.push(Joint {
-                name: j.name.clone(),
-                kind,
-                origin,
-                axis,
-                lower,
-                upper,
-                velocity: l.velocity,
-                effort: l.effort,
-            });
+            joints.push(moving_joint(j, kind, origin, file)?);
             pending = Isometry3::identity();
         }
         let found = joints.len();
@@ -198,4 +151,61 @@ impl<const N: usize> Chain<N> {
     pub fn clamp_to_limits(&self, q: SVector<f64, N>) -> SVector<f64, N> {
         SVector::from_fn(|i, _| q[i].clamp(self.joints[i].lower, self.joints[i].upper))
     }
+}
+
+/// The joints from `base` down to `tip`: walks up from the tip through each link's one
+/// parent joint.
+fn joint_path<'a>(
+    robot: &'a urdf_rs::Robot,
+    file: &str,
+    base: &str,
+    tip: &str,
+) -> Result<Vec<&'a urdf_rs::Joint>, ModelError> {
+    let f = || file.to_string();
+    let mut path = Vec::new();
+    let mut at = tip.to_string();
+    while at != base {
+        let parents: Vec<&urdf_rs::Joint> = robot.joints.iter().filter(|j| j.child.link == at).collect();
+        match parents.len() {
+            0 => return Err(ModelError::NoChain { file: f(), base: base.into(), tip: tip.into() }),
+            1 => {}
+            n => return Err(ModelError::NotATree { file: f(), link: at, parents: n }),
+        }
+        path.push(parents[0]);
+        at = parents[0].parent.link.clone();
+        if path.len() > robot.joints.len() {
+            return Err(ModelError::NotATree { file: f(), link: at, parents: 1 });
+        }
+    }
+    path.reverse();
+    Ok(path)
+}
+
+/// A moving joint of the chain: its axis (finite, not zero) and its limits (finite and
+/// ordered; a continuous joint has none).
+fn moving_joint(j: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<f64>, file: &str) -> Result<Joint, ModelError> {
+    let f = || file.to_string();
+    let axis = *j.axis.xyz;
+    if axis.iter().any(|v| !v.is_finite()) {
+        return Err(ModelError::NotFinite { file: f(), joint: j.name.clone(), field: "axis" });
+    }
+    let axis = Unit::try_new(Vector3::from(axis), 1e-12).ok_or(ModelError::ZeroAxis {
+        file: f(),
+        joint: j.name.clone(),
+        axis,
+    })?;
+    let l = &j.limit;
+    let (lower, upper) = match kind {
+        JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+        _ => (l.lower, l.upper),
+    };
+    let missing =
+        (l.lower == 0.0 && l.upper == 0.0 && l.velocity == 0.0) || !lower.is_finite() && kind != JointKind::Continuous;
+    if missing || !(l.velocity.is_finite() && l.velocity > 0.0) || lower > upper {
+        if [l.lower, l.upper, l.velocity].iter().any(|v| v.is_nan()) {
+            return Err(ModelError::NotFinite { file: f(), joint: j.name.clone(), field: "limit" });
+        }
+        return Err(ModelError::JointWithoutLimits { file: f(), joint: j.name.clone() });
+    }
+    Ok(Joint { name: j.name.clone(), kind, origin, axis, lower, upper, velocity: l.velocity, effort: l.effort })
 }

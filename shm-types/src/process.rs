@@ -74,6 +74,26 @@ pub fn subscriber<T: Message>(node: &Node, name: &str) -> Result<Subscriber<T>, 
     service::<T>(node, name)?.subscriber_builder().buffer_size(T::MAX_BUFFER).create().map_err(ipc_error)
 }
 
+/// A control subscriber to `name`: it holds [`BUFFER`] samples, and the loop that reads
+/// it drains it every cycle.
+pub fn control_subscriber<T: Message>(node: &Node, name: &str) -> Result<Subscriber<T>, String> {
+    service::<T>(node, name)?.subscriber_builder().buffer_size(BUFFER).create().map_err(ipc_error)
+}
+
+pub type Publisher<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
+
+/// A publisher on the service `name`.
+pub fn publisher<T: Message>(node: &Node, name: &str) -> Result<Publisher<T>, String> {
+    service::<T>(node, name)?.publisher_builder().create().map_err(ipc_error)
+}
+
+/// Sends `value` to every subscriber: a sample loaned, written in place and sent (no
+/// allocation).
+pub fn send<T: Message + Copy>(publisher: &Publisher<T>, value: T) -> Result<(), String> {
+    publisher.loan_uninit().map_err(ipc_error)?.write_payload(value).send().map_err(ipc_error)?;
+    Ok(())
+}
+
 /// The exit of a process's `run`: 0, or 2 with the message on stderr.
 pub fn exit(program: &str, result: Result<(), String>) -> ExitCode {
     match result {

@@ -77,17 +77,9 @@ pub fn run(args: &Args) -> Result<(), String> {
 
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
-    let command_sub = process::service::<JointCommand>(&node, &services.joint_command)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let state_pub = process::service::<JointState>(&node, &services.joint_state)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let truth_pub =
-        process::service::<TagPoses>(&node, &services.ground_truth)?.publisher_builder().create().map_err(ipc_error)?;
+    let command_sub = process::control_subscriber::<JointCommand>(&node, &services.joint_command)?;
+    let state_pub = process::publisher::<JointState>(&node, &services.joint_state)?;
+    let truth_pub = process::publisher::<TagPoses>(&node, &services.ground_truth)?;
 
     process::check_time_scale(args.time_scale)?;
     let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
@@ -115,8 +107,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         }
         twin.step();
         seq += 1;
-        state_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.joint_state(seq)).send().map_err(ipc_error)?;
-        truth_pub.loan_uninit().map_err(ipc_error)?.write_payload(twin.ground_truth(seq)).send().map_err(ipc_error)?;
+        process::send(&state_pub, twin.joint_state(seq))?;
+        process::send(&truth_pub, twin.ground_truth(seq))?;
         let wait = if args.fast { Duration::ZERO } else { (period * seq as u32).saturating_sub(started.elapsed()) };
         if node.wait(wait).is_err() {
             break;

@@ -115,92 +115,134 @@ impl Run {
 /// Runs the executor around the twin of `scene`. `config` is used as given (the pipeline
 /// plans with `pusher.model = "arm"`); its physics time step is the twin's.
 pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String> {
-    let guard = |on: bool| {
-        if let Some(f) = setup.around_executor {
-            f(on)
-        }
-    };
+    let mut closed = ClosedLoop::new(scene, config, setup)?;
     let rate = setup.rate;
-    let options =
-        ExecutorOptions { mode: setup.mode, rate, inline_worker: setup.inline_worker, ..ExecutorOptions::default() };
-    let policy = motion::Policy::baxter(Side::Right, scene, config).map_err(|e| e.to_string())?;
-    let start = policy.ready(scene.pusher.tip[1]).map_err(|e| e.to_string())?;
-    let truth = if setup.noise > 0.0 {
-        let noise = Noise { magnitude: setup.noise, ..Noise::default() };
-        planner::execute::displace(scene, config, &noise, setup.seed ^ 0x74_7269_616c)
-    } else {
-        scene.clone()
-    };
-    let chain = policy.chain.clone();
-    let mut twin =
-        Twin::new(&truth, config, chain, arm::RIGHT, start, TwinOptions::default()).map_err(|e| e.to_string())?;
-    let mut executor = Executor::new(policy, options, arm::RIGHT, scene, config).map_err(|e| e.to_string())?;
-    let mut planner = PlannerNode::new(scene.clone(), config.clone(), setup.method, setup.seed);
-    // The first plan is made on the scene as given (perception's estimate).
-    planner.on_tags(&tags_of(scene, 0, 0)).map_err(|e| e.to_string())?;
-    let frame_every = (rate as u64 / 30).max(1);
-    let (mut events, mut times, mut outputs) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut disturbed, mut retrieved) = (false, false);
     let mut k = 0u64;
     loop {
         let now = k as f64 / rate;
-        if now > setup.max_seconds {
-            break;
-        }
-        let js = twin.joint_state(k);
-        guard(true);
-        let _ = executor.on_joint_state(now, &js);
-        guard(false);
-        let dark = setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
-        if k.is_multiple_of(frame_every) && !dark {
-            let tags = twin.ground_truth(k + 1);
-            guard(true);
-            let _ = executor.on_tags(now, &tags);
-            guard(false);
-            if k > 0 {
-                let _ = planner.on_tags(&tags);
-            }
-        }
-        if let Some(Ok(plan)) = planner.poll() {
-            guard(true);
-            let event = executor.on_plan(now, &plan);
-            guard(false);
-            if let Ok(Some(e)) = event {
-                events.push(e);
-                times.push(now);
-            }
-        }
-        guard(true);
-        let out = executor.cycle(now);
-        guard(false);
-        if let Some(r) = out.replan {
-            let _ = planner.on_replan(&r);
-        }
-        if let Some(c) = out.command {
-            let _ = twin.command_at(&c, now);
-        }
-        for &e in out.events.iter() {
-            events.push(e);
-            times.push(now);
-        }
-        if let Some((at, offset)) = setup.disturb {
-            if !disturbed && now >= at {
-                twin.disturb(offset);
-                disturbed = true;
-            }
-        }
-        // The twin keeps pace with the executor's clock in its own time steps.
-        while twin.now() + 1e-9 < now + 1.0 / rate {
-            twin.step();
-        }
-        outputs.push(out);
-        retrieved |= twin.holding() && twin.target_lift() > 0.03;
-        if matches!(out.status.state, state::DONE | state::FAILED) {
+        if now > setup.max_seconds || closed.cycle(k, now) {
             break;
         }
         k += 1;
     }
-    Ok(Run { events, times, outputs, retrieved, seconds: k as f64 / rate, error: executor.error.clone() })
+    let ClosedLoop { executor, mut run, .. } = closed;
+    run.seconds = k as f64 / rate;
+    run.error = executor.error.clone();
+    Ok(run)
+}
+
+/// The twin, the executor and the planner node, and what they did so far.
+struct ClosedLoop<'a> {
+    setup: &'a Setup,
+    twin: Twin,
+    executor: Executor,
+    planner: PlannerNode,
+    /// Perception frames go out every this many cycles (30 Hz).
+    frame_every: u64,
+    disturbed: bool,
+    run: Run,
+}
+
+impl<'a> ClosedLoop<'a> {
+    fn new(scene: &Scene, config: &Config, setup: &'a Setup) -> Result<ClosedLoop<'a>, String> {
+        let options = ExecutorOptions {
+            mode: setup.mode,
+            rate: setup.rate,
+            inline_worker: setup.inline_worker,
+            ..ExecutorOptions::default()
+        };
+        let policy = motion::Policy::baxter(Side::Right, scene, config).map_err(|e| e.to_string())?;
+        let start = policy.ready(scene.pusher.tip[1]).map_err(|e| e.to_string())?;
+        let truth = if setup.noise > 0.0 {
+            let noise = Noise { magnitude: setup.noise, ..Noise::default() };
+            planner::execute::displace(scene, config, &noise, setup.seed ^ 0x74_7269_616c)
+        } else {
+            scene.clone()
+        };
+        let chain = policy.chain.clone();
+        let twin =
+            Twin::new(&truth, config, chain, arm::RIGHT, start, TwinOptions::default()).map_err(|e| e.to_string())?;
+        let executor = Executor::new(policy, options, arm::RIGHT, scene, config).map_err(|e| e.to_string())?;
+        let mut planner = PlannerNode::new(scene.clone(), config.clone(), setup.method, setup.seed);
+        // The first plan is made on the scene as given (perception's estimate).
+        planner.on_tags(&tags_of(scene, 0, 0)).map_err(|e| e.to_string())?;
+        let run = Run {
+            events: Vec::new(),
+            times: Vec::new(),
+            outputs: Vec::new(),
+            retrieved: false,
+            seconds: 0.0,
+            error: None,
+        };
+        Ok(ClosedLoop {
+            setup,
+            twin,
+            executor,
+            planner,
+            frame_every: (setup.rate as u64 / 30).max(1),
+            disturbed: false,
+            run,
+        })
+    }
+
+    /// Calls into the executor between the setup's guards.
+    fn guarded<T>(&mut self, call: impl FnOnce(&mut Executor) -> T) -> T {
+        let guard = self.setup.around_executor;
+        guard.inspect(|f| f(true));
+        let out = call(&mut self.executor);
+        guard.inspect(|f| f(false));
+        out
+    }
+
+    fn record(&mut self, event: Event, now: f64) {
+        self.run.events.push(event);
+        self.run.times.push(now);
+    }
+
+    /// Cycle `k` at `now`: the twin's joints and (every `frame_every`) its objects to the
+    /// executor and the planner, a plan to the executor, the executor's cycle, its command
+    /// and request out, the twin stepped to the next cycle. True once the run is over.
+    fn cycle(&mut self, k: u64, now: f64) -> bool {
+        let js = self.twin.joint_state(k);
+        let _ = self.guarded(|e| e.on_joint_state(now, &js));
+        let dark = self.setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
+        if k.is_multiple_of(self.frame_every) && !dark {
+            let tags = self.twin.ground_truth(k + 1);
+            let _ = self.guarded(|e| e.on_tags(now, &tags));
+            if k > 0 {
+                let _ = self.planner.on_tags(&tags);
+            }
+        }
+        if let Some(Ok(plan)) = self.planner.poll() {
+            if let Ok(Some(e)) = self.guarded(|e| e.on_plan(now, &plan)) {
+                self.record(e, now);
+            }
+        }
+        let out = self.guarded(|e| e.cycle(now));
+        if let Some(r) = out.replan {
+            let _ = self.planner.on_replan(&r);
+        }
+        if let Some(c) = out.command {
+            let _ = self.twin.command_at(&c, now);
+        }
+        for &e in out.events.iter() {
+            self.record(e, now);
+        }
+        if let Some((at, offset)) = self.setup.disturb {
+            if !self.disturbed && now >= at {
+                self.twin.disturb(offset);
+                self.disturbed = true;
+            }
+        }
+        // The twin keeps pace with the executor's clock in its own time steps.
+        let rate = self.setup.rate;
+        while self.twin.now() + 1e-9 < now + 1.0 / rate {
+            self.twin.step();
+        }
+        self.run.outputs.push(out);
+        self.run.retrieved |= self.twin.holding() && self.twin.target_lift() > 0.03;
+        matches!(out.status.state, state::DONE | state::FAILED)
+    }
 }
 
 /// `config` with the arm as the planner's pusher: what the pipeline runs.

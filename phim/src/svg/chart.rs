@@ -41,20 +41,7 @@ pub fn grouped_bars(
     } else {
         (0..=5).map(|k| hi * k as f64 / 5.0).collect()
     };
-    for t in ticks {
-        let y = scale(t);
-        out += &format!(
-            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#e5e5e5\"/>\n",
-            left + plot_w
-        );
-        out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>\n", left - 6.0, y + 4.0, short(t));
-    }
-    out += &format!(
-        "<text x=\"16\" y=\"{:.1}\" transform=\"rotate(-90 16 {:.1})\" text-anchor=\"middle\">{}</text>\n",
-        top + plot_h / 2.0,
-        top + plot_h / 2.0,
-        escape(unit)
-    );
+    out += &value_axis(&ticks, scale, unit, [left, top], [plot_w, plot_h]);
     for (g, name) in groups.iter().enumerate() {
         let x0 = left + g as f64 * group_w + 7.0;
         for (s, v) in values[g].iter().enumerate() {
@@ -85,16 +72,7 @@ pub fn grouped_bars(
         left + plot_w,
         top + plot_h
     );
-    for (s, name) in series.iter().enumerate() {
-        let y = top + 10.0 + s as f64 * 20.0;
-        out += &format!(
-            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n",
-            left + plot_w + 20.0,
-            y - 10.0,
-            COLOURS[s % COLOURS.len()]
-        );
-        out += &format!("<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>\n", left + plot_w + 38.0, escape(name));
-    }
+    out += &legend(series, left + plot_w + 20.0, top);
     out += "</svg>\n";
     out
 }
@@ -111,4 +89,45 @@ fn short(v: f64) -> String {
     } else {
         format!("{v:.0e}")
     }
+}
+
+/// The grid lines and labels at `ticks` (placed by `scale`), and the axis title `unit`.
+fn value_axis(
+    ticks: &[f64],
+    scale: impl Fn(f64) -> f64,
+    unit: &str,
+    [left, top]: [f64; 2],
+    [plot_w, plot_h]: [f64; 2],
+) -> String {
+    let mut out = String::new();
+    for &t in ticks {
+        let y = scale(t);
+        out += &format!(
+            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#e5e5e5\"/>\n",
+            left + plot_w
+        );
+        out += &format!("<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>\n", left - 6.0, y + 4.0, short(t));
+    }
+    out += &format!(
+        "<text x=\"16\" y=\"{:.1}\" transform=\"rotate(-90 16 {:.1})\" text-anchor=\"middle\">{}</text>\n",
+        top + plot_h / 2.0,
+        top + plot_h / 2.0,
+        escape(unit)
+    );
+    out
+}
+
+/// One swatch and name per series, from (`x`, `top`) down.
+fn legend(series: &[String], x: f64, top: f64) -> String {
+    let mut out = String::new();
+    for (s, name) in series.iter().enumerate() {
+        let y = top + 10.0 + s as f64 * 20.0;
+        out += &format!(
+            "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n",
+            y - 10.0,
+            COLOURS[s % COLOURS.len()]
+        );
+        out += &format!("<text x=\"{:.1}\" y=\"{y:.1}\">{}</text>\n", x + 18.0, escape(name));
+    }
+    out
 }

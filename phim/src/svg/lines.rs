@@ -2,88 +2,35 @@
 
 const COLOURS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
 
+/// The plot's geometry (px) and time span.
+struct Frame {
+    left: f64,
+    width: f64,
+    panel_h: f64,
+    gap: f64,
+    t_max: f64,
+}
+
 /// `series[dof] = [positions, velocities, accelerations]` at `times`; the velocity and
 /// acceleration limits dashed.
 pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits], duration: f64) -> String {
-    let (left, width, panel_h, gap) = (70.0, 640.0, 170.0, 40.0);
-    let total_h = 40.0 + 3.0 * (panel_h + gap) + 30.0;
+    let f = Frame { left: 70.0, width: 640.0, panel_h: 170.0, gap: 40.0, t_max: duration.max(1e-9) };
+    let (left, width) = (f.left, f.width);
+    let total_h = 40.0 + 3.0 * (f.panel_h + f.gap) + 30.0;
     let mut out = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0}\" height=\"{total_h:.0}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
         left + width + 120.0
     );
     out += &format!("<text x=\"{left}\" y=\"24\" font-size=\"15\">Jerk-limited trajectory, {duration:.4} s</text>\n");
-    let t_max = duration.max(1e-9);
     for (panel, name) in ["position", "velocity", "acceleration"].iter().enumerate() {
-        let top = 40.0 + panel as f64 * (panel_h + gap);
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for s in series {
-            for &x in &s[panel] {
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
-        }
-        let limit = |l: &otg::Limits| match panel {
-            1 => Some((l.v_min, l.v_max)),
-            2 => Some((l.a_min, l.a_max)),
-            _ => None,
-        };
-        for l in limits {
-            if let Some((a, b)) = limit(l) {
-                lo = lo.min(a);
-                hi = hi.max(b);
-            }
-        }
-        if hi - lo < 1e-12 {
-            hi = lo + 1.0;
-        }
-        let pad = 0.05 * (hi - lo);
-        let (lo, hi) = (lo - pad, hi + pad);
-        let x = |t: f64| left + t / t_max * width;
-        let y = |v: f64| top + panel_h - (v - lo) / (hi - lo) * panel_h;
-        out += &format!(
-            "<rect x=\"{left}\" y=\"{top}\" width=\"{width}\" height=\"{panel_h}\" fill=\"none\" stroke=\"#999\"/>\n"
-        );
-        out += &format!("<text x=\"{}\" y=\"{}\">{name}</text>\n", left + 4.0, top + 14.0);
-        for v in [lo + pad, 0.5 * (lo + hi), hi - pad] {
-            out += &format!("<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{v:.3}</text>\n", left - 6.0, y(v) + 4.0);
-        }
-        if lo < 0.0 && hi > 0.0 {
-            out += &format!(
-                "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/>\n",
-                left + width,
-                y(0.0),
-                y(0.0)
-            );
-        }
-        for (k, s) in series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
-            if let Some((a, b)) = limit(&limits[k]) {
-                for v in [a, b] {
-                    out += &format!(
-                        "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"{colour}\" stroke-dasharray=\"4 4\" opacity=\"0.5\"/>\n",
-                        left + width,
-                        y(v),
-                        y(v)
-                    );
-                }
-            }
-            // At most ~2,000 points a line: enough for the eye, small files.
-            let step = (times.len() / 2000).max(1);
-            let points: Vec<String> =
-                times.iter().zip(&s[panel]).step_by(step).map(|(&t, &v)| format!("{:.1},{:.1}", x(t), y(v))).collect();
-            out += &format!(
-                "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>\n",
-                points.join(" ")
-            );
-        }
+        out += &draw_panel(&f, panel, name, times, series, limits);
     }
-    let bottom = 40.0 + 3.0 * (panel_h + gap) - gap + 16.0;
+    let bottom = 40.0 + 3.0 * (f.panel_h + f.gap) - f.gap + 16.0;
     for i in 0..=4 {
-        let t = t_max * i as f64 / 4.0;
+        let t = f.t_max * i as f64 / 4.0;
         out += &format!(
             "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{t:.3}</text>\n",
-            left + t / t_max * width,
+            left + t / f.t_max * width,
             bottom
         );
     }
@@ -98,4 +45,71 @@ pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits
         );
     }
     out + "</svg>\n"
+}
+
+/// Panel `panel` (0 position, 1 velocity, 2 acceleration): its box, axis labels, the
+/// limits dashed and one line per degree of freedom.
+fn draw_panel(
+    f: &Frame,
+    panel: usize,
+    name: &str,
+    times: &[f64],
+    series: &[[Vec<f64>; 3]],
+    limits: &[otg::Limits],
+) -> String {
+    let (left, width, panel_h) = (f.left, f.width, f.panel_h);
+    let top = 40.0 + panel as f64 * (panel_h + f.gap);
+    let limit = |l: &otg::Limits| match panel {
+        1 => Some((l.v_min, l.v_max)),
+        2 => Some((l.a_min, l.a_max)),
+        _ => None,
+    };
+    let values = series.iter().flat_map(|s| s[panel].iter().copied());
+    let bounds = limits.iter().filter_map(limit).flat_map(|(a, b)| [a, b]);
+    let (mut lo, mut hi) =
+        values.chain(bounds).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if hi - lo < 1e-12 {
+        hi = lo + 1.0;
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo, hi) = (lo - pad, hi + pad);
+    let x = |t: f64| left + t / f.t_max * width;
+    let y = |v: f64| top + panel_h - (v - lo) / (hi - lo) * panel_h;
+    let mut out = format!(
+        "<rect x=\"{left}\" y=\"{top}\" width=\"{width}\" height=\"{panel_h}\" fill=\"none\" stroke=\"#999\"/>\n"
+    );
+    out += &format!("<text x=\"{}\" y=\"{}\">{name}</text>\n", left + 4.0, top + 14.0);
+    for v in [lo + pad, 0.5 * (lo + hi), hi - pad] {
+        out += &format!("<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{v:.3}</text>\n", left - 6.0, y(v) + 4.0);
+    }
+    if lo < 0.0 && hi > 0.0 {
+        out += &format!(
+            "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/>\n",
+            left + width,
+            y(0.0),
+            y(0.0)
+        );
+    }
+    for (k, s) in series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        if let Some((a, b)) = limit(&limits[k]) {
+            for v in [a, b] {
+                out += &format!(
+                    "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"{colour}\" stroke-dasharray=\"4 4\" opacity=\"0.5\"/>\n",
+                    left + width,
+                    y(v),
+                    y(v)
+                );
+            }
+        }
+        // At most ~2,000 points a line: enough for the eye, small files.
+        let step = (times.len() / 2000).max(1);
+        let points: Vec<String> =
+            times.iter().zip(&s[panel]).step_by(step).map(|(&t, &v)| format!("{:.1},{:.1}", x(t), y(v))).collect();
+        out += &format!(
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.5\"/>\n",
+            points.join(" ")
+        );
+    }
+    out
 }

@@ -74,35 +74,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         }
     }
 
-    let mut path = Vec::new();
-    let mut at = found;
-    while let Some(n) = at {
-        if nodes[n].parent.is_some() {
-            path.push(n);
-        }
-        at = nodes[n].parent;
-    }
-    path.reverse();
-    let planned = path
-        .iter()
-        .map(|&n| {
-            let parent = &nodes[nodes[n].parent.expect("below the root")];
-            let (action, outcome) = nodes[n].action.clone().expect("a child has an action");
-            let before = actions::view(scene, &parent.poses, tip, config);
-            let after = actions::view(scene, &nodes[n].poses, tip, config);
-            // PHIS searches without rewards; the paper's reward is reported for comparison.
-            let (removed, created, reward) = actions::reward(&before, &after, action.radius);
-            PlannedAction {
-                region: before.region,
-                removed,
-                clusters_created: created,
-                reward,
-                objects: outcome.objects,
-                divergence: None,
-                action,
-            }
-        })
-        .collect();
+    let planned = found.map_or_else(Vec::new, |leaf| planned(scene, config, &nodes, leaf));
     Ok(Plan {
         method: Method::Phis.name().into(),
         scene: scene.name.clone(),
@@ -116,4 +88,35 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         stop,
         planning_time_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The actions from the root down to `leaf`, with the paper's rewards for comparison
+/// (PHIS searches without them).
+fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<PlannedAction> {
+    let tip = scene.pusher.tip;
+    let mut path = Vec::new();
+    let mut at = leaf;
+    while let Some(parent) = nodes[at].parent {
+        path.push(at);
+        at = parent;
+    }
+    path.reverse();
+    path.iter()
+        .map(|&n| {
+            let parent = &nodes[nodes[n].parent.expect("below the root")];
+            let (action, outcome) = nodes[n].action.clone().expect("a child has an action");
+            let before = actions::view(scene, &parent.poses, tip, config);
+            let after = actions::view(scene, &nodes[n].poses, tip, config);
+            let (removed, created, reward) = actions::reward(&before, &after, action.radius);
+            PlannedAction {
+                region: before.region,
+                removed,
+                clusters_created: created,
+                reward,
+                objects: outcome.objects,
+                divergence: None,
+                action,
+            }
+        })
+        .collect()
 }

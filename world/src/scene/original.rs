@@ -49,6 +49,14 @@ enum Section {
     Gripper,
 }
 
+/// What the file says: the target's and the obstacles' positions with their lines, and
+/// the gripper's pose if given.
+struct Recorded {
+    target: ([f64; 2], usize),
+    obstacles: Vec<([f64; 2], usize)>,
+    gripper: Option<[f64; 7]>,
+}
+
 /// Parses a scene in the original format, separates objects whose recorded positions
 /// overlap or leave the shelf (see [`super::reconcile`]; each move becomes a note), and
 /// validates the result.
@@ -59,6 +67,44 @@ pub fn parse_original(
     config: &Config,
     shapes: OriginalShapes,
 ) -> Result<Loaded, SceneError> {
+    let recorded = read(text, file)?;
+    let mut scene = scene_of(&recorded, name, config, shapes);
+    let locations = SceneLocations {
+        target: Some(Location { line: Some(recorded.target.1), key: "target".into() }),
+        obstacles: recorded
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, &(_, line))| Location { line: Some(line), key: format!("obstacle {}", i + 1) })
+            .collect(),
+    };
+    let describe =
+        |index: usize| if index == 0 { locations.target.clone() } else { locations.obstacles.get(index - 1).cloned() };
+    let adjustments = separate(&mut scene).map_err(|(index, shift)| {
+        SceneError::new(file, describe(index), SceneErrorKind::CannotReconcile { shift_mm: shift * 1e3 })
+    })?;
+    validate_at(&scene, config, file, &locations)?;
+    let notes = adjustments
+        .iter()
+        .map(|a| {
+            let loc = describe(a.index).unwrap_or_default();
+            format!(
+                "{file}:{}: {}: moved {:.1} mm, from ({:.4}, {:.4}) to ({:.4}, {:.4}), to clear an overlap or a wall",
+                loc.line.unwrap_or(0),
+                loc.key,
+                a.distance() * 1e3,
+                a.from[0],
+                a.from[1],
+                a.to[0],
+                a.to[1]
+            )
+        })
+        .collect();
+    Ok(Loaded { scene, notes })
+}
+
+/// The file's sections, line by line.
+fn read(text: &str, file: &str) -> Result<Recorded, SceneError> {
     if text.trim().is_empty() {
         return Err(SceneError::new(file, None, SceneErrorKind::Empty));
     }
@@ -110,13 +156,17 @@ pub fn parse_original(
             }
         }
     }
-    let Some((target_position, target_line)) = target else {
+    let Some(target) = target else {
         return Err(SceneError::new(file, None, SceneErrorKind::NoTarget));
     };
+    Ok(Recorded { target, obstacles, gripper })
+}
 
+/// The scene the file describes, objects as recorded (before any is separated).
+fn scene_of(recorded: &Recorded, name: &str, config: &Config, shapes: OriginalShapes) -> Scene {
     let d = &config.objects;
     let mut pusher = PusherStart::from_config(config);
-    if let Some(g) = gripper {
+    if let Some(g) = recorded.gripper {
         pusher.tip = [g[0], g[1]];
         pusher.gripper_pose = Some(g);
     }
@@ -141,49 +191,18 @@ pub fn parse_original(
             friction: YCB_FRICTION,
         },
     };
-    let mut scene = Scene {
+    Scene {
         name: name.to_string(),
         shelf: Shelf::from_config(&config.shelf),
         pusher,
         target: Object {
             id: 0,
             shape: Shape::default_cylinder(d),
-            position: target_position,
+            position: recorded.target.0,
             yaw: 0.0,
             mass: d.mass,
             friction: d.target_friction,
         },
-        obstacles: obstacles.iter().enumerate().map(|(i, &(p, _))| obstacle(i, p)).collect(),
-    };
-    let locations = SceneLocations {
-        target: Some(Location { line: Some(target_line), key: "target".into() }),
-        obstacles: obstacles
-            .iter()
-            .enumerate()
-            .map(|(i, &(_, line))| Location { line: Some(line), key: format!("obstacle {}", i + 1) })
-            .collect(),
-    };
-    let describe =
-        |index: usize| if index == 0 { locations.target.clone() } else { locations.obstacles.get(index - 1).cloned() };
-    let adjustments = separate(&mut scene).map_err(|(index, shift)| {
-        SceneError::new(file, describe(index), SceneErrorKind::CannotReconcile { shift_mm: shift * 1e3 })
-    })?;
-    validate_at(&scene, config, file, &locations)?;
-    let notes = adjustments
-        .iter()
-        .map(|a| {
-            let loc = describe(a.index).unwrap_or_default();
-            format!(
-                "{file}:{}: {}: moved {:.1} mm, from ({:.4}, {:.4}) to ({:.4}, {:.4}), to clear an overlap or a wall",
-                loc.line.unwrap_or(0),
-                loc.key,
-                a.distance() * 1e3,
-                a.from[0],
-                a.from[1],
-                a.to[0],
-                a.to[1]
-            )
-        })
-        .collect();
-    Ok(Loaded { scene, notes })
+        obstacles: recorded.obstacles.iter().enumerate().map(|(i, &(p, _))| obstacle(i, p)).collect(),
+    }
 }
