@@ -4,9 +4,9 @@
 
 use crate::events::{Event, ReplanReason};
 use crate::pacing::Pacer;
-use crate::{Executor, ExecutorOptions, Mode};
+use crate::{Executor, ExecutorOptions, Mode, Output};
 use robot::baxter::Side;
-use shm_types::process::{self, ipc_error};
+use shm_types::process::{self, ipc_error, Publisher, Subscriber};
 use shm_types::services::Services;
 use shm_types::{arm, state, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses};
 use std::path::PathBuf;
@@ -44,7 +44,7 @@ pub struct Args {
     pub time_scale: f64,
 }
 
-fn describe(e: &Event, executor: &Executor) -> String {
+fn describe(e: &Event, error: Option<&str>) -> String {
     match *e {
         Event::PlanAccepted { id, actions } => format!("plan {id} accepted: {actions} actions"),
         Event::PlanIgnored { id, replan_seq } => {
@@ -65,50 +65,176 @@ fn describe(e: &Event, executor: &Executor) -> String {
         Event::Holding { hold } => format!("holding: {}", hold.name()),
         Event::Resumed => "resumed".into(),
         Event::Done => "done: target grasped and lifted".into(),
-        Event::Failed => format!("failed: {}", executor.error.as_deref().unwrap_or("unknown")),
+        Event::Failed => format!("failed: {}", error.unwrap_or("unknown")),
     }
 }
 
-pub fn run(args: &Args) -> Result<bool, String> {
-    let (config, scene) = world::config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
-    eprintln!("phim-executor: {}", world::Config::source_line(args.config.as_deref()));
+/// The options the arguments give.
+fn options(args: &Args) -> Result<ExecutorOptions, String> {
     let mode = Mode::parse(&args.mode).ok_or_else(|| format!("--mode: `{}`: closed-loop or open-loop", args.mode))?;
     if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
         return Err("--drift-threshold must be a positive distance (m)".into());
     }
-    let options =
-        ExecutorOptions { mode, rate: args.rate, drift_threshold: args.drift_threshold, ..ExecutorOptions::default() };
+    process::check_time_scale(args.time_scale)?;
+    Ok(ExecutorOptions { mode, rate: args.rate, drift_threshold: args.drift_threshold, ..ExecutorOptions::default() })
+}
+
+/// The executor's iceoryx2 ports: perception, plans and the arm's joints in; commands, its
+/// status and replan requests out.
+struct Ports {
+    tags: Subscriber<TagPoses>,
+    plans: Subscriber<Plan>,
+    joints: Subscriber<JointState>,
+    commands: Publisher<JointCommand>,
+    status: Publisher<ExecutorStatus>,
+    replans: Publisher<ReplanRequest>,
+}
+
+impl Ports {
+    fn open(node: &process::Node, services: &Services) -> Result<Ports, String> {
+        Ok(Ports {
+            tags: process::control_subscriber(node, &services.tag_poses)?,
+            plans: process::control_subscriber(node, &services.plan)?,
+            joints: process::control_subscriber(node, &services.joint_state)?,
+            commands: process::publisher(node, &services.joint_command)?,
+            status: process::publisher(node, &services.executor_status)?,
+            replans: process::publisher(node, &services.replan_request)?,
+        })
+    }
+
+    /// Hands the executor every sample that arrived since the last cycle, the arm's joints
+    /// first; what it rejects or decides goes to the log.
+    fn receive(&self, executor: &mut Executor, now: f64, log: &Log) -> Result<(), String> {
+        while let Some(s) = self.joints.receive().map_err(ipc_error)? {
+            if let Err(e) = executor.on_joint_state(now, &s) {
+                log.send(Line::Rejected(e));
+            }
+        }
+        while let Some(s) = self.tags.receive().map_err(ipc_error)? {
+            if let Err(e) = executor.on_tags(now, &s) {
+                log.send(Line::Rejected(e));
+            }
+        }
+        while let Some(s) = self.plans.receive().map_err(ipc_error)? {
+            match executor.on_plan(now, &s) {
+                Ok(Some(e)) => log.event(e, executor),
+                Ok(None) => {}
+                Err(e) => log.send(Line::Rejected(e)),
+            }
+        }
+        Ok(())
+    }
+
+    /// Sends the cycle's command and replan request, and its status when `status_due` or
+    /// when something happened; returns how many samples went out.
+    fn send(&self, out: &Output, status_due: bool) -> Result<usize, String> {
+        let mut sent = 0;
+        if let Some(c) = out.command {
+            process::send(&self.commands, c)?;
+            sent += 1;
+        }
+        if let Some(r) = out.replan {
+            process::send(&self.replans, r)?;
+            sent += 1;
+        }
+        if status_due || !out.events.is_empty() {
+            process::send(&self.status, out.status)?;
+            sent += 1;
+        }
+        Ok(sent)
+    }
+}
+
+/// What the loop reports. The loop formats nothing: the log thread turns these into text.
+enum Line {
+    Event(Event, Option<String>),
+    Rejected(shm_types::WireError),
+    Stopping { max_seconds: f64, status: ExecutorStatus },
+}
+
+/// The log: lines handed to a thread of their own through a channel whose buffer is made
+/// at start-up, so that sending one neither allocates nor waits. A line that finds the
+/// buffer full is counted and dropped.
+struct Log {
+    lines: std::sync::mpsc::SyncSender<Line>,
+    dropped: std::cell::Cell<u64>,
+}
+
+impl Log {
+    fn start() -> (Log, std::thread::JoinHandle<()>) {
+        let (lines, received) = std::sync::mpsc::sync_channel::<Line>(1024);
+        let printer = std::thread::spawn(move || {
+            for line in received {
+                let text = match line {
+                    Line::Event(e, error) => describe(&e, error.as_deref()),
+                    Line::Rejected(e) => format!("rejected: {e}"),
+                    Line::Stopping { max_seconds, status } => {
+                        format!("stopping after --max-seconds {max_seconds}: {}", describe_state(&status))
+                    }
+                };
+                eprintln!("phim-executor: {text}");
+            }
+        });
+        (Log { lines, dropped: std::cell::Cell::new(0) }, printer)
+    }
+
+    fn send(&self, line: Line) {
+        if self.lines.try_send(line).is_err() {
+            self.dropped.set(self.dropped.get() + 1);
+        }
+    }
+
+    /// An event; a failure carries the executor's reason (moved, not copied: nothing reads
+    /// it after the process reports it).
+    fn event(&self, e: Event, executor: &mut Executor) {
+        let error = if e == Event::Failed { executor.error.take() } else { None };
+        self.send(Line::Event(e, error));
+    }
+}
+
+/// Where the loop is, for [`run_observed`]'s observer.
+#[derive(Clone, Copy, Debug)]
+pub enum Stage<'a> {
+    /// A cycle's output, once it is sent and logged, and the samples it sent.
+    Cycle { out: &'a Output, sent: usize },
+    /// The loop ends: what follows is the process's shutdown.
+    Leaving,
+}
+
+pub fn run(args: &Args) -> Result<bool, String> {
+    run_observed(args, |_| {})
+}
+
+/// [`run`], calling `observe` on the loop's thread at each [`Stage`] (how a test counts
+/// what the loop allocates).
+pub fn run_observed(args: &Args, mut observe: impl FnMut(Stage)) -> Result<bool, String> {
+    let (config, scene) = world::config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
+    eprintln!("phim-executor: {}", world::Config::source_line(args.config.as_deref()));
+    let options = options(args)?;
     let policy = motion::Policy::baxter(Side::Right, &scene, &config).map_err(|e| e.to_string())?;
     let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).map_err(|e| e.to_string())?;
-
-    let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
-    let tag_sub = process::service::<TagPoses>(&node, &services.tag_poses)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let plan_sub = process::service::<Plan>(&node, &services.plan)?.subscriber_builder().create().map_err(ipc_error)?;
-    let state_sub = process::service::<JointState>(&node, &services.joint_state)?
-        .subscriber_builder()
-        .buffer_size(process::BUFFER)
-        .create()
-        .map_err(ipc_error)?;
-    let command_pub = process::service::<JointCommand>(&node, &services.joint_command)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let status_pub = process::service::<ExecutorStatus>(&node, &services.executor_status)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
-    let replan_pub = process::service::<ReplanRequest>(&node, &services.replan_request)?
-        .publisher_builder()
-        .create()
-        .map_err(ipc_error)?;
+    let ports = Ports::open(&node, &Services::with_prefix(&args.prefix))?;
+    let (log, printer) = Log::start();
+    let result = control_loop(args, &node, &ports, &mut executor, &log, &mut observe);
+    observe(Stage::Leaving);
+    if log.dropped.get() > 0 {
+        eprintln!("phim-executor: {} log lines dropped (the log thread fell behind)", log.dropped.get());
+    }
+    drop(log);
+    let _ = printer.join();
+    result
+}
 
-    let log = |text: String| eprintln!("phim-executor: {text}");
-    process::check_time_scale(args.time_scale)?;
+/// The paced loop, from the first cycle to the end: receive, one cycle, send, log.
+fn control_loop(
+    args: &Args,
+    node: &process::Node,
+    ports: &Ports,
+    executor: &mut Executor,
+    log: &Log,
+    observe: &mut impl FnMut(Stage),
+) -> Result<bool, String> {
     let mut pacer = Pacer::new(args.rate * args.time_scale, std::time::Duration::from_micros(args.spin_us));
     // Status goes out at about 100 Hz whatever the control rate.
     let status_every = (args.rate / 100.0).round().max(1.0) as u64;
@@ -116,36 +242,13 @@ pub fn run(args: &Args) -> Result<bool, String> {
     let mut finished_at = None;
     loop {
         let now = pacer.now() * args.time_scale;
-        while let Some(s) = state_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = executor.on_joint_state(now, &s) {
-                log(format!("rejected: {e}"));
-            }
-        }
-        while let Some(s) = tag_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = executor.on_tags(now, &s) {
-                log(format!("rejected: {e}"));
-            }
-        }
-        while let Some(s) = plan_sub.receive().map_err(ipc_error)? {
-            match executor.on_plan(now, &s) {
-                Ok(Some(e)) => log(describe(&e, &executor)),
-                Ok(None) => {}
-                Err(e) => log(format!("rejected: {e}")),
-            }
-        }
+        ports.receive(executor, now, log)?;
         let out = executor.cycle(now);
-        if let Some(c) = out.command {
-            command_pub.loan_uninit().map_err(ipc_error)?.write_payload(c).send().map_err(ipc_error)?;
+        let sent = ports.send(&out, cycle.is_multiple_of(status_every))?;
+        for &e in out.events.iter() {
+            log.event(e, executor);
         }
-        if let Some(r) = out.replan {
-            replan_pub.loan_uninit().map_err(ipc_error)?.write_payload(r).send().map_err(ipc_error)?;
-        }
-        if cycle.is_multiple_of(status_every) || !out.events.is_empty() {
-            status_pub.loan_uninit().map_err(ipc_error)?.write_payload(out.status).send().map_err(ipc_error)?;
-        }
-        for e in out.events.iter() {
-            log(describe(e, &executor));
-        }
+        observe(Stage::Cycle { out: &out, sent });
         cycle += 1;
         let over = matches!(out.status.state, state::DONE | state::FAILED);
         if over && finished_at.is_none() {
@@ -156,15 +259,11 @@ pub fn run(args: &Args) -> Result<bool, String> {
         if finished_at.is_some_and(|t| now - t > 0.5) {
             return Ok(out.status.state == state::DONE);
         }
-        if args.max_seconds.is_some_and(|m| now >= m) {
+        if let Some(max_seconds) = args.max_seconds.filter(|&m| now >= m) {
             if out.status.state == state::DONE {
                 return Ok(true);
             }
-            log(format!(
-                "stopping after --max-seconds {}: {}",
-                args.max_seconds.unwrap_or(0.0),
-                describe_state(&out.status)
-            ));
+            log.send(Line::Stopping { max_seconds, status: out.status });
             return Ok(false);
         }
         if pacer.wait(|d| node.wait(d).is_ok()).is_none() {
