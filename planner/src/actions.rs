@@ -104,33 +104,55 @@ impl View {
     /// cluster, hence the same sweep), in order of radius then direction, the single
     /// obstacle last.
     pub fn actions(&self, scene: &Scene, tip: Vec2, config: &Config) -> Vec<Action> {
-        let mut actions: Vec<Action> = Vec::new();
-        if self.in_region.is_empty() {
-            return actions;
+        let mut actions = Vec::new();
+        for &r in &self.radii {
+            self.push_sweeps(&mut actions, r, scene, tip, config);
         }
-        // The closest obstacle alone is the cluster at radius 0.
-        let single = config.planner.single_obstacle_actions.then_some(0.0);
-        for r in self.radii.iter().copied().chain(single) {
-            let clusters = cluster::clusters(&self.persistence, r);
-            let k = cluster::closest(&clusters, &self.points, self.tip_local);
-            let rect = cluster::rectangle(&clusters[k], &self.points);
-            let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
-            for direction in Direction::BOTH {
-                let Some(waypoints) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
-                if actions.iter().any(|a| a.waypoints[..] == waypoints[..]) {
-                    continue;
-                }
-                actions.push(Action {
-                    radius: r,
-                    direction,
-                    rectangle: rect,
-                    cluster: ids.clone(),
-                    waypoints: waypoints.to_vec(),
-                    yaw: self.region.angle,
-                });
-            }
+        if config.planner.single_obstacle_actions {
+            self.push_sweeps(&mut actions, 0.0, scene, tip, config);
         }
         actions
+    }
+
+    /// The closest obstacle's own sweeps (the cluster at radius 0) that are not among
+    /// `offered`: what `planner.single_obstacle_fallback` adds where no cluster sweep is
+    /// steady.
+    pub fn single_obstacle_actions(
+        &self,
+        offered: &[Action],
+        scene: &Scene,
+        tip: Vec2,
+        config: &Config,
+    ) -> Vec<Action> {
+        let mut actions = offered.to_vec();
+        self.push_sweeps(&mut actions, 0.0, scene, tip, config);
+        actions.split_off(offered.len())
+    }
+
+    /// Adds the up and down sweeps of the cluster closest to the tip at radius `r`, unless
+    /// `actions` already holds the same sweep.
+    fn push_sweeps(&self, actions: &mut Vec<Action>, r: f64, scene: &Scene, tip: Vec2, config: &Config) {
+        if self.in_region.is_empty() {
+            return;
+        }
+        let clusters = cluster::clusters(&self.persistence, r);
+        let k = cluster::closest(&clusters, &self.points, self.tip_local);
+        let rect = cluster::rectangle(&clusters[k], &self.points);
+        let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
+        for direction in Direction::BOTH {
+            let Some(waypoints) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
+            if actions.iter().any(|a| a.waypoints[..] == waypoints[..]) {
+                continue;
+            }
+            actions.push(Action {
+                radius: r,
+                direction,
+                rectangle: rect,
+                cluster: ids.clone(),
+                waypoints: waypoints.to_vec(),
+                yaw: self.region.angle,
+            });
+        }
     }
 }
 

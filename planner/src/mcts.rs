@@ -225,26 +225,45 @@ impl<'a> Search<'a> {
     }
 
     /// Simulates every action `leaf` offers in every particle; adds the children, backs up
-    /// their rewards and keeps the best plan among them.
+    /// their rewards and keeps the best plan among them. With
+    /// `planner.single_obstacle_fallback`, where no cluster sweep is steady the closest
+    /// obstacle's own sweeps are tried too.
     fn expand(&mut self, leaf: usize) -> Result<(), PlanError> {
         let (scene, config, tip) = (self.scene, self.config, self.tip);
         let before = views(scene, &self.nodes[leaf], tip, config);
         let view = before[0].as_ref().expect("a node expanded is alive in particle 0");
         let candidates = view.actions(scene, tip, config);
         self.nodes[leaf].expanded = true;
-        if candidates.is_empty() {
-            self.nodes[leaf].exhausted = true;
-            return Ok(());
+        let p = &config.planner;
+        let fallback = (p.single_obstacle_fallback && !p.single_obstacle_actions)
+            .then(|| view.single_obstacle_actions(&candidates, scene, tip, config));
+        let steady = self.add_children(leaf, &before, candidates)?;
+        if let Some(single) = fallback.filter(|_| steady == 0) {
+            self.add_children(leaf, &before, single)?;
         }
-        let results = simulate(&mut self.worlds, &self.nodes[leaf].particles, &candidates, config.pusher.speed)
+        if self.nodes[leaf].children.is_empty() {
+            self.nodes[leaf].exhausted = true;
+        }
+        Ok(())
+    }
+
+    /// Simulates `actions` from `leaf` and adds their children; returns how many of them
+    /// are steady (feasible, not fragile).
+    fn add_children(&mut self, leaf: usize, before: &[Option<View>], actions: Vec<Action>) -> Result<usize, PlanError> {
+        if actions.is_empty() {
+            return Ok(0);
+        }
+        let results = simulate(&mut self.worlds, &self.nodes[leaf].particles, &actions, self.config.pusher.speed)
             .map_err(|source| PlanError::Search { step: self.nodes[leaf].depth, source })?;
-        self.iterations += candidates.len();
-        for (action, outcomes) in candidates.into_iter().zip(results) {
-            let mut child = self.child(leaf, &before, action, outcomes);
+        self.iterations += actions.len();
+        let mut steady = 0;
+        for (action, outcomes) in actions.into_iter().zip(results) {
+            let mut child = self.child(leaf, before, action, outcomes);
             if child.terminal {
                 self.check_grasp(&mut child);
             }
             let (reward, terminal, failed) = (child.reward, child.terminal, child.failed.is_some());
+            steady += (!failed && child.cost == self.nodes[leaf].cost + 1) as usize;
             let id = self.nodes.len();
             self.nodes.push(child);
             self.nodes[leaf].children.push(id);
@@ -256,7 +275,7 @@ impl<'a> Search<'a> {
                 self.consider(id)?;
             }
         }
-        Ok(())
+        Ok(steady)
     }
 
     /// The child of `leaf` that `action` leads to, from its outcome in each particle

@@ -4,6 +4,7 @@
 use planner::mcts;
 use planner::plan::{Plan, Stop};
 use std::path::PathBuf;
+use world::config::PlannerConfig;
 use world::scene::{self, GeneratorOptions, LoadOptions};
 use world::Config;
 
@@ -176,11 +177,38 @@ fn the_closest_obstacle_alone_rescues_a_world_where_every_cluster_sweep_fails() 
     let paper_actions = mcts::plan(&s, &config, 0).unwrap();
     assert!(!paper_actions.success, "the cluster sweeps alone: {:?}", paper_actions.stop);
     assert_eq!(paper_actions.stop, Stop::Exhausted);
-    config.planner.single_obstacle_actions = true;
-    let plan = mcts::plan(&s, &config, 0).unwrap();
-    assert!(plan.success, "{:?}", plan.stop);
-    assert!(plan.actions.iter().any(|a| a.action.radius == 0.0 && a.action.cluster.len() == 1));
-    let last = mcts::replay(&s, &config, &plan.actions).unwrap();
-    let poses: Vec<_> = last.last().unwrap().objects.iter().map(|o| (o.position, o.yaw)).collect();
-    assert_eq!(mcts::in_region_after(&s, &config, &poses), 0);
+    let always =
+        Config { planner: PlannerConfig { single_obstacle_actions: true, ..config.planner.clone() }, ..config.clone() };
+    // Offered only where no cluster sweep is steady: at the root here, where all fail.
+    let fallback = Config {
+        planner: PlannerConfig { single_obstacle_fallback: true, ..config.planner.clone() },
+        ..config.clone()
+    };
+    for config in [always, fallback] {
+        let plan = mcts::plan(&s, &config, 0).unwrap();
+        assert!(plan.success, "{:?}", plan.stop);
+        assert!(plan.actions.iter().any(|a| a.action.radius == 0.0 && a.action.cluster.len() == 1));
+        let last = mcts::replay(&s, &config, &plan.actions).unwrap();
+        let poses: Vec<_> = last.last().unwrap().objects.iter().map(|o| (o.position, o.yaw)).collect();
+        assert_eq!(mcts::in_region_after(&s, &config, &poses), 0);
+    }
+}
+
+#[test]
+fn the_fallback_grows_the_tree_less_than_single_obstacle_sweeps_everywhere() {
+    // On S2 the cluster sweeps are steady at most nodes: the fallback adds sweeps only at
+    // the few where none is (fewer nodes than offering them everywhere), and the plan is
+    // the paper action set's.
+    let config = Config::default();
+    let s = load("S2.txt", &config);
+    let with = |single_obstacle_actions, single_obstacle_fallback| {
+        let planner = PlannerConfig { single_obstacle_actions, single_obstacle_fallback, ..config.planner.clone() };
+        mcts::plan(&s, &Config { planner, ..config.clone() }, 0).unwrap()
+    };
+    let (plain, fallback, always) = (with(false, false), with(false, true), with(true, false));
+    assert!(plain.success && fallback.success && always.success);
+    let json = |p: &Plan| serde_json::to_string(&p.actions).unwrap();
+    assert!(json(&plain) == json(&fallback), "the same plan");
+    assert!(plain.nodes < fallback.nodes, "{} nodes, {} with the fallback", plain.nodes, fallback.nodes);
+    assert!(fallback.nodes < always.nodes, "{} nodes with the fallback, {} always", fallback.nodes, always.nodes);
 }

@@ -78,6 +78,11 @@ pub struct PlannerConfig {
     /// 0.07, but the larger tree raises the median planning time from 0.37 s to 0.66 s
     /// (docs/BENCHMARKS.md, "The closest obstacle alone").
     pub single_obstacle_actions: bool,
+    /// Offer the closest obstacle's own sweeps only at a node none of whose cluster sweeps
+    /// is steady (every one infeasible or fragile): the rescue of
+    /// `single_obstacle_actions` where the paper's action set fails, without its larger
+    /// tree everywhere else.
+    pub single_obstacle_fallback: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
     /// Simulated pushes (expansions) the search may spend at most.
@@ -135,6 +140,7 @@ impl Default for PlannerConfig {
             max_divergence: 0.01,
             sideways_outside: true,
             single_obstacle_actions: false,
+            single_obstacle_fallback: false,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
             time_limit: 500.0,
