@@ -80,7 +80,7 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
     // The worker on its own thread, as in the real-time loop: its IK is not the loop's.
     let setup = Setup {
         rate: 500.0,
-        max_seconds: 120.0,
+        max_seconds: 240.0,
         blackout: Some((5.0, 6.0)),
         // Every object moved 4 cm mid-sweep: a replan, whose motions replace the first's.
         disturb: Some((16.0, [0.0, 0.04])),

@@ -171,7 +171,9 @@ fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
 
 #[test]
 fn the_closest_obstacle_alone_rescues_a_world_where_every_cluster_sweep_fails() {
+    // The paper's action set: cluster sweeps only.
     let mut config = Config::default();
+    config.planner.single_obstacle_fallback = false;
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/s5_replan.toml");
     let s = scene::load(&path, &config, LoadOptions::default()).unwrap().scene;
     let paper_actions = mcts::plan(&s, &config, 0).unwrap();

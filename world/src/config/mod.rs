@@ -52,6 +52,7 @@ impl Config {
         let mut c = Config::default();
         c.pusher.model = PusherModel::Stick;
         c.planner.particles = 0;
+        c.planner.single_obstacle_fallback = false;
         c
     }
 

@@ -70,18 +70,19 @@ pub struct PlannerConfig {
     /// cannot catch a can standing near the front. The original moved sideways at 0.72 m.
     pub sideways_outside: bool,
     /// Besides R(X) × {up, down}, offer the sweeps of the obstacle closest to the gripper
-    /// alone (radius 0). R_ν,h keeps only radii the gripper fits between, so with its
-    /// obstacles closer than h the paper's action set never moves one without the others,
-    /// and where every cluster sweep is infeasible (a can pinned at the back wall, the
-    /// target beside it) the tree dies although OOA's one-obstacle sweeps would clear Π.
-    /// Off by default for now: it cuts the paper scenes' replans per run from 0.27 to
-    /// 0.07, but the larger tree raises the median planning time from 0.37 s to 0.66 s
-    /// (docs/BENCHMARKS.md, "The closest obstacle alone").
+    /// alone (radius 0) at every node. R_ν,h keeps only radii the gripper fits between,
+    /// so with its obstacles closer than h the paper's action set never moves one without
+    /// the others, and where every cluster sweep is infeasible (a can pinned at the back
+    /// wall, the target beside it) the tree dies although OOA's one-obstacle sweeps would
+    /// clear Π. Off by default: `single_obstacle_fallback` offers them where they are
+    /// needed for the same gain and a smaller tree.
     pub single_obstacle_actions: bool,
     /// Offer the closest obstacle's own sweeps only at a node none of whose cluster sweeps
     /// is steady (every one infeasible or fragile): the rescue of
     /// `single_obstacle_actions` where the paper's action set fails, without its larger
-    /// tree everywhere else.
+    /// tree everywhere else. On by default; off in `Config::paper()` (the paper's action
+    /// set). It cuts the paper scenes' replans per run from 0.27 to 0.07 (docs/BENCHMARKS.md,
+    /// "Sure plans and the single-obstacle fallback").
     pub single_obstacle_fallback: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
@@ -98,9 +99,10 @@ pub struct PlannerConfig {
     /// — over any cheaper plan, and while the best plan found is not sure, keep searching
     /// deeper for one (within the budget). Off: the least-cost plan, whatever its
     /// particles say. A plan that is not sure is one open loop may well lose. Off by
-    /// default for now: where no sure plan exists the search spends its whole budget
-    /// (S2: 1.1 s instead of 0.3 s), and in `phim run` that delay moves when the arm
-    /// does what (docs/BENCHMARKS.md, "Sure plans first").
+    /// default: where no sure plan exists the search spends its whole budget (S5: 12 s
+    /// instead of 3.6 s), and in the live pipeline a replan after a large disturbance
+    /// then keeps the arm waiting for tens of seconds (docs/BENCHMARKS.md, "Sure plans
+    /// and the single-obstacle fallback").
     pub sure_first: bool,
     /// Threads simulating a node's children (1 or more; the plan is the same for any).
     pub threads: usize,
@@ -140,7 +142,7 @@ impl Default for PlannerConfig {
             max_divergence: 0.01,
             sideways_outside: true,
             single_obstacle_actions: false,
-            single_obstacle_fallback: false,
+            single_obstacle_fallback: true,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 256,
             time_limit: 500.0,
