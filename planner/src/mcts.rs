@@ -177,6 +177,8 @@ struct Search<'a> {
     best: Option<Best>,
     /// Pushes simulated (in the scene; the particles' copies are not counted).
     iterations: usize,
+    /// `iterations` when the first plan was found.
+    first_plan_at: Option<usize>,
     started: Instant,
 }
 
@@ -204,6 +206,7 @@ impl<'a> Search<'a> {
             nodes: vec![root],
             best: None,
             iterations: 0,
+            first_plan_at: None,
             started,
         })
     }
@@ -217,6 +220,12 @@ impl<'a> Search<'a> {
             Some(Stop::Shortest)
         } else if self.iterations >= p.iterations {
             Some(Stop::Iterations)
+        } else if p.sure_first
+            && p.sure_patience > 0
+            && self.best.as_ref().is_some_and(|b| !b.sure)
+            && self.first_plan_at.is_some_and(|at| self.iterations >= at + p.sure_patience)
+        {
+            Some(Stop::NoSurePlan)
         } else if self.started.elapsed().as_secs_f64() >= p.time_limit {
             Some(Stop::TimeLimit)
         } else {
@@ -372,6 +381,7 @@ impl<'a> Search<'a> {
         };
         let sure = !p.sure_first || (cleared == node.particles.len() && cost == depth);
         let found = Best { sure, cost, depth, cleared, robust, total, slack, node: id };
+        self.first_plan_at.get_or_insert(self.iterations);
         if self.best.as_ref().is_none_or(|b| found.better_than(b)) {
             self.best = Some(found);
         }

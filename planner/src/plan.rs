@@ -53,6 +53,8 @@ pub enum Stop {
     Exhausted,
     /// A greedy method ran its course: Π clear, or no feasible next push.
     Finished,
+    /// `planner.sure_patience` pushes went by after the first plan without a sure one.
+    NoSurePlan,
 }
 
 /// The result of a search.

@@ -200,8 +200,10 @@ fn the_closest_obstacle_alone_rescues_a_world_where_every_cluster_sweep_fails() 
 fn the_fallback_grows_the_tree_less_than_single_obstacle_sweeps_everywhere() {
     // On S2 the cluster sweeps are steady at most nodes: the fallback adds sweeps only at
     // the few where none is (fewer nodes than offering them everywhere), and the plan is
-    // the paper action set's.
-    let config = Config::default();
+    // the paper action set's. The cheapest plan (`sure_first` off), so that both trees
+    // stop on the same rule.
+    let mut config = Config::default();
+    config.planner.sure_first = false;
     let s = load("S2.txt", &config);
     let with = |single_obstacle_actions, single_obstacle_fallback| {
         let planner = PlannerConfig { single_obstacle_actions, single_obstacle_fallback, ..config.planner.clone() };

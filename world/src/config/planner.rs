@@ -98,12 +98,16 @@ pub struct PlannerConfig {
     /// Prefer a *sure* plan — one that clears Π in every particle with no fragile action
     /// — over any cheaper plan, and while the best plan found is not sure, keep searching
     /// deeper for one (within the budget). Off: the least-cost plan, whatever its
-    /// particles say. A plan that is not sure is one open loop may well lose. Off by
-    /// default: where no sure plan exists the search spends its whole budget (S5: 12 s
-    /// instead of 3.6 s), and in the live pipeline a replan after a large disturbance
-    /// then keeps the arm waiting for tens of seconds (docs/BENCHMARKS.md, "Sure plans
-    /// and the single-obstacle fallback").
+    /// particles say. A plan that is not sure is one open loop may well lose. On by
+    /// default, bounded by `sure_patience`. With no particles (`Config::paper()`) every
+    /// plan is sure, so it changes nothing there.
     pub sure_first: bool,
+    /// With `sure_first`: once a plan is found, the search looks this many more simulated
+    /// pushes for a sure one, then takes the best it has (0: the whole budget). Pushes,
+    /// not seconds, so that a seed still gives one plan. Unbounded, a replan after a large
+    /// disturbance in the live pipeline waited on a whole-budget search; 64 keeps most of
+    /// what `sure_first` gains (docs/BENCHMARKS.md, "A patience for the sure search").
+    pub sure_patience: usize,
     /// Threads simulating a node's children (1 or more; the plan is the same for any).
     pub threads: usize,
 }
@@ -148,7 +152,8 @@ impl Default for PlannerConfig {
             time_limit: 500.0,
             max_actions: 8,
             prune_longer: true,
-            sure_first: false,
+            sure_first: true,
+            sure_patience: 64,
             threads: 2,
         }
     }
