@@ -1,6 +1,7 @@
-//! `phim bench`: the paper's experiment, rerunnable — every scene × method planned on the
-//! nominal scene, each plan executed open-loop in noisy worlds; results.csv, summary.md
-//! and the figures written to `--out`.
+//! `phim bench`: the paper's experiment, rerunnable — every scene × method planned on
+//! what perception reports, each plan executed in noisy worlds open loop (the paper's) or
+//! closed loop (replanning on what it observes), or both side by side; results.csv,
+//! summary.md and the figures written to `--out`.
 
 use crate::scene_cmd::ShapesArg;
 use crate::scene_set::RandomArgs;
@@ -9,8 +10,9 @@ use crate::Failure;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use planner::baselines::Method;
-use planner::execute::{Distribution, Noise};
-use planner::experiment::{self, Row, Spec};
+use planner::closed_loop::Replanning;
+use planner::execute::{Distribution, Noise, NoiseModel};
+use planner::experiment::{self, Mode, Row, Spec};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -20,6 +22,8 @@ use world::{Config, Scene};
 #[command(
     after_help = "Examples:\n  phim bench                                   # S1–S5 and M1–M10, all methods, 20 trials\n  \
     phim bench --random 100 --obstacles 7 --seed 1 --out target/bench/random7\n  \
+    phim bench --execution both --noise-model tag-offset    # the paper's noise, open and closed loop
+  \
     phim bench --scenes scenes/paper/S1.txt scenes/paper/S2.txt --methods phim,ooa --trials 2"
 )]
 pub struct BenchArgs {
@@ -45,6 +49,25 @@ pub struct BenchArgs {
     /// in the disk (disk), or normal with σ = --noise per axis (gaussian).
     #[arg(long, value_enum, default_value_t = DistributionArg::Ring)]
     pub noise_distribution: DistributionArg,
+    /// Where the noise is: the world's objects displaced from the scene the planner is
+    /// given (displaced: one plan per scene), or the planner given tag positions offset
+    /// from the world as it is (tag-offset, the paper's case: one plan per trial).
+    #[arg(long, value_enum, default_value_t = NoiseModelArg::Displaced)]
+    pub noise_model: NoiseModelArg,
+    /// How each plan is executed: the whole plan as planned (open-loop, the paper's),
+    /// observing after every push and replanning on drift or a blocked path
+    /// (closed-loop), or both, side by side in the results.
+    #[arg(long, value_enum, default_value_t = ExecutionArg::OpenLoop)]
+    pub execution: ExecutionArg,
+    /// Closed loop: an object this far from where the plan expected it is drift (m).
+    /// Default: 2 cm beyond --noise. Perception's error is each object's own offset, so a
+    /// can pushed exactly as planned is still seen --noise from where the plan put it; a
+    /// threshold below that replans after every push.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub drift_threshold: Option<f64>,
+    /// Closed loop: plans made after the first one, at most.
+    #[arg(long, default_value_t = 8, value_name = "N")]
+    pub max_replans: usize,
     /// Standard deviation of the pusher's waypoints during execution (m), e.g. 0.005.
     #[arg(long, default_value_t = 0.0, value_name = "SIGMA", allow_negative_numbers = true)]
     pub path_noise: f64,
@@ -57,6 +80,19 @@ pub struct BenchArgs {
     /// Where to write results.csv, summary.md and the figures.
     #[arg(long, default_value = "target/bench", value_name = "DIR")]
     pub out: PathBuf,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum NoiseModelArg {
+    Displaced,
+    TagOffset,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+pub enum ExecutionArg {
+    OpenLoop,
+    ClosedLoop,
+    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -92,6 +128,10 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     if !(args.path_noise.is_finite() && args.path_noise >= 0.0 && args.path_noise <= 0.05) {
         return Err(Failure(format!("--path-noise {} must be 0 to 0.05 m", args.path_noise)));
     }
+    let drift_threshold = args.drift_threshold.unwrap_or(args.noise + 0.02);
+    if !(drift_threshold.is_finite() && drift_threshold > 0.0) {
+        return Err(Failure(format!("--drift-threshold {drift_threshold} must be a positive distance (m)")));
+    }
     let scenes = args.generated.with(&args.scenes, args.seed, args.shapes).collect(config)?;
     let noise = Noise {
         magnitude: args.noise,
@@ -101,9 +141,27 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
             DistributionArg::Gaussian => Distribution::Gaussian,
         },
         path_sigma: args.path_noise,
+        model: match args.noise_model {
+            NoiseModelArg::Displaced => NoiseModel::Displaced,
+            NoiseModelArg::TagOffset => NoiseModel::TagOffset,
+        },
     };
-    let spec =
-        Spec { scenes, methods, trials: args.trials, noise, seed: args.seed, jobs: args.jobs, config: config.clone() };
+    let modes = match args.execution {
+        ExecutionArg::OpenLoop => vec![Mode::OpenLoop],
+        ExecutionArg::ClosedLoop => vec![Mode::ClosedLoop],
+        ExecutionArg::Both => vec![Mode::OpenLoop, Mode::ClosedLoop],
+    };
+    let spec = Spec {
+        scenes,
+        methods,
+        trials: args.trials,
+        noise,
+        modes,
+        replanning: Replanning { drift_threshold, max_replans: args.max_replans },
+        seed: args.seed,
+        jobs: args.jobs,
+        config: config.clone(),
+    };
     let bar = ProgressBar::new((spec.scenes.len() * spec.methods.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} scene×method, {elapsed} elapsed, ETA {eta}")
@@ -140,12 +198,12 @@ fn write(path: &Path, text: &str) -> Result<(), Failure> {
 /// One row per scene × method × trial.
 pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(
-        "scene,method,trial,plan_seed,trial_seed,planning_time_s,actions,planning_success,execution_success,failure_kind,failure\n",
+        "scene,method,trial,plan_seed,trial_seed,planning_time_s,actions,planning_success,execution_success,failure_kind,failure,execution,replans,pushes\n",
     );
     for r in rows {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{:.6},{},{},{},{},\"{}\"",
+            "{},{},{},{},{},{:.6},{},{},{},{},\"{}\",{},{},{}",
             r.scene,
             r.method,
             r.trial,
@@ -156,7 +214,10 @@ pub fn csv(rows: &[Row]) -> String {
             r.planning_success,
             r.execution_success,
             r.failure_kind,
-            r.failure.replace('"', "'")
+            r.failure.replace('"', "'"),
+            r.execution,
+            r.replans,
+            r.pushes
         );
     }
     out
@@ -172,21 +233,44 @@ fn mean_sd(v: &[f64]) -> Option<(f64, f64)> {
     Some((m, var.sqrt()))
 }
 
-/// Per method: (plans made, plans, actions of successful plans, planning times, executions ok, executions).
+/// One execution mode's trials.
+#[derive(Default)]
+struct Runs {
+    succeeded: usize,
+    trials: usize,
+    replans: usize,
+}
+
+impl Runs {
+    fn percent(&self) -> f64 {
+        100.0 * self.succeeded as f64 / self.trials.max(1) as f64
+    }
+}
+
+/// A set of rows counted: plans made and planned, the actions of the plans that succeeded
+/// and the planning times, then per execution mode of the spec its trials.
 struct Tally {
     planned: usize,
     plans: usize,
     actions: Vec<f64>,
     times: Vec<f64>,
-    executed: usize,
-    trials: usize,
+    runs: Vec<Runs>,
 }
 
-fn tally<'a>(rows: impl Iterator<Item = &'a Row>) -> Tally {
-    let mut t = Tally { planned: 0, plans: 0, actions: Vec::new(), times: Vec::new(), executed: 0, trials: 0 };
+fn tally<'a>(spec: &Spec, rows: impl Iterator<Item = &'a Row>) -> Tally {
+    let mut t = Tally {
+        planned: 0,
+        plans: 0,
+        actions: Vec::new(),
+        times: Vec::new(),
+        runs: spec.modes.iter().map(|_| Runs::default()).collect(),
+    };
+    let per_trial = spec.noise.model == NoiseModel::TagOffset;
     for r in rows {
-        // Plan-level facts are the same on every trial row: count them once, at trial 0.
-        if r.trial == 0 {
+        let Some(mode) = spec.modes.iter().position(|m| m.name() == r.execution) else { continue };
+        // A plan's facts repeat on every row executing it: count them once, on the first
+        // mode's rows, at trial 0 unless every trial planned on its own.
+        if mode == 0 && (per_trial || r.trial == 0) {
             t.plans += 1;
             t.times.push(r.planning_time_s);
             if r.planning_success {
@@ -194,8 +278,10 @@ fn tally<'a>(rows: impl Iterator<Item = &'a Row>) -> Tally {
                 t.actions.push(r.actions as f64);
             }
         }
-        t.trials += 1;
-        t.executed += r.execution_success as usize;
+        let runs = &mut t.runs[mode];
+        runs.trials += 1;
+        runs.succeeded += r.execution_success as usize;
+        runs.replans += r.replans;
     }
     t
 }
@@ -208,22 +294,37 @@ fn pm(v: &[f64], digits: usize) -> String {
 }
 
 fn method_table(spec: &Spec, rows: &[Row]) -> String {
-    let mut out = String::from("| method | planning success | actions (mean ± sd) | planning time s (mean ± sd) | execution success |\n|---|---|---|---|---|\n");
+    let mut out = String::from("| method | planning success | actions (mean ± sd) | planning time s (mean ± sd) |");
+    for m in &spec.modes {
+        let _ = write!(out, " execution success, {} |", m.name().replace('-', " "));
+        if *m == Mode::ClosedLoop {
+            out += " replans / trial |";
+        }
+    }
+    out += "\n|---|---|---|---|";
+    for m in &spec.modes {
+        out += if *m == Mode::ClosedLoop { "---|---|" } else { "---|" };
+    }
+    out += "\n";
     for m in &spec.methods {
-        let t = tally(rows.iter().filter(|r| r.method == m.name()));
-        let _ = writeln!(
+        let t = tally(spec, rows.iter().filter(|r| r.method == m.name()));
+        let _ = write!(
             out,
-            "| {} | {}/{} ({:.0} %) | {} | {} | {}/{} ({:.1} %) |",
+            "| {} | {}/{} ({:.0} %) | {} | {} |",
             m.name().to_uppercase(),
             t.planned,
             t.plans,
             100.0 * t.planned as f64 / t.plans.max(1) as f64,
             pm(&t.actions, 2),
             pm(&t.times, 3),
-            t.executed,
-            t.trials,
-            100.0 * t.executed as f64 / t.trials.max(1) as f64
         );
+        for (mode, runs) in spec.modes.iter().zip(&t.runs) {
+            let _ = write!(out, " {}/{} ({:.1} %) |", runs.succeeded, runs.trials, runs.percent());
+            if *mode == Mode::ClosedLoop {
+                let _ = write!(out, " {:.2} |", runs.replans as f64 / runs.trials.max(1) as f64);
+            }
+        }
+        out += "\n";
     }
     out
 }
@@ -233,21 +334,37 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
     let _ = writeln!(out, "`{command}`\n");
     let _ = writeln!(
         out,
-        "{} scenes × {} methods × {} trials; noise {} m ({:?}), path noise {} m; seed {}; {} jobs; {:.0} s on {} cores.\n",
+        "{} scenes × {} methods × {} trials, executed {}; noise {} m ({:?}, {}), path noise {} m; seed {}; {} jobs; {:.0} s on {} cores.\n",
         spec.scenes.len(),
         spec.methods.len(),
         spec.trials,
+        spec.modes.iter().map(|m| m.name()).collect::<Vec<_>>().join(" and "),
         spec.noise.magnitude,
         spec.noise.distribution,
+        match spec.noise.model {
+            NoiseModel::Displaced => "the world displaced",
+            NoiseModel::TagOffset => "the tags offset",
+        },
         spec.noise.path_sigma,
         spec.seed,
         spec.jobs,
         elapsed,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
+    if spec.modes.contains(&Mode::ClosedLoop) {
+        let _ = writeln!(
+            out,
+            "Closed loop: replans when an object lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans.\n",
+            spec.replanning.drift_threshold, spec.replanning.max_replans
+        );
+    }
     out += "Execution success counts every trial: a scene a method could not plan counts as failed executions.\n\n## Per method\n\n";
     out += &method_table(spec, rows);
-    out += "\n## Per scene\n\nPer method: actions / planning time (s) / execution success.\n\n| scene |";
+    let modes = spec.modes.iter().map(|m| m.name().replace('-', " ")).collect::<Vec<_>>().join(" / ");
+    let _ = write!(
+        out,
+        "\n## Per scene\n\nPer method: actions / planning time (s) / execution success ({modes}); means over the trials' plans where each trial planned.\n\n| scene |"
+    );
     for m in &spec.methods {
         let _ = write!(out, " {} |", m.name().to_uppercase());
     }
@@ -257,25 +374,22 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
     for s in &spec.scenes {
         let _ = write!(out, "| {} |", s.name);
         for m in &spec.methods {
-            let t = tally(rows.iter().filter(|r| r.scene == s.name && r.method == m.name()));
-            let actions = t.actions.first().map_or("fail".to_string(), |a| format!("{a:.0}"));
-            let _ = write!(
-                out,
-                " {actions} / {:.3} / {}/{} |",
-                t.times.first().copied().unwrap_or(0.0),
-                t.executed,
-                t.trials
-            );
+            let t = tally(spec, rows.iter().filter(|r| r.scene == s.name && r.method == m.name()));
+            let actions = mean_sd(&t.actions).map_or("fail".to_string(), |(a, _)| format!("{a:.3}"));
+            let actions = actions.trim_end_matches('0').trim_end_matches('.');
+            let time = mean_sd(&t.times).map_or(0.0, |(m, _)| m);
+            let runs: Vec<String> = t.runs.iter().map(|r| format!("{}/{}", r.succeeded, r.trials)).collect();
+            let _ = write!(out, " {actions} / {time:.3} / {} |", runs.join(" / "));
         }
         out += "\n";
     }
-    let mut reasons: BTreeMap<(String, String), usize> = BTreeMap::new();
+    let mut reasons: BTreeMap<(String, String, String), usize> = BTreeMap::new();
     for r in rows.iter().filter(|r| !r.execution_success) {
-        *reasons.entry((r.method.clone(), r.failure_kind.clone())).or_default() += 1;
+        *reasons.entry((r.method.clone(), r.execution.clone(), r.failure_kind.clone())).or_default() += 1;
     }
-    out += "\n## Why executions failed\n\n| method | reason | trials |\n|---|---|---|\n";
-    for ((m, why), n) in reasons {
-        let _ = writeln!(out, "| {m} | {why} | {n} |");
+    out += "\n## Why executions failed\n\n| method | execution | reason | trials |\n|---|---|---|---|\n";
+    for ((m, execution, why), n) in reasons {
+        let _ = writeln!(out, "| {m} | {execution} | {why} | {n} |");
     }
     out
 }
@@ -284,12 +398,13 @@ fn figures(spec: &Spec, rows: &[Row]) -> Vec<(&'static str, String)> {
     let series: Vec<String> = spec.methods.iter().map(|m| m.name().to_uppercase()).collect();
     let mut figs = Vec::new();
     let per_method: Vec<Tally> =
-        spec.methods.iter().map(|m| tally(rows.iter().filter(|r| r.method == m.name()))).collect();
-    let groups = vec!["planning success".to_string(), "execution success".to_string()];
-    let values = vec![
-        per_method.iter().map(|t| Some(100.0 * t.planned as f64 / t.plans.max(1) as f64)).collect(),
-        per_method.iter().map(|t| Some(100.0 * t.executed as f64 / t.trials.max(1) as f64)).collect(),
-    ];
+        spec.methods.iter().map(|m| tally(spec, rows.iter().filter(|r| r.method == m.name()))).collect();
+    let mut groups = vec!["planning success".to_string()];
+    let mut values = vec![per_method.iter().map(|t| Some(100.0 * t.planned as f64 / t.plans.max(1) as f64)).collect()];
+    for (k, mode) in spec.modes.iter().enumerate() {
+        groups.push(format!("execution success, {}", mode.name().replace('-', " ")));
+        values.push(per_method.iter().map(|t| Some(t.runs[k].percent())).collect());
+    }
     figs.push(("success.svg", grouped_bars("Success rates per method", "%", &groups, &series, &values, false)));
     // Per scene (readable up to a few dozen scenes), else per method only.
     let scenes: Vec<&Scene> = spec.scenes.iter().collect();
@@ -301,7 +416,7 @@ fn figures(spec: &Spec, rows: &[Row]) -> Vec<(&'static str, String)> {
                 .map(|s| {
                     spec.methods
                         .iter()
-                        .map(|m| tally(rows.iter().filter(|r| r.scene == s.name && r.method == m.name())))
+                        .map(|m| tally(spec, rows.iter().filter(|r| r.scene == s.name && r.method == m.name())))
                         .collect()
                 })
                 .collect(),

@@ -237,9 +237,67 @@ fn bench_writes_results_summary_and_figures_and_jobs_do_not_change_them() {
 }
 
 #[test]
+fn bench_runs_open_and_closed_loop_side_by_side_under_tag_offsets() {
+    let out = std::env::temp_dir().join(format!("phim-bench-modes-{}", std::process::id()));
+    let o = phim(&[
+        "bench",
+        "--scenes",
+        "scenes/paper/S4.txt",
+        "--methods",
+        "phia",
+        "--trials",
+        "3",
+        "--execution",
+        "both",
+        "--noise-model",
+        "tag-offset",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column =
+        |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no {name} in {header:?}"));
+    let (execution, replans, pushes, actions) =
+        (column("execution"), column("replans"), column("pushes"), column("actions"));
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2 * 3, "both modes × trials:\n{csv}");
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row[execution], if k < 3 { "open-loop" } else { "closed-loop" }, "{csv}");
+        let (replans, pushes, actions): (usize, usize, usize) =
+            (row[replans].parse().unwrap(), row[pushes].parse().unwrap(), row[actions].parse().unwrap());
+        if k < 3 {
+            // Open loop runs its plan and nothing else.
+            assert_eq!(replans, 0, "{csv}");
+            assert!(pushes <= actions, "{csv}");
+        } else {
+            assert!(replans <= 8, "{csv}");
+            assert!(replans == 0 || pushes >= 1, "a replan follows a push: {csv}");
+        }
+    }
+    // Each trial planned on its own tags: the same trial's plan in both modes.
+    for k in 0..3 {
+        assert_eq!(rows[k][actions], rows[k + 3][actions], "{csv}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("execution success, open loop | execution success, closed loop | replans / trial"),
+        "{summary}"
+    );
+    assert!(summary.contains("the tags offset"), "{summary}");
+    let svg = std::fs::read_to_string(out.join("success.svg")).unwrap();
+    assert!(svg.contains("execution success, closed loop"), "{svg}");
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
 fn bench_refuses_bad_arguments_clearly() {
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["bench", "--methods", "phim,rrt", "--trials", "1"], "unknown method `rrt`"),
+        (&["bench", "--execution", "sideways"], "invalid value 'sideways' for '--execution"),
+        (&["bench", "--noise-model", "fog"], "invalid value 'fog' for '--noise-model"),
+        (&["bench", "--drift-threshold", "0"], "--drift-threshold 0 must be a positive distance"),
         (&["bench", "--scenes", "no/such/dir"], "no/such/dir: no such file or directory"),
         (&["bench", "--trials", "0"], "--trials must be at least 1"),
         (&["bench", "--scenes", "scenes/paper/S1.txt", "--noise", "-1"], "--noise -1 must be 0 to 0.2 m"),

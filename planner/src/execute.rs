@@ -2,10 +2,12 @@
 //! paper's real-world test moved every object about 3 cm), optionally the pusher's path
 //! too, the plan's pushes run open-loop in a separate physics world.
 
-use crate::actions;
+use crate::actions::{self, Poses};
 use crate::mcts::PlanError;
 use crate::plan::PlannedAction;
+use crate::pusher::SimWorld;
 use serde::Serialize;
+use std::borrow::Cow;
 use world::config::Config;
 use world::physics::Infeasibility;
 use world::rng::Rng;
@@ -36,6 +38,30 @@ impl Distribution {
     }
 }
 
+/// Which of the two scenes a trial's noise moves: the world, or what perception reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoiseModel {
+    /// The planner is given the scene as it is; the world's objects lie displaced from it
+    /// (every object, the target too). One plan serves every trial.
+    #[default]
+    Displaced,
+    /// The paper's case: the world is the scene, and the planner is given tag positions
+    /// offset from it, a tag stuck off its object's centre. Every trial plans on its own
+    /// offsets.
+    TagOffset,
+}
+
+impl NoiseModel {
+    pub fn parse(name: &str) -> Option<NoiseModel> {
+        match name {
+            "displaced" => Some(NoiseModel::Displaced),
+            "tag-offset" => Some(NoiseModel::TagOffset),
+            _ => None,
+        }
+    }
+}
+
 /// The uncertainty a plan is executed under.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Noise {
@@ -44,15 +70,33 @@ pub struct Noise {
     pub distribution: Distribution,
     /// Standard deviation of the pusher's waypoints, per axis (m); 0 for none.
     pub path_sigma: f64,
+    pub model: NoiseModel,
 }
 
 impl Default for Noise {
     fn default() -> Self {
-        Noise { magnitude: 0.03, distribution: Distribution::Ring, path_sigma: 0.0 }
+        Noise { magnitude: 0.03, distribution: Distribution::Ring, path_sigma: 0.0, model: NoiseModel::Displaced }
     }
 }
 
-/// One open-loop execution.
+/// One trial's two scenes: what the planner is given, and where the objects really are.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Draw {
+    pub perceived: Scene,
+    pub actual: Scene,
+}
+
+/// The trial of seed `seed`: the noise applied to the world or to perception, as the
+/// noise model says.
+pub fn draw(scene: &Scene, config: &Config, noise: &Noise, seed: u64) -> Draw {
+    let moved = displace(scene, config, noise, seed);
+    match noise.model {
+        NoiseModel::Displaced => Draw { perceived: scene.clone(), actual: moved },
+        NoiseModel::TagOffset => Draw { perceived: moved, actual: scene.clone() },
+    }
+}
+
+/// One execution of a plan (with its replans, closed loop).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Execution {
     /// Π clear at the end and every push feasible.
@@ -61,6 +105,24 @@ pub struct Execution {
     pub infeasibility: Option<Infeasibility>,
     /// Obstacles still in Π at the end.
     pub left_in_region: usize,
+    /// Pushes executed, every plan's.
+    pub pushes: usize,
+    /// Plans made after the first one (closed loop only).
+    pub replans: usize,
+    /// Why closed loop stopped before a plan of it said Π was clear.
+    pub gave_up: Option<GaveUp>,
+}
+
+/// Why a closed-loop execution stopped early.
+#[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
+#[serde(rename_all = "snake_case")]
+pub enum GaveUp {
+    #[error("still drifting or blocked after {0} replans")]
+    Replans(usize),
+    #[error("replan {0} found no plan")]
+    NoPlan(usize),
+    #[error("the world as observed could not be planned on: {0}")]
+    Unobservable(String),
 }
 
 /// A standard normal draw (Box–Muller).
@@ -111,6 +173,68 @@ fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] + b[0], a[1] + b[1]]
 }
 
+/// A trial's world, the plan's pushes run in it one by one with the pusher's waypoints
+/// perturbed by `noise.path_sigma` (seeded): the part open and closed loop share.
+pub(crate) struct Executing<'a> {
+    /// The world as it really is, as a planning scene (the arm waits outside the shelf).
+    pub actual: Cow<'a, Scene>,
+    world: SimWorld,
+    rng: Rng,
+    path_sigma: f64,
+    /// The objects' true poses now, the target first.
+    pub poses: Poses,
+    pub pushes: usize,
+}
+
+impl<'a> Executing<'a> {
+    pub fn new(actual: &'a Scene, config: &Config, noise: &Noise, seed: u64) -> Result<Executing<'a>, PlanError> {
+        let actual = crate::pusher::planning_scene(actual, config);
+        let world = SimWorld::new(&actual, config)?;
+        let poses = actions::scene_poses(&actual);
+        Ok(Executing {
+            actual,
+            world,
+            rng: Rng::new(seed ^ 0x7061_7468),
+            path_sigma: noise.path_sigma,
+            poses,
+            pushes: 0,
+        })
+    }
+
+    /// Runs one push; the trial's end when it was infeasible.
+    pub fn push(&mut self, a: &PlannedAction, config: &Config) -> Result<Option<Execution>, PlanError> {
+        let mut waypoints = a.action.waypoints.clone();
+        if self.path_sigma > 0.0 {
+            for w in &mut waypoints {
+                let rng = &mut self.rng;
+                *w = add(*w, [self.path_sigma * gaussian(rng), self.path_sigma * gaussian(rng)]);
+            }
+        }
+        let outcome = self
+            .world
+            .push(&waypoints, a.action.yaw, config.pusher.speed)
+            .map_err(|source| PlanError::Replay { step: self.pushes, source })?;
+        self.pushes += 1;
+        self.poses = actions::outcome_poses(&outcome);
+        let infeasible = |e: Execution| Execution { success: false, infeasibility: outcome.infeasibility, ..e };
+        Ok((!outcome.feasible).then(|| infeasible(self.end(config, 0, None))))
+    }
+
+    /// The trial's result as it stands: success when Π around the target where it really
+    /// is holds no obstacle, no push was infeasible and the loop did not give up.
+    pub fn end(&self, config: &Config, replans: usize, gave_up: Option<GaveUp>) -> Execution {
+        let left = actions::in_true_region(&self.actual, &self.poses, config);
+        Execution {
+            success: left == 0 && gave_up.is_none(),
+            infeasibility: None,
+            left_in_region: left,
+            pushes: self.pushes,
+            replans,
+            gave_up,
+        }
+    }
+}
+
 /// Runs the plan's pushes open-loop in `actual`, the world as it really is, with the
 /// pusher's waypoints perturbed by `noise.path_sigma` (seeded).
 pub fn open_loop(
@@ -120,26 +244,11 @@ pub fn open_loop(
     noise: &Noise,
     seed: u64,
 ) -> Result<Execution, PlanError> {
-    let actual = &*crate::pusher::planning_scene(actual, config);
-    let mut world = crate::pusher::SimWorld::new(actual, config)?;
-    let mut rng = Rng::new(seed ^ 0x7061_7468);
-    let mut poses = actions::scene_poses(actual);
-    for (k, a) in plan.iter().enumerate() {
-        let mut waypoints = a.action.waypoints.clone();
-        if noise.path_sigma > 0.0 {
-            for w in &mut waypoints {
-                *w = add(*w, [noise.path_sigma * gaussian(&mut rng), noise.path_sigma * gaussian(&mut rng)]);
-            }
-        }
-        let outcome = world
-            .push(&waypoints, a.action.yaw, config.pusher.speed)
-            .map_err(|source| PlanError::Replay { step: k, source })?;
-        poses = actions::outcome_poses(&outcome);
-        if !outcome.feasible {
-            let left = actions::in_true_region(actual, &poses, config);
-            return Ok(Execution { success: false, infeasibility: outcome.infeasibility, left_in_region: left });
+    let mut run = Executing::new(actual, config, noise, seed)?;
+    for a in plan {
+        if let Some(failed) = run.push(a, config)? {
+            return Ok(failed);
         }
     }
-    let left = actions::in_true_region(actual, &poses, config);
-    Ok(Execution { success: left == 0, infeasibility: None, left_in_region: left })
+    Ok(run.end(config, 0, None))
 }

@@ -1,11 +1,15 @@
-//! The paper's experiment as a function: every scene × method planned once on the nominal
-//! scene, then each plan executed open-loop in `trials` noisy worlds. Parallel over scenes,
-//! and deterministic whatever the number of jobs: seeds depend only on the experiment's
-//! seed, the scene's index and the trial, and rows come back in (scene, method, trial) order.
-//! Every method meets the same displaced worlds.
+//! The paper's experiment as a function: every scene × method planned on what perception
+//! reports, then executed in `trials` noisy worlds, open loop (the paper's) or closed loop
+//! (replanning on what it observes, [`crate::closed_loop`]). With the noise in the world
+//! one plan on the nominal scene serves every trial; with the noise on the tags each trial
+//! plans on its own. Parallel over scenes, and deterministic whatever the number of jobs:
+//! seeds depend only on the experiment's seed, the scene's index and the trial, and rows
+//! come back in (scene, method, execution, trial) order. Every method meets the same
+//! worlds.
 
 use crate::baselines::{self, Method};
-use crate::execute::{self, Noise};
+use crate::closed_loop::{self, Loop, Perception, Replanning};
+use crate::execute::{self, Draw, Execution, Noise, NoiseModel};
 use crate::mcts::PlanError;
 use serde::Serialize;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -13,11 +17,33 @@ use std::sync::Mutex;
 use world::config::Config;
 use world::Scene;
 
+/// How a plan is executed in a trial's world.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// The whole plan as planned (the paper's experiment).
+    OpenLoop,
+    /// Observing after each push, replanning on drift or a blocked Π.
+    ClosedLoop,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::OpenLoop => "open-loop",
+            Mode::ClosedLoop => "closed-loop",
+        }
+    }
+}
+
 pub struct Spec {
     pub scenes: Vec<Scene>,
     pub methods: Vec<Method>,
     pub trials: usize,
     pub noise: Noise,
+    /// Each plan is executed in every trial once per mode, in this order.
+    pub modes: Vec<Mode>,
+    pub replanning: Replanning,
     pub seed: u64,
     pub jobs: usize,
     pub config: Config,
@@ -28,6 +54,8 @@ pub struct Spec {
 pub struct Row {
     pub scene: String,
     pub method: String,
+    /// `open-loop` or `closed-loop`.
+    pub execution: String,
     pub trial: usize,
     pub plan_seed: u64,
     pub trial_seed: u64,
@@ -36,6 +64,10 @@ pub struct Row {
     pub actions: usize,
     pub planning_success: bool,
     pub execution_success: bool,
+    /// Plans made after the first (closed loop; 0 open loop).
+    pub replans: usize,
+    /// Pushes executed, every plan's.
+    pub pushes: usize,
     /// Why the execution failed, in words: the first infeasibility, obstacles left in Π,
     /// or no plan; empty on success.
     pub failure: String,
@@ -64,15 +96,32 @@ pub fn mix(parts: &[u64]) -> u64 {
     })
 }
 
+/// Why an execution failed, in words and as a name (empty on success).
+fn failure_of(e: &Execution) -> (String, String) {
+    match (&e.infeasibility, &e.gave_up, e.left_in_region) {
+        (Some(i), _, _) => (i.to_string(), i.kind().to_string()),
+        (None, Some(g), _) => {
+            let kind = match g {
+                execute::GaveUp::Replans(_) => "replans_exhausted",
+                execute::GaveUp::NoPlan(_) => "no_replan",
+                execute::GaveUp::Unobservable(_) => "unobservable",
+            };
+            (g.to_string(), kind.to_string())
+        }
+        (None, None, 0) => (String::new(), String::new()),
+        (None, None, n) => (format!("{n} obstacle(s) left in the path region"), "left_in_region".to_string()),
+    }
+}
+
 /// Runs one scene's methods and trials.
 fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + Sync)) -> SceneRows {
     let scene = &spec.scenes[index];
     let plan_seed = mix(&[spec.seed, index as u64]);
-    // The displaced worlds, shared by every method.
-    let worlds: Vec<(u64, Scene)> = (0..spec.trials)
+    // The trials' worlds, shared by every method.
+    let draws: Vec<(u64, Draw)> = (0..spec.trials)
         .map(|trial| {
             let seed = mix(&[spec.seed, index as u64, trial as u64 + 1]);
-            (seed, execute::displace(scene, config, &spec.noise, seed))
+            (seed, execute::draw(scene, config, &spec.noise, seed))
         })
         .collect();
     let mut rows = Vec::new();
@@ -82,33 +131,52 @@ fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + 
             method: method.name().into(),
             source: Box::new(source),
         };
-        let plan = baselines::plan(method, scene, config, plan_seed).map_err(fail)?;
-        for (trial, (trial_seed, actual)) in worlds.iter().enumerate() {
-            let (execution_success, failure, failure_kind) = if plan.success {
-                let e = execute::open_loop(actual, config, &plan.actions, &spec.noise, *trial_seed).map_err(fail)?;
-                match (&e.infeasibility, e.left_in_region) {
-                    (Some(i), _) => (false, i.to_string(), i.kind().to_string()),
-                    (None, 0) => (true, String::new(), String::new()),
-                    (None, n) => {
-                        (false, format!("{n} obstacle(s) left in the path region"), "left_in_region".to_string())
-                    }
-                }
-            } else {
-                (false, format!("no plan ({:?})", plan.stop), "no_plan".to_string())
-            };
-            rows.push(Row {
-                scene: scene.name.clone(),
-                method: method.name().into(),
-                trial,
-                plan_seed,
-                trial_seed: *trial_seed,
-                planning_time_s: plan.planning_time_s,
-                actions: plan.actions.len(),
-                planning_success: plan.success,
-                execution_success,
-                failure,
-                failure_kind,
+        let shared = match spec.noise.model {
+            NoiseModel::Displaced => Some(baselines::plan(method, scene, config, plan_seed).map_err(fail)?),
+            NoiseModel::TagOffset => None,
+        };
+        let mut per_trial = Vec::with_capacity(draws.len());
+        for (_, draw) in &draws {
+            per_trial.push(match &shared {
+                Some(plan) => plan.clone(),
+                None => baselines::plan(method, &draw.perceived, config, plan_seed).map_err(fail)?,
             });
+        }
+        for &mode in &spec.modes {
+            for (trial, ((trial_seed, draw), plan)) in draws.iter().zip(&per_trial).enumerate() {
+                let execution = if !plan.success {
+                    None
+                } else if mode == Mode::OpenLoop {
+                    Some(
+                        execute::open_loop(&draw.actual, config, &plan.actions, &spec.noise, *trial_seed)
+                            .map_err(fail)?,
+                    )
+                } else {
+                    let perception = Perception::of(draw);
+                    let l = Loop { method, rules: spec.replanning, perception: &perception, noise: spec.noise };
+                    Some(closed_loop::closed_loop(draw, config, &plan.actions, &l, *trial_seed).map_err(fail)?)
+                };
+                let (failure, failure_kind) = match &execution {
+                    Some(e) => failure_of(e),
+                    None => (format!("no plan ({:?})", plan.stop), "no_plan".to_string()),
+                };
+                rows.push(Row {
+                    scene: scene.name.clone(),
+                    method: method.name().into(),
+                    execution: mode.name().into(),
+                    trial,
+                    plan_seed,
+                    trial_seed: *trial_seed,
+                    planning_time_s: plan.planning_time_s,
+                    actions: plan.actions.len(),
+                    planning_success: plan.success,
+                    execution_success: execution.as_ref().is_some_and(|e| e.success),
+                    replans: execution.as_ref().map_or(0, |e| e.replans),
+                    pushes: execution.as_ref().map_or(0, |e| e.pushes),
+                    failure,
+                    failure_kind,
+                });
+            }
         }
         progress();
     }

@@ -9,9 +9,12 @@
 //! - [`sweep`]: the three-segment sweep that pushes a cluster out of Π.
 //! - [`pusher`]: the planning world with the stick or the arm, one way to simulate an action.
 //! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
+//! - [`execute`] and [`closed_loop`]: a plan run in a world that is not as planned, open
+//!   loop or replanning on what it observes; [`experiment`]: the paper's experiment.
 
 pub mod actions;
 pub mod baselines;
+pub mod closed_loop;
 pub mod cluster;
 pub mod emst;
 pub mod execute;

@@ -32,7 +32,8 @@ pub struct Particle {
 
 /// The root's particles: the scene itself, then the perturbed copies.
 pub fn root(scene: &Scene, config: &Config, world: &SimWorld, seed: u64) -> Result<Vec<Particle>, PlanError> {
-    let noise = Noise { magnitude: config.planner.particle_noise, distribution: Distribution::Ring, path_sigma: 0.0 };
+    let noise =
+        Noise { magnitude: config.planner.particle_noise, distribution: Distribution::Ring, ..Noise::default() };
     let mut out = vec![Particle { state: Some(world.snapshot()), poses: crate::actions::scene_poses(scene) }];
     for k in 0..config.planner.particles {
         let perturbed = displace(scene, config, &noise, crate::experiment::mix(&[seed, 0x7061_7274, k as u64]));

@@ -1,0 +1,163 @@
+//! Closed-loop execution in the experiment, as `phim executor --mode closed-loop` does it
+//! in the pipeline: after every push the world is observed the way perception reports it;
+//! an object farther than the drift threshold from where the plan expected it, or Π (as
+//! the planner sees it, with its robust margin) still blocked once the plan is done, makes
+//! the method plan again from what it sees, up to a number of replans. Success is judged
+//! on the world as it really is, in the true Π.
+//!
+//! Perception's error is the trial's own: each object is reported off its true pose by
+//! the offset the trial drew for it (the tag stuck off the object's centre, turning with
+//! the object), so that closed loop sees the world no better than the first plan did,
+//! only after each push.
+
+use crate::actions::{self, Poses};
+use crate::baselines::{self, Method};
+use crate::execute::{Draw, Executing, Execution, GaveUp, Noise};
+use crate::mcts::PlanError;
+use crate::plan::PlannedAction;
+use world::config::Config;
+use world::footprint::Vec2;
+use world::scene::{reconcile, validate};
+use world::Scene;
+
+/// When closed loop replans.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Replanning {
+    /// An object farther than this from where the plan expected it (m) is drift.
+    pub drift_threshold: f64,
+    /// Plans made after the first one, at most.
+    pub max_replans: usize,
+}
+
+impl Default for Replanning {
+    /// The executor's defaults (`phim executor --drift-threshold`) and the bench's 8 replans.
+    fn default() -> Self {
+        Replanning { drift_threshold: 0.02, max_replans: 8 }
+    }
+}
+
+/// What perception reports of a trial's world: each object's true pose, off by the
+/// trial's offset for it, turned with the object since the start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Perception {
+    /// Per object, the target first: reported minus true position at the start.
+    offsets: Vec<Vec2>,
+    /// The objects' true yaws at the start.
+    yaws: Vec<f64>,
+}
+
+impl Perception {
+    /// Perception without error, of `scene`'s objects.
+    pub fn exact(scene: &Scene) -> Perception {
+        Perception {
+            offsets: scene.objects().map(|_| [0.0, 0.0]).collect(),
+            yaws: scene.objects().map(|o| o.yaw).collect(),
+        }
+    }
+
+    /// The error of `draw`: what the planner was given against the world.
+    pub fn of(draw: &Draw) -> Perception {
+        let offsets = draw
+            .perceived
+            .objects()
+            .zip(draw.actual.objects())
+            .map(|(p, a)| [p.position[0] - a.position[0], p.position[1] - a.position[1]])
+            .collect();
+        Perception { offsets, yaws: draw.actual.objects().map(|o| o.yaw).collect() }
+    }
+
+    /// The poses perception reports for the true `poses`.
+    pub fn observe(&self, poses: &Poses) -> Poses {
+        poses
+            .iter()
+            .zip(self.offsets.iter().zip(&self.yaws))
+            .map(|(&(p, yaw), (d, yaw0))| {
+                let (s, c) = libm::sincos(yaw - yaw0);
+                ([p[0] + c * d[0] - s * d[1], p[1] + s * d[0] + c * d[1]], yaw)
+            })
+            .collect()
+    }
+}
+
+/// `scene` with its objects at `poses` (the target first), made consistent as the planner
+/// node makes a perception frame: overlaps separated, then validated.
+pub fn scene_at(scene: &Scene, poses: &Poses, config: &Config) -> Result<Scene, String> {
+    let mut s = scene.clone();
+    s.target.position = poses[0].0;
+    s.target.yaw = poses[0].1;
+    for (o, &(p, yaw)) in s.obstacles.iter_mut().zip(&poses[1..]) {
+        o.position = p;
+        o.yaw = yaw;
+    }
+    reconcile::separate(&mut s)
+        .map_err(|(i, shift)| format!("object {i} would need a {:.1} cm correction", shift * 100.0))?;
+    validate(&s, config, &s.name).map_err(|e| e.to_string())?;
+    Ok(s)
+}
+
+/// The largest distance of an object from where `action` expected it (m).
+fn drift(observed: &Poses, action: &PlannedAction) -> f64 {
+    observed
+        .iter()
+        .zip(&action.objects)
+        .map(|((p, _), e)| (p[0] - e.position[0]).hypot(p[1] - e.position[1]))
+        .fold(0.0, f64::max)
+}
+
+/// How one closed-loop trial runs: the method that replans, how, and what it sees.
+pub struct Loop<'a> {
+    pub method: Method,
+    pub rules: Replanning,
+    pub perception: &'a Perception,
+    /// The pusher's path noise.
+    pub noise: Noise,
+}
+
+/// Executes `first` (planned by `l.method` on `draw.perceived`) in `draw.actual`,
+/// replanning on what `l.perception` reports as `l.rules` say. Replan `k`'s seed follows
+/// from `seed` and `k`.
+pub fn closed_loop(
+    draw: &Draw,
+    config: &Config,
+    first: &[PlannedAction],
+    l: &Loop,
+    seed: u64,
+) -> Result<Execution, PlanError> {
+    let (perception, rules) = (l.perception, &l.rules);
+    let mut run = Executing::new(&draw.actual, config, &l.noise, seed)?;
+    let mut plan = first.to_vec();
+    let mut replans = 0;
+    loop {
+        let mut drifted = false;
+        for action in &plan {
+            if let Some(failed) = run.push(action, config)? {
+                return Ok(Execution { replans, ..failed });
+            }
+            if drift(&perception.observe(&run.poses), action) > rules.drift_threshold {
+                drifted = true;
+                break;
+            }
+        }
+        let observed = perception.observe(&run.poses);
+        // The plan is done (an empty one too): done for good where perception sees Π
+        // clear as the planner sees it, widened by its margin against perception's error.
+        let clear = || actions::view(&run.actual, &observed, run.actual.pusher.tip, config).in_region.is_empty();
+        if !drifted && clear() {
+            return Ok(run.end(config, replans, None));
+        }
+        if replans == rules.max_replans {
+            return Ok(run.end(config, replans, Some(GaveUp::Replans(replans))));
+        }
+        replans += 1;
+        let scene = match scene_at(&draw.perceived, &observed, config) {
+            Ok(s) => s,
+            Err(why) => return Ok(run.end(config, replans, Some(GaveUp::Unobservable(why)))),
+        };
+        let seed = crate::experiment::mix(&[seed, 0x7265_706c, replans as u64]);
+        let next = baselines::plan(l.method, &scene, config, seed)?;
+        if !next.success {
+            return Ok(run.end(config, replans, Some(GaveUp::NoPlan(replans))));
+        }
+        plan = next.actions;
+    }
+}
