@@ -10,7 +10,7 @@ use crate::Failure;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use planner::baselines::Method;
-use planner::closed_loop::Replanning;
+use planner::closed_loop::{Observation, Replanning};
 use planner::execute::{Distribution, Noise, NoiseModel};
 use planner::experiment::{self, Mode, Row, Spec};
 use std::collections::BTreeMap;
@@ -60,11 +60,18 @@ pub struct BenchArgs {
     #[arg(long, value_enum, default_value_t = ExecutionArg::OpenLoop)]
     pub execution: ExecutionArg,
     /// Closed loop: an object this far from where the plan expected it is drift (m).
-    /// Default: 2 cm beyond --noise. Perception's error is each object's own offset, so a
-    /// can pushed exactly as planned is still seen --noise from where the plan put it; a
-    /// threshold below that replans after every push.
+    /// Default: 2 cm (the executor's), and 2 cm beyond --noise where observations carry
+    /// the noise: a can pushed exactly as planned is then still seen --noise from where
+    /// the plan put it, and a threshold below that replans after every push.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub drift_threshold: Option<f64>,
+    /// Closed loop: what perception gets wrong after the first plan — each object stays
+    /// off by its trial's offset, turning with it (offset: a tag stuck off-centre), the
+    /// error drawn afresh from the noise at every observation (fresh), or nothing (exact).
+    /// Default: as the noise model says where the error is — exact with the world
+    /// displaced (perception sees the world as it is), offset with the tags offset.
+    #[arg(long, value_enum, value_name = "OBSERVATION")]
+    pub observation: Option<ObservationArg>,
     /// Closed loop: plans made after the first one, at most.
     #[arg(long, default_value_t = 8, value_name = "N")]
     pub max_replans: usize,
@@ -86,6 +93,13 @@ pub struct BenchArgs {
 pub enum NoiseModelArg {
     Displaced,
     TagOffset,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ObservationArg {
+    Offset,
+    Fresh,
+    Exact,
 }
 
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
@@ -128,7 +142,11 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     if !(args.path_noise.is_finite() && args.path_noise >= 0.0 && args.path_noise <= 0.05) {
         return Err(Failure(format!("--path-noise {} must be 0 to 0.05 m", args.path_noise)));
     }
-    let drift_threshold = args.drift_threshold.unwrap_or(args.noise + 0.02);
+    // With an error that stays, a can pushed exactly as planned is still seen that far off.
+    let stays = args
+        .observation
+        .map_or(matches!(args.noise_model, NoiseModelArg::TagOffset), |o| !matches!(o, ObservationArg::Exact));
+    let drift_threshold = args.drift_threshold.unwrap_or(if stays { args.noise + 0.02 } else { 0.02 });
     if !(drift_threshold.is_finite() && drift_threshold > 0.0) {
         return Err(Failure(format!("--drift-threshold {drift_threshold} must be a positive distance (m)")));
     }
@@ -158,6 +176,11 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         noise,
         modes,
         replanning: Replanning { drift_threshold, max_replans: args.max_replans },
+        observation: match (args.observation, args.noise_model) {
+            (Some(ObservationArg::Offset), _) | (None, NoiseModelArg::TagOffset) => Observation::Offset,
+            (Some(ObservationArg::Fresh), _) => Observation::Fresh,
+            (Some(ObservationArg::Exact), _) | (None, NoiseModelArg::Displaced) => Observation::Exact,
+        },
         seed: args.seed,
         jobs: args.jobs,
         config: config.clone(),
@@ -354,8 +377,8 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
     if spec.modes.contains(&Mode::ClosedLoop) {
         let _ = writeln!(
             out,
-            "Closed loop: replans when an object lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans.\n",
-            spec.replanning.drift_threshold, spec.replanning.max_replans
+            "Closed loop: replans when an object lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans; observations {:?}.\n",
+            spec.replanning.drift_threshold, spec.replanning.max_replans, spec.observation
         );
     }
     out += "Execution success counts every trial: a scene a method could not plan counts as failed executions.\n\n## Per method\n\n";

@@ -15,8 +15,10 @@ use crate::baselines::{self, Method};
 use crate::execute::{Draw, Executing, Execution, GaveUp, Noise};
 use crate::mcts::PlanError;
 use crate::plan::PlannedAction;
+use serde::Serialize;
 use world::config::Config;
 use world::footprint::Vec2;
+use world::rng::Rng;
 use world::scene::{reconcile, validate};
 use world::Scene;
 
@@ -36,14 +38,42 @@ impl Default for Replanning {
     }
 }
 
+/// What closed loop's perception gets wrong after the first plan.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Observation {
+    /// Each object stays off by its trial's offset, turning with it: a tag stuck off the
+    /// object's centre, or a calibration error. Closed loop never sees better than the
+    /// first plan did.
+    #[default]
+    Offset,
+    /// Every observation draws its error afresh from the noise model.
+    Fresh,
+    /// The truth: the error was the first plan's alone.
+    Exact,
+}
+
+impl Observation {
+    pub fn parse(name: &str) -> Option<Observation> {
+        match name {
+            "offset" => Some(Observation::Offset),
+            "fresh" => Some(Observation::Fresh),
+            "exact" => Some(Observation::Exact),
+            _ => None,
+        }
+    }
+}
+
 /// What perception reports of a trial's world: each object's true pose, off by the
-/// trial's offset for it, turned with the object since the start.
-#[derive(Clone, Debug, PartialEq)]
+/// trial's offset for it turned with the object since the start, or by a fresh draw.
+#[derive(Clone, Debug)]
 pub struct Perception {
     /// Per object, the target first: reported minus true position at the start.
     offsets: Vec<Vec2>,
     /// The objects' true yaws at the start.
     yaws: Vec<f64>,
+    /// Draws a new error per observation (seeded).
+    fresh: Option<(Noise, Rng)>,
 }
 
 impl Perception {
@@ -52,22 +82,40 @@ impl Perception {
         Perception {
             offsets: scene.objects().map(|_| [0.0, 0.0]).collect(),
             yaws: scene.objects().map(|o| o.yaw).collect(),
+            fresh: None,
         }
     }
 
-    /// The error of `draw`: what the planner was given against the world.
-    pub fn of(draw: &Draw) -> Perception {
-        let offsets = draw
-            .perceived
-            .objects()
-            .zip(draw.actual.objects())
-            .map(|(p, a)| [p.position[0] - a.position[0], p.position[1] - a.position[1]])
-            .collect();
-        Perception { offsets, yaws: draw.actual.objects().map(|o| o.yaw).collect() }
+    /// The error of `draw` (what the planner was given against the world), kept or drawn
+    /// afresh from `noise` with `seed` as `observation` says.
+    pub fn of(draw: &Draw, observation: Observation, noise: &Noise, seed: u64) -> Perception {
+        let exact = Perception::exact(&draw.actual);
+        match observation {
+            Observation::Exact => exact,
+            Observation::Fresh => Perception { fresh: Some((*noise, Rng::new(seed ^ 0x6f62_7365))), ..exact },
+            Observation::Offset => Perception {
+                offsets: draw
+                    .perceived
+                    .objects()
+                    .zip(draw.actual.objects())
+                    .map(|(p, a)| [p.position[0] - a.position[0], p.position[1] - a.position[1]])
+                    .collect(),
+                ..exact
+            },
+        }
     }
 
     /// The poses perception reports for the true `poses`.
-    pub fn observe(&self, poses: &Poses) -> Poses {
+    pub fn observe(&mut self, poses: &Poses) -> Poses {
+        if let Some((noise, rng)) = &mut self.fresh {
+            return poses
+                .iter()
+                .map(|&(p, yaw)| {
+                    let d = crate::execute::offset(noise, rng);
+                    ([p[0] + d[0], p[1] + d[1]], yaw)
+                })
+                .collect();
+        }
         poses
             .iter()
             .zip(self.offsets.iter().zip(&self.yaws))
@@ -105,10 +153,10 @@ fn drift(observed: &Poses, action: &PlannedAction) -> f64 {
 }
 
 /// How one closed-loop trial runs: the method that replans, how, and what it sees.
-pub struct Loop<'a> {
+pub struct Loop {
     pub method: Method,
     pub rules: Replanning,
-    pub perception: &'a Perception,
+    pub perception: Perception,
     /// The pusher's path noise.
     pub noise: Noise,
 }
@@ -123,22 +171,23 @@ pub fn closed_loop(
     l: &Loop,
     seed: u64,
 ) -> Result<Execution, PlanError> {
-    let (perception, rules) = (l.perception, &l.rules);
+    let (mut perception, rules) = (l.perception.clone(), &l.rules);
     let mut run = Executing::new(&draw.actual, config, &l.noise, seed)?;
     let mut plan = first.to_vec();
     let mut replans = 0;
     loop {
         let mut drifted = false;
+        let mut observed = perception.observe(&run.poses);
         for action in &plan {
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }
-            if drift(&perception.observe(&run.poses), action) > rules.drift_threshold {
+            observed = perception.observe(&run.poses);
+            if drift(&observed, action) > rules.drift_threshold {
                 drifted = true;
                 break;
             }
         }
-        let observed = perception.observe(&run.poses);
         // The plan is done (an empty one too): done for good where perception sees Π
         // clear as the planner sees it, widened by its margin against perception's error.
         let clear = || actions::view(&run.actual, &observed, run.actual.pusher.tip, config).in_region.is_empty();

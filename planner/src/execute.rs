@@ -132,7 +132,8 @@ fn gaussian(rng: &mut Rng) -> f64 {
     (-2.0 * libm::log(u)).sqrt() * libm::cos(2.0 * std::f64::consts::PI * v)
 }
 
-fn offset(noise: &Noise, rng: &mut Rng) -> [f64; 2] {
+/// One object's displacement drawn from `noise`.
+pub(crate) fn offset(noise: &Noise, rng: &mut Rng) -> [f64; 2] {
     match noise.distribution {
         Distribution::Ring | Distribution::Disk => {
             let angle = rng.range(0.0, 2.0 * std::f64::consts::PI);

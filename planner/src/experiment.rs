@@ -8,7 +8,7 @@
 //! worlds.
 
 use crate::baselines::{self, Method};
-use crate::closed_loop::{self, Loop, Perception, Replanning};
+use crate::closed_loop::{self, Loop, Observation, Perception, Replanning};
 use crate::execute::{self, Draw, Execution, Noise, NoiseModel};
 use crate::mcts::PlanError;
 use serde::Serialize;
@@ -44,6 +44,8 @@ pub struct Spec {
     /// Each plan is executed in every trial once per mode, in this order.
     pub modes: Vec<Mode>,
     pub replanning: Replanning,
+    /// What closed loop's perception gets wrong.
+    pub observation: Observation,
     pub seed: u64,
     pub jobs: usize,
     pub config: Config,
@@ -152,8 +154,8 @@ fn run_scene(spec: &Spec, index: usize, config: &Config, progress: &(dyn Fn() + 
                             .map_err(fail)?,
                     )
                 } else {
-                    let perception = Perception::of(draw);
-                    let l = Loop { method, rules: spec.replanning, perception: &perception, noise: spec.noise };
+                    let perception = Perception::of(draw, spec.observation, &spec.noise, *trial_seed);
+                    let l = Loop { method, rules: spec.replanning, perception, noise: spec.noise };
                     Some(closed_loop::closed_loop(draw, config, &plan.actions, &l, *trial_seed).map_err(fail)?)
                 };
                 let (failure, failure_kind) = match &execution {

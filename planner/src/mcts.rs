@@ -22,11 +22,16 @@
 //! not in the scene, is *fragile* — where it leaves the objects is decided by less than
 //! the noise — and costs a plan as much as two actions, since the
 //! executor will find the world elsewhere and replan. With no particles this is the
-//! paper's single-world search.
+//! paper's single-world search. Belief particles (`planner.belief_particles`, objects
+//! moved by perception's 3 cm) are simulated the same way and count in the mean reward,
+//! but never make a push fragile: they rank equally short plans by how many of them each
+//! clears on the true Π, and that share is the plan's `expected_success`.
 //!
 //! The result is, with `planner.sure_first` on, a *sure* plan if one is found (Π clear
-//! in every particle, no action fragile), then the successful sequence of the least cost
-//! (actions, fragile ones twice), ties broken by the shorter, then by the more particles whose Π it clears, then by the
+//! in every particle but the belief ones, no action fragile), then the successful
+//! sequence of the least cost (actions, fragile ones twice), ties broken by the shorter,
+//! then by the more belief
+//! particles it clears, then by the more particles whose Π it clears, then by the
 //! larger total reward, then by the larger clearance its final state leaves around the
 //! true Π (the slack against objects that are not quite where the plan thought), then by
 //! the order of discovery. With `prune_longer` the search does not expand nodes that
@@ -79,8 +84,11 @@ struct Node {
     divergence: f64,
     /// The plan's cost down to here: actions, fragile ones counted twice.
     cost: usize,
-    /// Particles, 0 included, in which Π (each its own) is clear here.
+    /// Particles, 0 included, in which Π (each its own) is clear here; belief particles
+    /// apart.
     cleared: usize,
+    /// Belief particles in which Π (each its own) is clear here.
+    belief_cleared: usize,
     /// Obstacles (ids) the grasp's approach ran into from here, outside Π: counted in Π.
     in_the_way: Vec<u32>,
     /// The action's reward, averaged over the particles (0 where infeasible).
@@ -110,6 +118,7 @@ impl Node {
             divergence: 0.0,
             cost: depth,
             cleared: 0,
+            belief_cleared: 0,
             in_the_way: Vec::new(),
             reward: 0.0,
             removed: 0,
@@ -127,6 +136,13 @@ impl Node {
     /// Where particle 0 has the objects: the state the plan expects.
     fn poses(&self) -> &Poses {
         &self.particles[0].poses
+    }
+
+    /// The particles that are not belief particles (particle 0 among them), and the
+    /// belief particles.
+    fn kinds(&self) -> (usize, usize) {
+        let belief = self.particles.iter().filter(|p| p.belief).count();
+        (self.particles.len() - belief, belief)
     }
 
     fn state(&self) -> &SimSnapshot {
@@ -193,7 +209,10 @@ impl<'a> Search<'a> {
         let initial_in_region = root_views[0].as_ref().map_or(0, |v| v.in_region.len());
         root.in_region = initial_in_region;
         root.terminal = initial_in_region == 0;
-        root.cleared = root_views.iter().flatten().filter(|v| v.in_region.is_empty()).count();
+        let fidelity = root.particles.iter().zip(&root_views).filter(|(p, _)| !p.belief);
+        root.cleared = fidelity.filter(|(_, v)| v.as_ref().is_some_and(|v| v.in_region.is_empty())).count();
+        let belief = root.particles.iter().filter(|p| p.belief);
+        root.belief_cleared = belief.filter(|p| actions::in_true_region(scene, &p.poses, config) == 0).count();
         Ok(Search {
             scene,
             config,
@@ -294,16 +313,17 @@ impl<'a> Search<'a> {
         let parent = &self.nodes[leaf];
         let nominal = outcomes[0].as_ref().expect("particle 0 is simulated").0.clone();
         let mut children: Vec<Particle> = Vec::with_capacity(outcomes.len());
-        let (mut reward_sum, mut divergence, mut cleared) = (0.0, 0.0_f64, 0);
+        let (mut reward_sum, mut divergence, mut cleared, mut belief_cleared) = (0.0, 0.0_f64, 0, 0);
         // Particles the action made infeasible (a can dropped or toppled, a wall moved)
         // while it was not in particle 0: what a millimetre decides.
         let mut lost = 0;
         let mut nominal_reward = (0, 0, 0.0);
         let mut after0: Option<View> = None;
         for (k, result) in outcomes.into_iter().enumerate() {
+            let belief = parent.particles[k].belief;
             let Some((outcome, state)) = result.filter(|(o, _)| o.feasible) else {
-                lost += (k > 0 && nominal.feasible && parent.particles[k].state.is_some()) as usize;
-                children.push(Particle { state: None, poses: parent.particles[k].poses.clone() });
+                lost += (k > 0 && !belief && nominal.feasible && parent.particles[k].state.is_some()) as usize;
+                children.push(Particle { state: None, poses: parent.particles[k].poses.clone(), belief });
                 continue;
             };
             let poses = actions::outcome_poses(&outcome);
@@ -311,16 +331,22 @@ impl<'a> Search<'a> {
             let before_k = before[k].as_ref().expect("a particle simulated was alive");
             let r = actions::reward(before_k, &after, action.radius);
             reward_sum += r.2;
-            cleared += after.in_region.is_empty() as usize;
+            if belief {
+                // A belief particle is a hypothesis of the truth: judged as the truth is,
+                // on the true Π, not on the margin that stands in for not knowing it.
+                belief_cleared += (actions::in_true_region(scene, &poses, config) == 0) as usize;
+            } else {
+                cleared += after.in_region.is_empty() as usize;
+            }
             if k == 0 {
                 nominal_reward = r;
                 after0 = Some(after);
-            } else if children[0].state.is_some() {
+            } else if !belief && children[0].state.is_some() {
                 let p0 = &parent.particles[0].poses;
                 divergence =
                     divergence.max(particles::divergence(p0, &children[0].poses, &parent.particles[k].poses, &poses));
             }
-            children.push(Particle { state: Some(state), poses });
+            children.push(Particle { state: Some(state), poses, belief });
         }
         let fragile = divergence > config.planner.max_divergence || lost > 0;
         let mut child = Node::new(Some(leaf), parent.depth + 1, children);
@@ -328,7 +354,7 @@ impl<'a> Search<'a> {
         child.action = Some(action);
         child.failed = nominal.infeasibility.clone();
         child.divergence = divergence;
-        child.cleared = cleared;
+        (child.cleared, child.belief_cleared) = (cleared, belief_cleared);
         if let Some(after) = after0 {
             child.in_region = after.in_region.len();
             (child.removed, child.clusters_created, child.nominal_reward) = nominal_reward;
@@ -371,7 +397,7 @@ impl<'a> Search<'a> {
     fn consider(&mut self, id: usize) -> Result<(), PlanError> {
         let (scene, config, p) = (self.scene, self.config, &self.config.planner);
         let node = &self.nodes[id];
-        let (cost, depth, cleared) = (node.cost, node.depth, node.cleared);
+        let (cost, depth, cleared, belief_cleared) = (node.cost, node.depth, node.cleared, node.belief_cleared);
         let total = path(&self.nodes, id).iter().map(|&n| self.nodes[n].reward).sum::<f64>();
         let slack = actions::true_clearance(scene, node.poses(), config);
         let robust = if p.robust_trials > 0 && self.best.as_ref().is_none_or(|b| cost <= b.cost) {
@@ -379,8 +405,12 @@ impl<'a> Search<'a> {
         } else {
             0
         };
-        let sure = !p.sure_first || (cleared == node.particles.len() && cost == depth);
-        let found = Best { sure, cost, depth, cleared, robust, total, slack, node: id };
+        let (fidelity, _) = node.kinds();
+        // Sure is the millimetre particles' word: a belief particle left blocked is a world
+        // the plan may lose, which ranks plans of one cost, not a push a millimetre decides.
+        // (Requiring every belief particle too chose the same plans at twice the time.)
+        let sure = !p.sure_first || (cleared == fidelity && cost == depth);
+        let found = Best { sure, cost, depth, belief_cleared, cleared, robust, total, slack, node: id };
         self.first_plan_at.get_or_insert(self.iterations);
         if self.best.as_ref().is_none_or(|b| found.better_than(b)) {
             self.best = Some(found);
@@ -389,7 +419,12 @@ impl<'a> Search<'a> {
     }
 
     fn finish(self, stop: Stop) -> Plan {
-        let share = |node: &Node| node.cleared as f64 / node.particles.len() as f64;
+        // The estimate under perception's error where there are belief particles, else
+        // under the millimetre's.
+        let share = |node: &Node| match node.kinds() {
+            (_, 0) => node.cleared as f64 / node.particles.len() as f64,
+            (_, belief) => node.belief_cleared as f64 / belief as f64,
+        };
         let (actions, expected_success) = match &self.best {
             Some(b) => (planned(self.scene, self.config, &self.nodes, b.node), share(&self.nodes[b.node])),
             None if stop == Stop::AlreadyClear => (Vec::new(), share(&self.nodes[0])),
@@ -418,6 +453,7 @@ struct Best {
     sure: bool,
     cost: usize,
     depth: usize,
+    belief_cleared: usize,
     cleared: usize,
     robust: usize,
     total: f64,
@@ -426,11 +462,14 @@ struct Best {
 }
 
 impl Best {
-    /// Sure before not, then less cost, then fewer actions, then more particles cleared,
-    /// more noisy worlds cleared, more reward, more slack; a tie keeps the first found.
+    /// Sure before not, then less cost, then fewer actions, then more belief particles
+    /// cleared, more particles cleared, more noisy worlds cleared, more reward, more
+    /// slack; a tie keeps the first found.
     fn better_than(&self, other: &Best) -> bool {
         use std::cmp::Reverse;
-        let key = |b: &Best| (b.sure, Reverse(b.cost), Reverse(b.depth), b.cleared, b.robust, b.total, b.slack);
+        let key = |b: &Best| {
+            (b.sure, Reverse(b.cost), Reverse(b.depth), b.belief_cleared, b.cleared, b.robust, b.total, b.slack)
+        };
         key(self) > key(other)
     }
 }

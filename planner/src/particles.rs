@@ -28,19 +28,31 @@ pub struct Particle {
     /// None once a push was infeasible in this particle: it is not simulated further.
     pub state: Option<SimSnapshot>,
     pub poses: Poses,
+    /// A belief particle (`planner.belief_particles`): where perception's error may have
+    /// put the objects, not a millimetre's difference.
+    pub belief: bool,
 }
 
-/// The root's particles: the scene itself, then the perturbed copies.
+/// The root's particles: the scene itself, the millimetre copies, then the belief
+/// particles.
 pub fn root(scene: &Scene, config: &Config, world: &SimWorld, seed: u64) -> Result<Vec<Particle>, PlanError> {
-    let noise =
-        Noise { magnitude: config.planner.particle_noise, distribution: Distribution::Ring, ..Noise::default() };
-    let mut out = vec![Particle { state: Some(world.snapshot()), poses: crate::actions::scene_poses(scene) }];
-    for k in 0..config.planner.particles {
-        let perturbed = displace(scene, config, &noise, crate::experiment::mix(&[seed, 0x7061_7274, k as u64]));
-        let mut w = SimWorld::new(&perturbed, config)?;
-        let phase = crate::experiment::mix(&[seed, 0x7068_6173, k as u64]);
-        w.set_phase((phase >> 11) as f64 / (1u64 << 53) as f64);
-        out.push(Particle { state: Some(w.snapshot()), poses: crate::actions::scene_poses(&perturbed) });
+    let p = &config.planner;
+    let poses = crate::actions::scene_poses(scene);
+    let mut out = vec![Particle { state: Some(world.snapshot()), poses, belief: false }];
+    // (count, noise, belief, the seed salts of the displacement and of the phase)
+    let kinds = [
+        (p.particles, p.particle_noise, false, 0x7061_7274, 0x7068_6173),
+        (p.belief_particles, p.belief_noise, true, 0x6265_6c66, 0x6270_6861),
+    ];
+    for (count, magnitude, belief, salt, phase_salt) in kinds {
+        let noise = Noise { magnitude, distribution: Distribution::Ring, ..Noise::default() };
+        for k in 0..count {
+            let perturbed = displace(scene, config, &noise, crate::experiment::mix(&[seed, salt, k as u64]));
+            let mut w = SimWorld::new(&perturbed, config)?;
+            let phase = crate::experiment::mix(&[seed, phase_salt, k as u64]);
+            w.set_phase((phase >> 11) as f64 / (1u64 << 53) as f64);
+            out.push(Particle { state: Some(w.snapshot()), poses: crate::actions::scene_poses(&perturbed), belief });
+        }
     }
     Ok(out)
 }

@@ -10,7 +10,8 @@
 //! 2. forward alongside R to its far edge: one obstacle radius past R's last centre, or
 //!    `sweep_reach` past R's near edge for a long cluster, never beyond Π's end before
 //!    the target;
-//! 3. across Π to its far edge, pushing the cluster out.
+//! 3. across Π to its far edge (and `planner.sweep_overshoot` beyond), pushing the
+//!    cluster out.
 //!
 //! "Up" sweeps toward +y, "down" toward −y. The waypoints are then held inside the shelf:
 //! the stick keeps `wall_clearance` from the side walls with its widest part that reaches
@@ -104,8 +105,8 @@ pub fn sweep(
         return None;
     }
     let (side, end) = match direction {
-        Direction::Up => (rect.min[1].max(region.y[0]) - half, region.y[1]),
-        Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0]),
+        Direction::Up => (rect.min[1].max(region.y[0]) - half, region.y[1] + p.sweep_overshoot),
+        Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0] - p.sweep_overshoot),
         Direction::Line => return None,
     };
     // The sideways move at the tip's depth, or just outside the shelf's front.

@@ -1,7 +1,7 @@
 //! Closed-loop execution in the experiment: replanning on what is observed.
 
 use planner::baselines::{self, Method};
-use planner::closed_loop::{closed_loop, Loop, Perception, Replanning};
+use planner::closed_loop::{closed_loop, Loop, Observation, Perception, Replanning};
 use planner::execute::{self, open_loop, Draw, Noise, NoiseModel};
 use world::{Config, Scene};
 
@@ -21,8 +21,8 @@ fn without_noise_closed_loop_runs_the_plan_without_replanning() {
     let plan = baselines::plan(Method::Phia, &s, &c, 0).unwrap();
     assert!(plan.success && !plan.actions.is_empty());
     let draw = execute::draw(&s, &c, &none(), 1);
-    let perception = Perception::of(&draw);
-    let l = Loop { method: Method::Phia, rules: Replanning::default(), perception: &perception, noise: none() };
+    let perception = Perception::of(&draw, Observation::Offset, &none(), 1);
+    let l = Loop { method: Method::Phia, rules: Replanning::default(), perception, noise: none() };
     let e = closed_loop(&draw, &c, &plan.actions, &l, 1).unwrap();
     assert!(e.success, "{e:?}");
     assert_eq!((e.replans, e.pushes), (0, plan.actions.len()), "{e:?}");
@@ -42,7 +42,7 @@ fn a_disturbed_target_makes_closed_loop_replan_and_succeed_where_open_loop_fails
     // Perception sees the target where it is after the first push.
     let draw = Draw { perceived: s.clone(), actual };
     let perception = Perception::exact(&s);
-    let l = Loop { method: Method::Phia, rules: Replanning::default(), perception: &perception, noise: none() };
+    let l = Loop { method: Method::Phia, rules: Replanning::default(), perception, noise: none() };
     let closed = closed_loop(&draw, &c, &plan.actions, &l, 1).unwrap();
     assert!(closed.success, "{closed:?}");
     assert!(closed.replans >= 1, "{closed:?}");
@@ -72,7 +72,7 @@ fn perception_reports_each_object_off_by_its_offset_turned_with_it() {
     let mut perceived = s.clone();
     perceived.target.position[0] += 0.03;
     let draw = Draw { perceived, actual: s.clone() };
-    let p = Perception::of(&draw);
+    let mut p = Perception::of(&draw, Observation::Offset, &Noise::default(), 1);
     let mut poses: Vec<([f64; 2], f64)> = s.objects().map(|o| (o.position, o.yaw)).collect();
     let seen = p.observe(&poses);
     assert!((seen[0].0[0] - s.target.position[0] - 0.03).abs() < 1e-12);

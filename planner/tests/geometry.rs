@@ -138,3 +138,33 @@ fn default_sweeps_keep_the_stick_off_the_walls() {
         }
     }
 }
+
+#[test]
+fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer() {
+    let mut c = Config::paper();
+    let s = s2_raw(&c);
+    let tip = s.pusher.tip;
+    let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
+    let rect = v.actions(&s, tip, &c)[0].rectangle;
+    for direction in Direction::BOTH {
+        let plain = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap();
+        c.planner.sweep_overshoot = 0.02;
+        let long = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap();
+        c.planner.sweep_overshoot = 0.0;
+        let (n, m) = (plain.len() - 1, long.len() - 1);
+        // Only the last segment's end moves, across Π, by the overshoot or up to the
+        // wall's limit.
+        assert_eq!(plain[..n], long[..m], "{direction:?}");
+        let across = |w: [f64; 2]| v.region.to_local(w)[1];
+        let extra = if direction == Direction::Up { 1.0 } else { -1.0 } * (across(long[m]) - across(plain[n]));
+        assert!(extra > 0.0 && extra <= 0.02 + 1e-12, "{direction:?}: {extra}");
+        let [right, left] = s.shelf.interior_y;
+        // The wall's limit: a can's diameter and the finger, or the stick's widest part.
+        let room = 0.07;
+        assert!(
+            (extra - 0.02).abs() < 1e-12 || long[m][1] <= right + room || long[m][1] >= left - room,
+            "{direction:?}: short of the overshoot without a wall in the way: {:?}",
+            long[m]
+        );
+    }
+}

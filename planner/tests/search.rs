@@ -37,6 +37,20 @@ fn the_same_scene_and_seed_give_the_same_plan_whatever_the_threads() {
 }
 
 #[test]
+fn belief_particles_are_seeded_and_thread_blind_and_estimate_the_success() {
+    let mut config = Config::default();
+    config.planner.belief_particles = 4;
+    config.planner.iterations = 40;
+    let s = load("S4.txt", &config);
+    let a = mcts::plan(&s, &config, 3).unwrap();
+    config.planner.threads = 1;
+    assert_eq!(bytes(&a), bytes(&mcts::plan(&s, &config, 3).unwrap()), "1 thread and 2 threads agree");
+    // The estimate is the share of the 4 belief particles cleared: a multiple of 1/4.
+    let e = a.expected_success.unwrap();
+    assert!(a.success && (e * 4.0).fract() == 0.0, "{e}");
+}
+
+#[test]
 fn the_budget_bounds_the_search() {
     let mut config = Config::default();
     config.planner.prune_longer = false;

@@ -46,13 +46,14 @@ pub struct ConfigError {
 
 impl Config {
     /// The paper's planner as the original code ran it: the stick, one world (no
-    /// particles). What configs/stick.toml gives; the reproduction tests and the
+    /// particles), sweeps that end at Π's edge. What configs/stick.toml gives; the reproduction tests and the
     /// `phim bench` figures use it.
     pub fn paper() -> Config {
         let mut c = Config::default();
         c.pusher.model = PusherModel::Stick;
         c.planner.particles = 0;
         c.planner.single_obstacle_fallback = false;
+        c.planner.sweep_overshoot = 0.0;
         c
     }
 

@@ -36,6 +36,14 @@ pub struct PlannerConfig {
     /// A sweep drives at most this far past the near edge of the cluster's rectangle (m):
     /// the original's arm length of 0.2 m.
     pub sweep_reach: f64,
+    /// A sweep's last segment ends this far beyond Π's far edge (m). 0, the original's,
+    /// leaves a pushed can just outside Π, where perception's error may put it back in:
+    /// under 3 cm of noise 1 cm lifts PHIM's open-loop success from 59 % to 69 % and from
+    /// 55 % to 61 % on generated scenes, 53 % to 55 % on the paper's (docs/BENCHMARKS.md,
+    /// "Closed loop in the experiment"). 0 by default for now: with 1 cm the pipeline's
+    /// S2 plan changes and its open-loop grasp no longer lifts the target, and the
+    /// scenario tests built on today's plans would have to be found again.
+    pub sweep_overshoot: f64,
     /// Gap kept between the pusher's finger and the shelf's walls (m).
     pub wall_clearance: f64,
     /// The arm's reach: (y, largest tip x) samples, in increasing y, linearly interpolated
@@ -61,6 +69,17 @@ pub struct PlannerConfig {
     /// perception resolves, and more than the differences between a plan's simulation
     /// and its execution.
     pub particle_noise: f64,
+    /// PHIM also simulates every action in this many *belief* particles: the scene with
+    /// every object (the target too) moved `belief_noise` in a random direction (seeded),
+    /// what perception's error may hide. They judge an action by how it fares where the
+    /// objects may really be: its reward is averaged over them too, a plan's
+    /// `expected_success` is the share of them whose Π (each around its own target) it
+    /// clears, and among the shortest plans the search prefers the one that clears the
+    /// most. Their outcomes differ by design, so they do not make a push fragile. 0: the
+    /// search knows only the millimetre particles.
+    pub belief_particles: usize,
+    /// How far each object of a belief particle is moved (m): the paper's 3 cm.
+    pub belief_noise: f64,
     /// An action whose outcomes in the particles diverge by more than this (m) is fragile:
     /// it counts as two actions in the plan's cost. Ties the plan to the executor's drift
     /// threshold: a fragile push is one the executor would find drifted and replan.
@@ -136,6 +155,7 @@ impl Default for PlannerConfig {
             path_membership: PathMembership::Footprint,
             target_clearance_radii: 1.1,
             sweep_reach: 0.2,
+            sweep_overshoot: 0.0,
             wall_clearance: 0.005,
             reach_x: Vec::new(),
             robust_margin: 0.015,
@@ -143,6 +163,8 @@ impl Default for PlannerConfig {
             robust_noise: 0.03,
             particles: 2,
             particle_noise: 0.001,
+            belief_particles: 0,
+            belief_noise: 0.03,
             max_divergence: 0.01,
             sideways_outside: true,
             single_obstacle_actions: false,
@@ -167,6 +189,8 @@ impl PlannerConfig {
         non_negative("planner.target_clearance_radii", self.target_clearance_radii)?;
         positive("planner.sweep_reach", self.sweep_reach)?;
         non_negative("planner.wall_clearance", self.wall_clearance)?;
+        non_negative("planner.sweep_overshoot", self.sweep_overshoot)?;
+        at_most("planner.sweep_overshoot", self.sweep_overshoot, 0.2)?;
         let reach = &self.reach_x;
         if let Some((index, r)) = reach.iter().enumerate().find(|(_, r)| !(r[0].is_finite() && r[1].is_finite())) {
             return Err(InvalidValue::Entry { key: "planner.reach_x", index, value: format!("{r:?}"), rule: "finite" });
@@ -182,6 +206,9 @@ impl PlannerConfig {
         at_most("planner.particle_noise", self.particle_noise, 0.2)?;
         non_negative("planner.max_divergence", self.max_divergence)?;
         count_in("planner.particles", self.particles, 0, 64)?;
+        count_in("planner.belief_particles", self.belief_particles, 0, 64)?;
+        non_negative("planner.belief_noise", self.belief_noise)?;
+        at_most("planner.belief_noise", self.belief_noise, 0.2)?;
         count_in("planner.robust_trials", self.robust_trials, 0, 1000)?;
         positive("planner.time_limit", self.time_limit)?;
         count_in("planner.iterations", self.iterations, 1, usize::MAX)?;
