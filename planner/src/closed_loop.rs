@@ -5,10 +5,11 @@
 //! the method plan again from what it sees, up to a number of replans. Success is judged
 //! on the world as it really is, in the true Π.
 //!
-//! Perception's error is the trial's own: each object is reported off its true pose by
-//! the offset the trial drew for it (the tag stuck off the object's centre, turning with
-//! the object), so that closed loop sees the world no better than the first plan did,
-//! only after each push.
+//! What perception gets wrong after the first plan is the [`Observation`]: each object
+//! off by the offset the trial drew for it (a tag stuck off the object's centre, turning
+//! with the object: closed loop sees the world no better than the first plan did, only
+//! after each push), a fresh draw at every look, or nothing (the first plan was made on
+//! stale positions, the world seen since is the world).
 
 use crate::actions::{self, Poses};
 use crate::baselines::{self, Method};
