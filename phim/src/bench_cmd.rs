@@ -142,11 +142,14 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
     if !(args.path_noise.is_finite() && args.path_noise >= 0.0 && args.path_noise <= 0.05) {
         return Err(Failure(format!("--path-noise {} must be 0 to 0.05 m", args.path_noise)));
     }
+    let observation = match (args.observation, args.noise_model) {
+        (Some(ObservationArg::Offset), _) | (None, NoiseModelArg::TagOffset) => Observation::Offset,
+        (Some(ObservationArg::Fresh), _) => Observation::Fresh,
+        (Some(ObservationArg::Exact), _) | (None, NoiseModelArg::Displaced) => Observation::Exact,
+    };
     // With an error that stays, a can pushed exactly as planned is still seen that far off.
-    let stays = args
-        .observation
-        .map_or(matches!(args.noise_model, NoiseModelArg::TagOffset), |o| !matches!(o, ObservationArg::Exact));
-    let drift_threshold = args.drift_threshold.unwrap_or(if stays { args.noise + 0.02 } else { 0.02 });
+    let carries_noise = observation != Observation::Exact;
+    let drift_threshold = args.drift_threshold.unwrap_or(if carries_noise { args.noise + 0.02 } else { 0.02 });
     if !(drift_threshold.is_finite() && drift_threshold > 0.0) {
         return Err(Failure(format!("--drift-threshold {drift_threshold} must be a positive distance (m)")));
     }
@@ -176,11 +179,7 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         noise,
         modes,
         replanning: Replanning { drift_threshold, max_replans: args.max_replans },
-        observation: match (args.observation, args.noise_model) {
-            (Some(ObservationArg::Offset), _) | (None, NoiseModelArg::TagOffset) => Observation::Offset,
-            (Some(ObservationArg::Fresh), _) => Observation::Fresh,
-            (Some(ObservationArg::Exact), _) | (None, NoiseModelArg::Displaced) => Observation::Exact,
-        },
+        observation,
         seed: args.seed,
         jobs: args.jobs,
         config: config.clone(),

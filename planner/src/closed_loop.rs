@@ -54,17 +54,6 @@ pub enum Observation {
     Exact,
 }
 
-impl Observation {
-    pub fn parse(name: &str) -> Option<Observation> {
-        match name {
-            "offset" => Some(Observation::Offset),
-            "fresh" => Some(Observation::Fresh),
-            "exact" => Some(Observation::Exact),
-            _ => None,
-        }
-    }
-}
-
 /// What perception reports of a trial's world: each object's true pose, off by the
 /// trial's offset for it turned with the object since the start, or by a fresh draw.
 #[derive(Clone, Debug)]

@@ -52,16 +52,6 @@ pub enum NoiseModel {
     TagOffset,
 }
 
-impl NoiseModel {
-    pub fn parse(name: &str) -> Option<NoiseModel> {
-        match name {
-            "displaced" => Some(NoiseModel::Displaced),
-            "tag-offset" => Some(NoiseModel::TagOffset),
-            _ => None,
-        }
-    }
-}
-
 /// The uncertainty a plan is executed under.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Noise {

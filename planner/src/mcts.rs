@@ -30,8 +30,8 @@
 //! The result is, with `planner.sure_first` on, a *sure* plan if one is found (Π clear
 //! in every particle but the belief ones, no action fragile), then the successful
 //! sequence of the least cost (actions, fragile ones twice), ties broken by the shorter,
-//! then by the more belief
-//! particles it clears, then by the more particles whose Π it clears, then by the
+//! then by the more belief particles it clears, then by the more particles whose Π it
+//! clears, then by the
 //! larger total reward, then by the larger clearance its final state leaves around the
 //! true Π (the slack against objects that are not quite where the plan thought), then by
 //! the order of discovery. With `prune_longer` the search does not expand nodes that
