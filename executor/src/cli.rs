@@ -31,6 +31,9 @@ pub struct Args {
     /// Drift that triggers a replan in closed loop (m).
     #[arg(long, default_value_t = 0.02)]
     pub drift_threshold: f64,
+    /// Hold the arm when its joint states are older than this (s, pipeline time).
+    #[arg(long, default_value_t = 0.1)]
+    pub joints_stale_after: f64,
     /// Stop after this long (s); default: until the grasp is done or signalled.
     #[arg(long)]
     pub max_seconds: Option<f64>,
@@ -75,8 +78,17 @@ fn options(args: &Args) -> Result<ExecutorOptions, String> {
     if !(args.drift_threshold.is_finite() && args.drift_threshold > 0.0) {
         return Err("--drift-threshold must be a positive distance (m)".into());
     }
+    if !(args.joints_stale_after.is_finite() && args.joints_stale_after > 0.0) {
+        return Err("--joints-stale-after must be a positive time (s)".into());
+    }
     process::check_time_scale(args.time_scale)?;
-    Ok(ExecutorOptions { mode, rate: args.rate, drift_threshold: args.drift_threshold, ..ExecutorOptions::default() })
+    Ok(ExecutorOptions {
+        mode,
+        rate: args.rate,
+        drift_threshold: args.drift_threshold,
+        joints_stale_after: args.joints_stale_after,
+        ..ExecutorOptions::default()
+    })
 }
 
 /// The executor's iceoryx2 ports: perception, plans and the arm's joints in; commands, its

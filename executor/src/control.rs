@@ -73,6 +73,11 @@ pub struct Executor {
     home: [f64; 2],
     tags: Box<TagPoses>,
     tags_at: Option<f64>,
+    /// When the arm's joints last arrived, what the robot said of itself then, and where
+    /// the joints were.
+    joints_at: Option<f64>,
+    robot_state: u32,
+    measured: [f64; 7],
     /// The fastest object between the last two perception frames (m/s).
     object_speed: f64,
     /// Objects slower than this have settled; settling ends after `max_settle` at most:
@@ -140,6 +145,9 @@ impl Executor {
             home,
             tags: Box::new(TagPoses::empty(0, 0)),
             tags_at: None,
+            joints_at: None,
+            robot_state: shm_types::robot_state::READY,
+            measured: [0.0; 7],
             object_speed: f64::INFINITY,
             settle_speed: config.physics.settle_linear_speed,
             max_settle: config.physics.max_settle_time,
@@ -197,7 +205,13 @@ impl Executor {
     /// The arm's joints arrived: the first one starts the executor from where the arm is.
     pub fn on_joint_state(&mut self, now: f64, js: &JointState) -> Result<(), WireError> {
         js.validate().inspect_err(|_| self.reject(now))?;
-        if js.arm == self.side && self.phase == Phase::Start {
+        if js.arm != self.side {
+            return Ok(());
+        }
+        self.joints_at = Some(now);
+        self.robot_state = js.robot_state;
+        self.measured = js.positions;
+        if self.phase == Phase::Start {
             self.state = std::array::from_fn(|k| State::new(js.positions[k], 0.0, 0.0));
             self.phase = Phase::AwaitPlan;
         }
@@ -456,12 +470,25 @@ impl Executor {
     /// nearest rest.
     fn decide_hold(&mut self, now: f64, events: &mut Events) {
         let stale = self.tags_at.is_none_or(|t| now - t > self.options.stale_after);
-        let wanted = hold::wanted(
-            now < self.invalid_until,
-            stale && self.phase.among_objects(),
-            self.phase.waiting(),
-            self.phase == Phase::Failed,
-        );
+        let wanted = hold::wanted(hold::Conditions {
+            robot_not_ready: self.robot_state != shm_types::robot_state::READY,
+            stale_joints: self.joints_at.is_some_and(|t| now - t > self.options.joints_stale_after),
+            invalid_message: now < self.invalid_until,
+            stale_among_objects: stale && self.phase.among_objects(),
+            failed: self.phase == Phase::Failed,
+            waiting: self.phase.waiting(),
+        });
+        let robot_was_not_ready = matches!(self.holding, Some((Hold::RobotNotReady, _)));
+        if robot_was_not_ready && wanted != Some(Hold::RobotNotReady) {
+            self.check_arm_where_commanded(events);
+        }
+        if !robot_was_not_ready && wanted == Some(Hold::RobotNotReady) {
+            // A robot that is not ready follows nothing: braking along the motion would
+            // only move the command away from the arm. The command stops where it is, at
+            // rest, and the motion starts again from rest when the robot is back.
+            self.state = std::array::from_fn(|k| State::new(self.state[k].p, 0.0, 0.0));
+            self.path_state = State::new(self.path_state.p, 0.0, 0.0);
+        }
         match (wanted, self.holding) {
             (Some(hold), None) => {
                 self.holding = Some((hold, self.stop_state()));
@@ -477,6 +504,29 @@ impl Executor {
                 }
             }
             _ => {}
+        }
+    }
+
+    /// The robot is ready again after a hold: unless the arm is still where it was last
+    /// commanded (it may have sagged or been moved by hand while disabled), the executor
+    /// fails rather than command a jump back.
+    fn check_arm_where_commanded(&mut self, events: &mut Events) {
+        let off = (0..7).map(|k| ((self.measured[k] - self.state[k].p).abs(), k)).fold((0.0, 0), |a, b| {
+            if b.0 > a.0 {
+                b
+            } else {
+                a
+            }
+        });
+        if off.0 > self.options.resume_tolerance && self.phase != Phase::Failed {
+            const JOINTS: [&str; 7] = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"];
+            self.phase = Phase::Failed;
+            self.error = Some(format!(
+                "the arm moved while the robot was not ready ({} is {:.3} rad from the last command; more than {} rad): \
+                 not resuming",
+                JOINTS[off.1], off.0, self.options.resume_tolerance
+            ));
+            events.push(Some(Event::Failed));
         }
     }
 

@@ -36,6 +36,13 @@ pub struct ExecutorOptions {
     pub drift_threshold: f64,
     /// Perception older than this holds the arm (s).
     pub stale_after: f64,
+    /// Joint states older than this hold the arm (s): a robot streams them at 100 Hz or
+    /// more, so 0.1 s is ten missed.
+    pub joints_stale_after: f64,
+    /// How far (rad, any joint) the measured arm may be from the last command when a
+    /// robot hold ends; beyond it the arm was moved while disabled, and the executor fails
+    /// rather than jump back.
+    pub resume_tolerance: f64,
     /// A rejected message holds the arm this long (s).
     pub invalid_hold: f64,
     /// After an action, wait at least this long for the objects to come to rest before
@@ -59,6 +66,8 @@ impl Default for ExecutorOptions {
             rate: 100.0,
             drift_threshold: 0.02,
             stale_after: 0.5,
+            joints_stale_after: 0.1,
+            resume_tolerance: 0.05,
             invalid_hold: 0.5,
             settle: 0.5,
             request_every: 1.0,

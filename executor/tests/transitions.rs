@@ -5,8 +5,8 @@
 use executor::{Event, Executor, ExecutorOptions, Hold, Mode, Output, ReplanReason};
 use robot::baxter::Side;
 use shm_types::{
-    arm, state, JointState, ObjectPose, Plan, PlanAction, ReplanRequest, TagPoses, MAX_ACTIONS, MAX_OBJECTS,
-    MAX_WAYPOINTS,
+    arm, hold, robot_state, state, JointState, ObjectPose, Plan, PlanAction, ReplanRequest, TagPoses, MAX_ACTIONS,
+    MAX_OBJECTS, MAX_WAYPOINTS,
 };
 use std::path::PathBuf;
 use world::scene::{self, LoadOptions, Scene};
@@ -27,6 +27,11 @@ struct Rig {
     /// Every replan request sent.
     requests: Vec<ReplanRequest>,
     last: Option<Output>,
+    /// The arm: where it is (a perfect follower of the commands), what the robot says of
+    /// itself, and whether its joint states arrive.
+    joints: [f64; 7],
+    robot_state: u32,
+    joints_flowing: bool,
 }
 
 impl Rig {
@@ -42,13 +47,25 @@ impl Rig {
             seq: 1,
             stamp_ns: 0,
             arm: arm::RIGHT,
-            _reserved: 0,
+            robot_state: 0,
             positions: ready.into(),
             velocities: [0.0; 7],
         };
         executor.on_joint_state(0.0, &js).unwrap();
         let tags = perception_bridge::tags_of(&scene, 1, 0);
-        Rig { executor, scene, tags, now: 0.0, cycle: 0, events: Vec::new(), requests: Vec::new(), last: None }
+        Rig {
+            executor,
+            scene,
+            tags,
+            now: 0.0,
+            cycle: 0,
+            events: Vec::new(),
+            requests: Vec::new(),
+            last: None,
+            joints: ready.into(),
+            robot_state: robot_state::READY,
+            joints_flowing: true,
+        }
     }
 
     /// A rig given, after 0.1 s, the one-sweep plan 1 (see [`Rig::one_sweep`]).
@@ -60,16 +77,32 @@ impl Rig {
         rig
     }
 
-    /// Runs `seconds` of cycles, perception arriving at 30 Hz when `seeing`.
+    /// Runs `seconds` of cycles, perception arriving at 30 Hz when `seeing`, the arm's
+    /// joints every cycle while they flow.
     fn run(&mut self, seconds: f64, seeing: bool) {
         let end = self.now + seconds;
         while self.now < end {
+            if self.joints_flowing {
+                let js = JointState {
+                    seq: self.cycle + 2,
+                    stamp_ns: (self.now * 1e9) as u64,
+                    arm: arm::RIGHT,
+                    robot_state: self.robot_state,
+                    positions: self.joints,
+                    velocities: [0.0; 7],
+                };
+                self.executor.on_joint_state(self.now, &js).unwrap();
+            }
             if seeing && self.cycle.is_multiple_of(3) {
                 self.tags.seq += 1;
                 self.tags.stamp_ns = (self.now * 1e9) as u64;
                 self.executor.on_tags(self.now, &self.tags).unwrap();
             }
             let out = self.executor.cycle(self.now);
+            // A robot follows only while it is ready.
+            if let Some(c) = out.command.filter(|_| self.robot_state == robot_state::READY) {
+                self.joints = c.positions;
+            }
             self.events.extend(out.events.iter().map(|&e| (self.now, e)));
             self.requests.extend(out.replan);
             self.last = Some(out);
@@ -283,6 +316,56 @@ fn a_rejected_message_holds_for_invalid_hold_then_resumes() {
     let resumed = rig.run_until(1.0, |e| *e == Event::Resumed);
     let hold = ExecutorOptions::default().invalid_hold;
     assert!((resumed - (at + hold)).abs() < 0.02, "held {} s", resumed - at);
+}
+
+#[test]
+fn joint_states_that_stop_hold_the_arm_and_their_return_resumes_it() {
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[]);
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { .. }));
+    rig.run(1.0, true);
+    assert_eq!(rig.state(), state::EXECUTING);
+    rig.joints_flowing = false;
+    let silent_from = rig.now;
+    let held_at = rig.run_until(1.0, |e| *e == Event::Holding { hold: Hold::StaleJoints });
+    let limit = ExecutorOptions::default().joints_stale_after;
+    assert!(held_at > silent_from + limit - 0.02 && held_at < silent_from + limit + 0.03, "held at {held_at}");
+    assert_eq!((rig.state(), rig.hold()), (state::HOLDING, hold::STALE_JOINTS));
+    rig.joints_flowing = true;
+    let back = rig.now;
+    let resumed = rig.run_until(1.0, |e| *e == Event::Resumed);
+    assert!(resumed - back < 0.05, "resumed {} s after the joints came back", resumed - back);
+    rig.run_until(120.0, |e| matches!(e, Event::ActionDone { index: 0, .. }));
+}
+
+#[test]
+fn a_robot_not_ready_holds_and_resumes_only_where_it_stopped() {
+    // Disabled for a second, the arm where it was: the push goes on.
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[]);
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { .. }));
+    rig.run(1.0, true);
+    rig.robot_state = robot_state::DISABLED;
+    rig.run(0.02, true);
+    assert_eq!(rig.events.last().map(|(_, e)| *e), Some(Event::Holding { hold: Hold::RobotNotReady }));
+    assert_eq!((rig.state(), rig.hold()), (state::HOLDING, hold::ROBOT_NOT_READY));
+    rig.run(1.0, true);
+    rig.robot_state = robot_state::READY;
+    rig.run_until(0.1, |e| *e == Event::Resumed);
+    rig.run_until(120.0, |e| matches!(e, Event::ActionDone { index: 0, .. }));
+
+    // E-stopped, and the arm sags 0.2 rad meanwhile: re-enabled, it does not jump back.
+    let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[]);
+    rig.run_until(5.0, |e| matches!(e, Event::MotionReady { .. }));
+    rig.run(1.0, true);
+    rig.robot_state = robot_state::STOPPED;
+    rig.run(0.5, true);
+    rig.joints[1] += 0.2;
+    rig.run(0.1, true);
+    rig.robot_state = robot_state::READY;
+    rig.run_until(0.1, |e| *e == Event::Failed);
+    rig.run(0.02, true);
+    assert_eq!(rig.state(), state::FAILED);
+    let error = rig.executor.error.clone().unwrap();
+    assert!(error.contains("s1 is 0.2") && error.contains("not resuming"), "{error}");
 }
 
 #[test]

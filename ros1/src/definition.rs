@@ -56,7 +56,8 @@ fn parse(type_name: &str, text: &str) -> Result<Vec<Line>, DefinitionError> {
         let (ty, rest) = clean.split_once(char::is_whitespace).ok_or_else(|| syntax("a type without a name"))?;
         if clean.contains('=') {
             // A string constant's value is the rest of the line, '#' and all.
-            let rest = if ty == "string" { raw.trim().split_once(char::is_whitespace).map_or("", |(_, r)| r) } else { rest };
+            let rest =
+                if ty == "string" { raw.trim().split_once(char::is_whitespace).map_or("", |(_, r)| r) } else { rest };
             let (name, value) = rest.split_once('=').ok_or_else(|| syntax("a constant without '='"))?;
             lines.push(Line::Constant { ty: ty.into(), name: name.trim().into(), value: value.trim().into() });
         } else {

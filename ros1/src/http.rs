@@ -79,7 +79,8 @@ fn read_message(stream: &mut impl Read) -> Result<(String, String), String> {
 /// Calls `method` at `uri`; the response's value, or why there is none.
 pub fn call(uri: &Uri, method: &str, params: &[Value]) -> Result<Value, String> {
     let addr = uri.socket_addr()?;
-    let mut stream = TcpStream::connect_timeout(&addr, CONNECT_TIMEOUT).map_err(|e| format!("connecting to {addr}: {e}"))?;
+    let mut stream =
+        TcpStream::connect_timeout(&addr, CONNECT_TIMEOUT).map_err(|e| format!("connecting to {addr}: {e}"))?;
     stream.set_read_timeout(Some(ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
     stream.set_write_timeout(Some(ANSWER_TIMEOUT)).map_err(|e| e.to_string())?;
     let body = xmlrpc::call(method, params);

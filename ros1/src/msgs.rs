@@ -263,11 +263,19 @@ mod tests {
             effort: vec![1.0, 2.0],
         };
         assert_eq!(decode::<JointState>(&encode(&js)), Ok(js));
-        let s = AssemblyState { ready: true, enabled: true, stopped: false, error: true, estop_button: 2, estop_source: 4 };
+        let s =
+            AssemblyState { ready: true, enabled: true, stopped: false, error: true, estop_button: 2, estop_source: 4 };
         assert_eq!(decode::<AssemblyState>(&encode(&s)), Ok(s));
-        let e = EndEffectorState { id: 65538, calibrated: 1, position: 100.0, state: "{}".into(), ..Default::default() };
+        let e =
+            EndEffectorState { id: 65538, calibrated: 1, position: 100.0, state: "{}".into(), ..Default::default() };
         assert_eq!(decode::<EndEffectorState>(&encode(&e)), Ok(e));
-        let g = EndEffectorCommand { id: 65538, command: "grip".into(), sender: "phim".into(), sequence: 3, ..Default::default() };
+        let g = EndEffectorCommand {
+            id: 65538,
+            command: "grip".into(),
+            sender: "phim".into(),
+            sequence: 3,
+            ..Default::default()
+        };
         assert_eq!(decode::<EndEffectorCommand>(&encode(&g)), Ok(g));
         assert_eq!(decode::<Bool>(&[1]), Ok(Bool { data: true }));
     }

@@ -76,7 +76,9 @@ impl NodeShared {
                 topic: topic.into(),
                 message: message.as_str().unwrap_or("").to_string(),
             }),
-            _ => Err(RosError::Refused { method, topic: topic.into(), message: format!("a malformed answer {reply:?}") }),
+            _ => {
+                Err(RosError::Refused { method, topic: topic.into(), message: format!("a malformed answer {reply:?}") })
+            }
         }
     }
 
@@ -138,7 +140,11 @@ impl NodeShared {
 
 /// Accepts connections on `listener` until `stop`, handing each to `handle`. A dummy
 /// connection wakes it to stop.
-fn accept_loop(listener: TcpListener, stop: impl Fn() -> bool + Send + 'static, handle: impl Fn(TcpStream) + Send + 'static) {
+fn accept_loop(
+    listener: TcpListener,
+    stop: impl Fn() -> bool + Send + 'static,
+    handle: impl Fn(TcpStream) + Send + 'static,
+) {
     std::thread::spawn(move || {
         for stream in listener.incoming() {
             if stop() {
@@ -476,7 +482,8 @@ impl<M: Message> SubscriberShared<M> {
     fn open(&self, publisher: &str) -> Result<TcpStream, String> {
         let uri = Uri::parse(publisher)?;
         let protocols = Value::Array(vec![Value::Array(vec!["TCPROS".into()])]);
-        let reply = http::call(&uri, "requestTopic", &[self.caller.as_str().into(), self.topic.as_str().into(), protocols])?;
+        let reply =
+            http::call(&uri, "requestTopic", &[self.caller.as_str().into(), self.topic.as_str().into(), protocols])?;
         let (host, port) = match reply.as_array() {
             Some([code, _, params]) if code.as_int() == Some(1) => match params.as_array() {
                 Some([proto, host, port]) if proto.as_str() == Some("TCPROS") => {
@@ -488,7 +495,8 @@ impl<M: Message> SubscriberShared<M> {
             _ => return Err(format!("answered requestTopic with {reply:?}")),
         };
         let addr = Uri { host, port: port as u16, path: String::new() }.socket_addr()?;
-        let mut stream = TcpStream::connect_timeout(&addr, CONNECT_TIMEOUT).map_err(|e| format!("connecting to {addr}: {e}"))?;
+        let mut stream =
+            TcpStream::connect_timeout(&addr, CONNECT_TIMEOUT).map_err(|e| format!("connecting to {addr}: {e}"))?;
         let _ = stream.set_nodelay(true);
         stream.set_read_timeout(Some(CONNECT_TIMEOUT)).map_err(|e| e.to_string())?;
         let ours = Header(vec![
@@ -522,7 +530,8 @@ impl<M: Message> Link for SubscriberShared<M> {
     }
     /// Connects to every publisher not connected yet, each on a thread of its own.
     fn connect(self: Arc<Self>, publishers: &[String]) {
-        let connected: Vec<String> = self.connected.lock().expect("not poisoned").iter().map(|(p, _)| p.clone()).collect();
+        let connected: Vec<String> =
+            self.connected.lock().expect("not poisoned").iter().map(|(p, _)| p.clone()).collect();
         for p in publishers.iter().filter(|p| !connected.contains(p)) {
             let (me, p) = (self.clone(), p.clone());
             std::thread::spawn(move || me.run_connection(p));

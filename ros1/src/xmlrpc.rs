@@ -371,7 +371,10 @@ mod tests {
         assert_eq!(items[0].as_int(), Some(1));
         assert_eq!(items[1].as_str(), Some("Registered [/x] as publisher of [/t]"));
         assert_eq!(items[2].as_array().unwrap()[0].as_str(), Some("http://127.0.0.1:4567/"));
-        assert_eq!(parse_response("<methodResponse><params><param><value></value></param></params></methodResponse>"), Ok(Value::Str(String::new())));
+        assert_eq!(
+            parse_response("<methodResponse><params><param><value></value></param></params></methodResponse>"),
+            Ok(Value::Str(String::new()))
+        );
     }
 
     #[test]
@@ -379,7 +382,12 @@ mod tests {
         let fault = "<methodResponse><fault><value><struct><member><name>faultCode</name><value><int>1</int></value>\
                      </member></struct></value></fault></methodResponse>";
         assert!(parse_response(fault).unwrap_err().0.starts_with("fault"));
-        for bad in ["", "<methodResponse>", "<html>no</html>", "<methodResponse><params><param><value><int>x</int></value></param></params></methodResponse>"] {
+        for bad in [
+            "",
+            "<methodResponse>",
+            "<html>no</html>",
+            "<methodResponse><params><param><value><int>x</int></value></param></params></methodResponse>",
+        ] {
             assert!(parse_response(bad).is_err(), "{bad:?}");
         }
     }

@@ -114,8 +114,10 @@ fn a_publisher_of_another_type_is_refused_by_its_md5sum() {
     let node = Node::new(&core.uri, "phim_test_md5").unwrap();
     // Same topic, another type: rostopic publishes std_msgs/Bool where we expect JointCommand.
     let subscriber = node.subscribe::<JointCommand>("/mixed", 4).unwrap();
-    let mut pubber =
-        rostopic(&core, &["pub", "-r", "10", "/mixed", "std_msgs/Bool", "data: true"]).stdout(Stdio::null()).spawn().unwrap();
+    let mut pubber = rostopic(&core, &["pub", "-r", "10", "/mixed", "std_msgs/Bool", "data: true"])
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
     let error = within(20.0, || subscriber.last_error());
     let _ = pubber.kill();
     let _ = pubber.wait();

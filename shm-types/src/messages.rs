@@ -54,6 +54,10 @@ pub mod hold {
     pub const NO_TRAJECTORY: u32 = 4;
     /// A motion of the plan is out of the arm's reach.
     pub const UNREACHABLE: u32 = 5;
+    /// The arm's joint states are older than the staleness limit (0.1 s).
+    pub const STALE_JOINTS: u32 = 6;
+    /// The robot reports itself disabled, e-stopped or in error.
+    pub const ROBOT_NOT_READY: u32 = 7;
 
     /// What a hold code means, for people ("" for none or an unknown code).
     pub fn name(code: u32) -> &'static str {
@@ -63,7 +67,29 @@ pub mod hold {
             INVALID_MESSAGE => "a message was rejected",
             NO_TRAJECTORY => "no trajectory",
             UNREACHABLE => "failed",
+            STALE_JOINTS => "joint states stale",
+            ROBOT_NOT_READY => "robot not ready",
             _ => "",
+        }
+    }
+}
+
+/// `JointState::robot_state` codes: what the robot says of itself.
+pub mod robot_state {
+    /// Enabled and ready to move (the twin always is).
+    pub const READY: u32 = 0;
+    pub const DISABLED: u32 = 1;
+    /// E-stopped: the button, or a fault.
+    pub const STOPPED: u32 = 2;
+    pub const ERROR: u32 = 3;
+
+    /// For people.
+    pub fn name(code: u32) -> &'static str {
+        match code {
+            READY => "ready",
+            DISABLED => "disabled",
+            STOPPED => "e-stopped",
+            _ => "in error",
         }
     }
 }
@@ -205,7 +231,8 @@ pub struct JointState {
     pub seq: u64,
     pub stamp_ns: u64,
     pub arm: u32,
-    pub _reserved: u32,
+    /// A [`robot_state`] code: the executor holds unless the robot is READY.
+    pub robot_state: u32,
     pub positions: [f64; ARM_JOINTS],
     pub velocities: [f64; ARM_JOINTS],
 }

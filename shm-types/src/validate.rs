@@ -164,6 +164,8 @@ impl JointState {
     pub fn validate(&self) -> Result<(), WireError> {
         const M: &str = "JointState";
         code(M, Field::of("arm"), self.arm, &[arm::LEFT, arm::RIGHT])?;
+        let robot = [robot_state::READY, robot_state::DISABLED, robot_state::STOPPED, robot_state::ERROR];
+        code(M, Field::of("robot_state"), self.robot_state, &robot)?;
         within(M, Field::of("positions"), &self.positions, MAX_JOINT)?;
         finite(M, Field::of("velocities"), &self.velocities)
     }
@@ -191,6 +193,8 @@ impl ExecutorStatus {
                 hold::INVALID_MESSAGE,
                 hold::NO_TRAJECTORY,
                 hold::UNREACHABLE,
+                hold::STALE_JOINTS,
+                hold::ROBOT_NOT_READY,
             ],
         )?;
         finite(M, Field::of("max_drift"), &[self.max_drift])

@@ -104,13 +104,14 @@ fn joint_messages_requests_and_statuses_that_validate_are_finite_with_known_code
         seq: m.next_u64(),
         stamp_ns: m.next_u64(),
         arm: m.count(1),
-        _reserved: 0,
+        robot_state: m.count(3),
         positions: joints(m),
         velocities: joints(m),
     };
     no_panic(4, cases(20_000), state, |s| {
         let ok = s.validate().is_ok();
         assert!(!ok || s.positions.iter().chain(&s.velocities).all(|v| v.is_finite()));
+        assert!(!ok || s.robot_state <= shm_types::robot_state::ERROR, "{s:?}");
         ok
     });
     let request = |m: &mut Mutator| ReplanRequest {

@@ -217,7 +217,7 @@ impl Twin {
             seq,
             stamp_ns: (self.now * 1e9) as u64,
             arm: self.side,
-            _reserved: 0,
+            robot_state: 0,
             positions: self.joints.into(),
             velocities: self.velocities.into(),
         }
