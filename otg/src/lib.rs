@@ -28,6 +28,7 @@
 pub mod block;
 pub mod brake;
 mod error;
+pub mod halt;
 pub mod online;
 pub mod phase;
 pub mod profile;
@@ -39,6 +40,7 @@ mod stop;
 mod trajectory;
 
 pub use error::OtgError;
+pub use halt::Halt;
 pub use online::{Otg, Status};
 pub use profile::Profile;
 pub use state::{Limits, State};

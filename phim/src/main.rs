@@ -31,7 +31,7 @@ use world::Config;
         format (scenes/paper/S1.txt ... M10.txt). Units are metres in Baxter's base frame: \
         x into the shelf, y to the robot's left, z up.",
     after_help = "The pipeline's processes, which `phim run` starts, run alone too:\n  \
-        phim sim | perception | planner | executor --help"
+        phim sim | perception | planner | executor | baxter --help"
 )]
 struct Cli {
     /// A TOML file overriding any constant of the config (shelf, objects, pusher, physics,
@@ -64,9 +64,10 @@ enum Command {
     Otg(otg_cmd::OtgArgs),
     /// The demo: S2's first sweep of the original PHIM plan, simulated, with a picture.
     Demo(demo_cmd::DemoArgs),
-    /// The live pipeline on the simulated twin: twin, perception, planner and executor as
-    /// processes over iceoryx2, until the target is retrieved (exit 0) or not (exit 1).
-    /// Every process reads the config given with `phim --config FILE run`.
+    /// The live pipeline: twin, perception, planner and executor as processes over
+    /// iceoryx2, until the target is retrieved (exit 0) or not (exit 1); with `--robot
+    /// baxter`, a real Baxter over ROS 1 instead of the twin. Every process reads the
+    /// config given with `phim --config FILE run`.
     Run(run::RunArgs),
     /// Plans executed by the executor in the twin, in one process on the twin's clock,
     /// closed and open loop: retrieved, replans, drift per action; deterministic.

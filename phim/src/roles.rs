@@ -1,4 +1,4 @@
-//! `phim sim | perception | planner | executor`: the pipeline's processes from the one
+//! `phim sim | perception | planner | executor | baxter`: the pipeline's processes from the one
 //! `phim` binary, so that `phim run` can start them without knowing where cargo put the
 //! separate `phim-*` binaries. Each parses its own arguments (they have a `--config` of
 //! their own, which phim's global one would clash with).
@@ -34,6 +34,23 @@ struct Executor {
     args: executor::cli::Args,
 }
 
+#[derive(Parser)]
+#[command(
+    name = "phim baxter",
+    about = "The Baxter bridge: the executor's joint stream to a Baxter over ROS 1, its joint states back.",
+    long_about = "The Baxter bridge: the executor's joint stream to a Baxter over ROS 1, its joint states back.\n\n\
+        Enables the robot (refusing an e-stopped one) and calibrates the gripper, then forwards \
+        every JointCommand as baxter_core_msgs/JointCommand (POSITION_MODE) on \
+        /robot/limb/<side>/joint_command and republishes /robot/joint_states (mapped by name) \
+        with the robot's state, so the executor holds when the robot is disabled, e-stopped or in \
+        error. Between late commands it brakes along the last one, so the robot never goes 0.2 s \
+        without a command while moving; stopped (Ctrl-C, SIGTERM), it brakes to rest, then stops."
+)]
+struct Baxter {
+    #[command(flatten)]
+    args: baxter_bridge::cli::Args,
+}
+
 /// Runs a process role named by the first argument; None when it names none.
 pub fn dispatch() -> Option<ExitCode> {
     let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
@@ -45,6 +62,7 @@ pub fn dispatch() -> Option<ExitCode> {
         "perception" => exit("phim perception", perception_bridge::cli::run(&Perception::parse_from(rest).args)),
         "planner" => exit("phim planner", planner_node::cli::run(&Planner::parse_from(rest).args)),
         "executor" => executor::cli::exit(executor::cli::run(&Executor::parse_from(rest).args)),
+        "baxter" => exit("phim baxter", baxter_bridge::cli::run(&Baxter::parse_from(rest).args)),
         _ => return None,
     })
 }

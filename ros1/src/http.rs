@@ -94,7 +94,7 @@ pub fn call(uri: &Uri, method: &str, params: &[Value]) -> Result<Value, String> 
     );
     stream.write_all(request.as_bytes()).map_err(|e| format!("sending {method} to {addr}: {e}"))?;
     let (status, body) = read_message(&mut stream).map_err(|e| format!("the answer to {method} from {addr}: {e}"))?;
-    if !status.split_whitespace().nth(1).is_some_and(|code| code == "200") {
+    if status.split_whitespace().nth(1).is_none_or(|code| code != "200") {
         return Err(format!("{addr} answered {method} with {status:?}"));
     }
     xmlrpc::parse_response(&body).map_err(|e| format!("the answer to {method} from {addr}: {e}"))

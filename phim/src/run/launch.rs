@@ -8,8 +8,11 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The pipeline's processes in the order they start, each `phim ROLE ARGS...`.
-pub const ROLES: [&str; 4] = ["sim", "perception", "planner", "executor"];
+/// The pipeline's processes in the order they start, each `phim ROLE ARGS...`: on the
+/// twin, the twin first (the executor starts from its joints); on a robot, the bridge
+/// last (it enables the robot once everything else is up).
+pub const TWIN_ROLES: [&str; 4] = ["sim", "perception", "planner", "executor"];
+pub const BAXTER_ROLES: [&str; 4] = ["perception", "planner", "executor", "baxter"];
 
 /// What every child is told: the service prefix, the one config file, the scene.
 pub struct Shared<'a> {
@@ -20,13 +23,27 @@ pub struct Shared<'a> {
     pub joints: &'a [f64],
 }
 
-/// The arguments of each role of [`ROLES`], in that order; an error names a bad
-/// `--perception`.
-pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<[Vec<String>; 4], Failure> {
+/// Each role and its arguments, in the order they start; an error names a bad
+/// `--perception` or `--robot`.
+pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, Vec<String>)>, Failure> {
+    let baxter = match args.robot.as_str() {
+        "twin" => false,
+        "baxter" => true,
+        other => return Err(Failure(format!("--robot {other}: `twin` or `baxter`"))),
+    };
     let perception: Vec<String> = match args.perception.as_slice() {
+        [kind] if kind == "sim" && baxter => {
+            return Err(Failure(
+                "--robot baxter has no twin to see through: give --perception scene FILE (a static world) or \
+                 --perception replay FILE (a recorded tag log)"
+                    .into(),
+            ))
+        }
         [kind] if kind == "sim" => vec!["--source".into(), "sim".into()],
-        [kind, file] if kind == "replay" => vec!["--source".into(), "replay".into(), file.clone()],
-        other => return Err(Failure(format!("--perception {}: `sim` or `replay FILE`", other.join(" ")))),
+        [kind, file] if kind == "replay" || kind == "scene" => vec!["--source".into(), kind.clone(), file.clone()],
+        other => {
+            return Err(Failure(format!("--perception {}: `sim`, `scene FILE` or `replay FILE`", other.join(" "))))
+        }
     };
     let common = |extra: Vec<String>| -> Vec<String> {
         let mut v = vec!["--prefix".into(), shared.prefix.to_string()];
@@ -41,16 +58,30 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<[Vec<String>; 4], Fa
     let seed = || pair("--seed", format!("{}", args.seed));
     let joints = shared.joints.iter().map(|q| format!("{q}")).collect::<Vec<_>>().join(",");
 
+    let perception =
+        [perception, pair("--sigma", format!("{}", args.sigma)).to_vec(), seed().to_vec(), scale().to_vec()].concat();
+    let planner = [scene(), pair("--method", args.method.clone()), seed()].concat();
+    // Joint states older than 0.1 s of real time hold the arm, whatever the time scale.
+    let stale = pair("--joints-stale-after", format!("{}", 0.1 * args.time_scale));
+    let executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale(), stale].concat();
+    if baxter {
+        let mut bridge = [rate(), pair("--side", args.side.clone())].concat();
+        if let Some(uri) = &args.ros_master {
+            bridge.extend(pair("--ros-master", uri.clone()));
+        }
+        if args.raw_position {
+            bridge.push("--raw-position".into());
+        }
+        let children = [common(perception), common(planner), common(executor), common(bridge)];
+        return Ok(BAXTER_ROLES.into_iter().zip(children).collect());
+    }
     let mut sim = [scene(), rate(), pair("--joints", joints), scale()].concat();
     if let Some(t) = args.disturb_at {
         sim.extend(pair("--disturb-at", format!("{t}")));
         sim.extend(pair("--disturb-offset", args.disturb_offset.clone()));
     }
-    let perception =
-        [perception, pair("--sigma", format!("{}", args.sigma)).to_vec(), seed().to_vec(), scale().to_vec()].concat();
-    let planner = [scene(), pair("--method", args.method.clone()), seed()].concat();
-    let executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale()].concat();
-    Ok([common(sim), common(perception), common(planner), common(executor)])
+    let children = [common(sim), common(perception), common(planner), common(executor)];
+    Ok(TWIN_ROLES.into_iter().zip(children).collect())
 }
 
 /// The running children, by role; stopped when dropped.
@@ -133,7 +164,7 @@ mod tests {
         run: RunArgs,
     }
 
-    fn arguments_of(argv: &[&str]) -> Result<[Vec<String>; 4], Failure> {
+    fn arguments_of(argv: &[&str]) -> Result<Vec<(&'static str, Vec<String>)>, Failure> {
         let args = Cli::try_parse_from(std::iter::once("run").chain(argv.iter().copied())).unwrap().run;
         let shared = Shared {
             prefix: "p-1",
@@ -152,11 +183,12 @@ mod tests {
     #[test]
     fn every_child_gets_the_prefix_and_the_one_config_and_the_clock_where_it_keeps_time() {
         let all = arguments_of(&["--time-scale", "4", "--mode", "open-loop", "--seed", "9"]).unwrap();
-        for (role, argv) in ROLES.iter().zip(&all) {
+        assert_eq!(all.iter().map(|(r, _)| *r).collect::<Vec<_>>(), TWIN_ROLES);
+        for (role, argv) in &all {
             assert_eq!(value(argv, "--prefix"), Some("p-1"), "{role}: {argv:?}");
             assert_eq!(value(argv, "--config"), Some("/tmp/p-1.config.toml"), "{role}: {argv:?}");
         }
-        let [sim, perception, planner, executor] = &all;
+        let [sim, perception, planner, executor] = [&all[0].1, &all[1].1, &all[2].1, &all[3].1];
         for argv in [sim, perception, executor] {
             assert_eq!(value(argv, "--time-scale"), Some("4"), "{argv:?}");
         }
@@ -169,17 +201,47 @@ mod tests {
         assert_eq!((value(planner, "--seed"), value(perception, "--seed")), (Some("9"), Some("9")));
         assert_eq!(value(perception, "--source"), Some("sim"));
         assert_eq!(value(sim, "--disturb-at"), None, "no disturbance unless asked");
+        assert_eq!(value(executor, "--joints-stale-after"), Some("0.4"), "0.1 s of real time");
+    }
+
+    #[test]
+    fn a_baxter_run_has_the_bridge_and_no_twin_and_needs_a_perception_of_its_own() {
+        let all = arguments_of(&[
+            "--robot",
+            "baxter",
+            "--perception",
+            "scene",
+            "s.toml",
+            "--ros-master",
+            "http://robot:11311",
+            "--side",
+            "left",
+        ])
+        .unwrap();
+        assert_eq!(all.iter().map(|(r, _)| *r).collect::<Vec<_>>(), BAXTER_ROLES);
+        let bridge = &all[3].1;
+        assert_eq!(value(bridge, "--ros-master"), Some("http://robot:11311"));
+        assert_eq!(value(bridge, "--side"), Some("left"));
+        assert_eq!(value(bridge, "--prefix"), Some("p-1"));
+        assert!(!bridge.contains(&"--raw-position".to_string()), "RAW_POSITION_MODE only when asked");
+        let perception = &all[0].1;
+        let source = perception.iter().position(|a| a == "--source").unwrap();
+        assert_eq!(perception[source + 1..source + 3], ["scene", "s.toml"]);
+        let e = arguments_of(&["--robot", "baxter"]).err().unwrap();
+        assert!(e.0.contains("--robot baxter has no twin to see through"), "{}", e.0);
+        let e = arguments_of(&["--robot", "ur5"]).err().unwrap();
+        assert!(e.0.contains("--robot ur5: `twin` or `baxter`"), "{}", e.0);
     }
 
     #[test]
     fn a_disturbance_goes_to_the_twin_and_a_replay_to_perception() {
-        let [sim, perception, ..] =
-            arguments_of(&["--disturb-at", "6", "--disturb-offset", "0,0.04", "--perception", "replay", "t.log"])
-                .unwrap();
-        assert_eq!((value(&sim, "--disturb-at"), value(&sim, "--disturb-offset")), (Some("6"), Some("0,0.04")));
+        let all = arguments_of(&["--disturb-at", "6", "--disturb-offset", "0,0.04", "--perception", "replay", "t.log"])
+            .unwrap();
+        let (sim, perception) = (&all[0].1, &all[1].1);
+        assert_eq!((value(sim, "--disturb-at"), value(sim, "--disturb-offset")), (Some("6"), Some("0,0.04")));
         let source = perception.iter().position(|a| a == "--source").unwrap();
         assert_eq!(perception[source + 1..source + 3], ["replay", "t.log"]);
         let bad = arguments_of(&["--perception", "camera"]).err().unwrap();
-        assert!(bad.0.contains("--perception camera: `sim` or `replay FILE`"), "{}", bad.0);
+        assert!(bad.0.contains("--perception camera: `sim`, `scene FILE` or `replay FILE`"), "{}", bad.0);
     }
 }

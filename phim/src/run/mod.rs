@@ -1,12 +1,15 @@
 //! `phim run`: the whole pipeline as child processes — the twin (`phim sim`), the
 //! perception bridge (`phim perception`), the planner (`phim planner`) and the executor
-//! (`phim executor`) — on one service prefix of their own, watched over iceoryx2.
+//! (`phim executor`) — on one service prefix of their own, watched over iceoryx2. With
+//! `--robot baxter` a real Baxter takes the twin's place, through the ROS 1 bridge
+//! (`phim baxter`), and perception comes from a scene file or a recording.
 //!
 //! It shows what happens (plans, action k of n, drift, replans, holds), records the
 //! streams when asked, and stops every child at the end, on Ctrl-C, or when one of them
 //! dies: SIGTERM first (each child leaves iceoryx2 cleanly on it), SIGKILL after 3 s. The
 //! children are also told to die with it (PR_SET_PDEATHSIG), so a killed `phim run`
-//! leaves no orphans. It succeeds only when the twin shows the target grasped and lifted.
+//! leaves no orphans. On the twin it succeeds only when the twin shows the target grasped
+//! and lifted; on a robot, when the executor has executed the plan and the grasp.
 //! Every child reads the one config this command was given (`phim --config FILE run`),
 //! written whole to a file it passes them as `--config` (with `--record`, `config.toml`
 //! of the recording).
@@ -17,7 +20,7 @@ mod watch;
 
 use crate::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
-use launch::{Children, Shared, ROLES};
+use launch::{Children, Shared};
 use record::Record;
 use robot::baxter::Side;
 use serde_json::json;
@@ -42,10 +45,29 @@ pub struct RunArgs {
     /// clear; open-loop: execute the whole plan as planned.
     #[arg(long, default_value = "closed-loop", value_parser = ["closed-loop", "open-loop"])]
     pub mode: String,
-    /// Perception: `sim` (the twin's ground truth, with --sigma noise) or `replay FILE` (a
-    /// tag log, e.g. the tags.log of an earlier --record).
+    /// Perception: `sim` (the twin's ground truth, with --sigma noise), `scene FILE` (a
+    /// static world from a scene file) or `replay FILE` (a tag log, e.g. the tags.log of
+    /// an earlier --record).
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], default_value = "sim")]
     pub perception: Vec<String>,
+    /// The arm: `twin` (the simulated robot and shelf) or `baxter` (a real Baxter over
+    /// ROS 1: no twin is started; give --perception scene FILE or replay FILE).
+    #[arg(long, default_value = "twin", value_parser = ["twin", "baxter"])]
+    pub robot: String,
+    /// With --robot baxter: the ROS master (default: $ROS_MASTER_URI, else
+    /// http://localhost:11311).
+    #[arg(long, value_name = "URI")]
+    pub ros_master: Option<String>,
+    /// With --robot baxter: the arm that pushes.
+    #[arg(long, default_value = "right", value_parser = ["left", "right"])]
+    pub side: String,
+    /// Scale the config's joint velocity limits by this (0 to 1]; default 0.5 on a real
+    /// robot (first runs), 1 on the twin. The planner simulates the same slower arm.
+    #[arg(long, value_name = "F")]
+    pub velocity_scale: Option<f64>,
+    /// With --robot baxter: RAW_POSITION_MODE, which bypasses the robot's safety layer.
+    #[arg(long)]
+    pub raw_position: bool,
     /// Planning method: phim, phis, phia, ooa, grtc-h.
     #[arg(long, default_value = "phim")]
     pub method: String,
@@ -127,8 +149,30 @@ impl Say {
     }
 }
 
+/// The config every child reads: the one given, its velocity limits scaled by
+/// `--velocity-scale` (0.5 on a real robot unless given).
+fn run_config(args: &RunArgs, config: &Config) -> Result<Config, Failure> {
+    let baxter = args.robot == "baxter";
+    let scale = args.velocity_scale.unwrap_or(if baxter { 0.5 } else { 1.0 });
+    if !(scale.is_finite() && scale > 0.0 && scale <= 1.0) {
+        return Err(Failure(format!("--velocity-scale {scale}: must be in (0, 1]")));
+    }
+    let mut config = config.clone();
+    config.executor.velocity_scale *= scale;
+    config.executor.velocity_limits.iter_mut().for_each(|v| *v *= scale);
+    Ok(config)
+}
+
 pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     process::check_time_scale(args.time_scale).map_err(Failure)?;
+    let baxter = args.robot == "baxter";
+    if baxter && args.time_scale != 1.0 {
+        return Err(Failure("--time-scale: a real robot runs in real time (1)".into()));
+    }
+    if baxter && args.disturb_at.is_some() {
+        return Err(Failure("--disturb-at moves the twin's objects: there is no twin with --robot baxter".into()));
+    }
+    let config = &run_config(args, config)?;
     if !(args.max_seconds.is_finite() && args.max_seconds > 0.0) {
         return Err(Failure("--max-seconds must be positive".into()));
     }
@@ -164,8 +208,9 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let node = process::node()?;
     let streams = Streams::open(&node, &Services::with_prefix(&prefix))?;
     let scaled = if args.time_scale != 1.0 { format!(", {}× real time", args.time_scale) } else { String::new() };
+    let robot = if baxter { format!("Baxter ({} arm)", args.side) } else { "the twin".into() };
     say.line(format!(
-        "phim run: {} on {}, {}, perception {}, {} Hz{scaled} (services {prefix}/…)",
+        "phim run: {} on {}, {robot}, {}, perception {}, {} Hz{scaled} (services {prefix}/…)",
         args.method,
         scene.name,
         args.mode,
@@ -173,7 +218,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         args.rate,
     ));
     let mut children = Children { children: Vec::new() };
-    for (role, role_args) in ROLES.iter().zip(&arguments) {
+    for (role, role_args) in &arguments {
         children.children.push((role, launch::spawn(role, role_args, logs.as_deref(), &bar)?));
     }
     bar.enable_steady_tick(Duration::from_millis(120));
@@ -195,7 +240,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     }
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64() * args.time_scale;
-    report(args, &scene.name, &prefix, &watch, &ending, seconds, record, &say)
+    let lift = (!baxter).then_some(watch.lift);
+    report(args, &scene.name, &prefix, &watch, &ending, seconds, lift, record, &say)
 }
 
 /// The last line, `summary.json` and the run's result: retrieved or not, or an error
@@ -208,11 +254,12 @@ fn report(
     watch: &Watch,
     ending: &Ending,
     seconds: f64,
+    lift: Option<f64>,
     record: Option<Record>,
     say: &Say,
 ) -> Result<bool, Failure> {
     let last = watch.last.unwrap_or_default();
-    let (outcome, retrieved) = watch::outcome(ending, &last, watch.lift);
+    let (outcome, retrieved) = watch::outcome(ending, &last, lift);
     say.line(format!(
         "{outcome}: {seconds:.1} s, {} plans, {} replans, last drift {:.1} cm, {} holds, {} messages rejected",
         watch.plans,
@@ -225,7 +272,7 @@ fn report(
         "retrieved": retrieved, "outcome": outcome, "seconds": seconds, "mode": args.mode,
         "method": args.method, "scene": scene, "plans": watch.plans, "replans": last.replans,
         "max_drift": last.max_drift, "rejected": last.rejected, "holds": watch.holds,
-        "target_lift": watch.lift, "rate": args.rate, "time_scale": args.time_scale, "prefix": prefix,
+        "target_lift": lift, "robot": args.robot, "rate": args.rate, "time_scale": args.time_scale, "prefix": prefix,
     });
     if let Some(r) = record {
         r.finish(&summary)?;

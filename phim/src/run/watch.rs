@@ -82,19 +82,21 @@ pub struct Ending {
     pub executor: Option<(bool, String)>,
 }
 
-/// The run's outcome in words, and whether the target was retrieved: the executor done
-/// (exit 0, state DONE) and the twin's target lifted more than [`RETRIEVED_LIFT`].
-pub fn outcome(ending: &Ending, last: &ExecutorStatus, lift: f64) -> (String, bool) {
+/// The run's outcome in words, and whether it succeeded: the executor done (exit 0, state
+/// DONE) and, on the twin (`lift` known), the target lifted more than [`RETRIEVED_LIFT`].
+pub fn outcome(ending: &Ending, last: &ExecutorStatus, lift: Option<f64>) -> (String, bool) {
     let done = ending.executor.as_ref().is_some_and(|(ok, _)| *ok) && last.state == state::DONE;
-    let retrieved = done && lift > RETRIEVED_LIFT;
+    let retrieved = done && lift.is_none_or(|l| l > RETRIEVED_LIFT);
     let words = if ending.interrupted {
         "interrupted".to_string()
     } else if let Some((role, code)) = &ending.died {
         format!("`phim {role}` exited early ({code})")
+    } else if retrieved && lift.is_none() {
+        "plan and grasp executed".to_string()
     } else if retrieved {
         "target retrieved".to_string()
     } else if done {
-        format!("grasp done but the target was not lifted (lift {:.1} cm)", lift * 100.0)
+        format!("grasp done but the target was not lifted (lift {:.1} cm)", lift.unwrap_or(0.0) * 100.0)
     } else if let Some((_, code)) = &ending.executor {
         format!("executor failed ({code})")
     } else {
@@ -158,15 +160,21 @@ mod tests {
         let done = ExecutorStatus { state: state::DONE, ..Default::default() };
         let exited =
             |ok: bool| Ending { executor: Some((ok, format!("exit status: {}", !ok as u8))), ..Default::default() };
-        assert_eq!(outcome(&exited(true), &done, 0.05), ("target retrieved".to_string(), true));
-        let (words, retrieved) = outcome(&exited(true), &done, 0.01);
+        assert_eq!(outcome(&exited(true), &done, Some(0.05)), ("target retrieved".to_string(), true));
+        let (words, retrieved) = outcome(&exited(true), &done, Some(0.01));
         assert!(!retrieved && words.contains("not lifted (lift 1.0 cm)"), "{words}");
         let failed = ExecutorStatus { state: state::FAILED, ..Default::default() };
-        assert_eq!(outcome(&exited(false), &failed, 0.0), ("executor failed (exit status: 1)".to_string(), false));
+        assert_eq!(
+            outcome(&exited(false), &failed, Some(0.0)),
+            ("executor failed (exit status: 1)".to_string(), false)
+        );
         let died = Ending { died: Some(("planner", "signal: 9".into())), ..exited(true) };
-        assert_eq!(outcome(&died, &done, 0.05).0, "`phim planner` exited early (signal: 9)");
+        assert_eq!(outcome(&died, &done, Some(0.05)).0, "`phim planner` exited early (signal: 9)");
         let interrupted = Ending { interrupted: true, ..exited(true) };
-        assert_eq!(outcome(&interrupted, &done, 0.05), ("interrupted".to_string(), true));
-        assert_eq!(outcome(&Ending::default(), &ExecutorStatus::default(), 0.0).0, "timed out");
+        assert_eq!(outcome(&interrupted, &done, Some(0.05)), ("interrupted".to_string(), true));
+        assert_eq!(outcome(&Ending::default(), &ExecutorStatus::default(), Some(0.0)).0, "timed out");
+        // On a robot nothing measures the lift: the executor's word is the outcome.
+        assert_eq!(outcome(&exited(true), &done, None), ("plan and grasp executed".to_string(), true));
+        assert!(!outcome(&exited(false), &failed, None).1);
     }
 }
