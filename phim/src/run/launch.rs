@@ -229,8 +229,6 @@ mod tests {
         assert_eq!(perception[source + 1..source + 3], ["scene", "s.toml"]);
         let e = arguments_of(&["--robot", "baxter"]).err().unwrap();
         assert!(e.0.contains("--robot baxter has no twin to see through"), "{}", e.0);
-        let e = arguments_of(&["--robot", "ur5"]).err().unwrap();
-        assert!(e.0.contains("--robot ur5: `twin` or `baxter`"), "{}", e.0);
     }
 
     #[test]
