@@ -33,9 +33,10 @@ pub struct Args {
     /// The ROS master; default: $ROS_MASTER_URI, else http://localhost:11311.
     #[arg(long, value_name = "URI")]
     pub ros_master: Option<String>,
-    /// The arm the executor drives.
-    #[arg(long, default_value = "right", value_parser = ["left", "right"])]
-    pub side: String,
+    /// The arm the executor drives; default: the config's `pusher.side` (right). Given,
+    /// it must agree with the config, which the executor and the planner follow too.
+    #[arg(long, value_parser = ["left", "right"])]
+    pub side: Option<String>,
     /// Commands per second (the executor's rate): the bridge fills in when one is late.
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
@@ -193,7 +194,14 @@ impl Once {
 
 pub fn run(args: &Args) -> Result<(), String> {
     let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
-    let (side, arm_code) = side_of(&args.side)?;
+    let configured = config.pusher.side.name();
+    if let Some(side) = args.side.as_deref().filter(|s| *s != configured) {
+        return Err(format!(
+            "--side {side}, but the config's pusher.side is {configured}: the executor drives the {configured} arm \
+             (set pusher.side, or `phim run --side {side}`)"
+        ));
+    }
+    let (side, arm_code) = side_of(configured)?;
     let mut streamer = Streamer::new(args.rate, limits(&config, side)?, SILENT_AFTER)?;
     if !(args.enable_timeout.is_finite() && args.enable_timeout > 0.0) {
         return Err("--enable-timeout must be a positive time (s)".into());

@@ -223,8 +223,9 @@ pub fn run_observed(args: &Args, mut observe: impl FnMut(Stage)) -> Result<bool,
     let (config, scene) = world::config_and_scene(args.config.as_deref(), args.scene.as_deref())?;
     eprintln!("phim-executor: {}", world::Config::source_line(args.config.as_deref()));
     let options = options(args)?;
-    let policy = motion::Policy::baxter(Side::Right, &scene, &config).map_err(|e| e.to_string())?;
-    let mut executor = Executor::new(policy, options, arm::RIGHT, &scene, &config).map_err(|e| e.to_string())?;
+    let policy = motion::Policy::configured(&scene, &config).map_err(|e| e.to_string())?;
+    let side = if motion::policy::side_of(&config) == Side::Left { arm::LEFT } else { arm::RIGHT };
+    let mut executor = Executor::new(policy, options, side, &scene, &config).map_err(|e| e.to_string())?;
     let node = process::node()?;
     let ports = Ports::open(&node, &Services::with_prefix(&args.prefix))?;
     let (log, printer) = Log::start();

@@ -106,7 +106,8 @@ pub enum MotionError {
     Ik { what: String, source: IkError },
 }
 
-/// The seed of every canonical IK solve: the right arm bent, the gripper forward.
+/// The seed of every canonical IK solve: the right arm bent, the gripper forward (the left
+/// arm's is its mirror image, [`mirror`]).
 const SEED: [f64; 7] = [0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0];
 
 /// Other seeds for an entry, tried in order when the arm cannot follow a sweep from the
@@ -121,6 +122,12 @@ const ENTRY_SEEDS: [[f64; 7]; 5] = [
     [0.7, -0.4, 0.0, 1.0, 0.0, 1.0, 0.0],
 ];
 
+/// The left arm's joints for the right arm's `q`, mirrored through Baxter's xz plane: the
+/// twisting joints (s0, e0, w0, w2) change sign, the bending ones keep theirs.
+pub fn mirror(q: &[f64; 7]) -> [f64; 7] {
+    [-q[0], q[1], -q[2], q[3], -q[4], q[5], -q[6]]
+}
+
 /// The arm, its limits, and the moves.
 #[derive(Clone, Debug)]
 pub struct Policy {
@@ -128,13 +135,24 @@ pub struct Policy {
     pub options: MotionOptions,
     /// Per joint velocity, acceleration and jerk limits.
     pub joint_limits: [Limits3; 7],
+    /// The left arm: the IK seeds are the right arm's mirrored.
+    left: bool,
 }
 
 impl Policy {
     /// `limits` per joint: (velocity, acceleration, jerk).
     pub fn new(chain: Chain<7>, options: MotionOptions, limits: [[f64; 3]; 7]) -> Policy {
         let joint_limits = limits.map(|[v, a, j]| Limits3 { v, a, j });
-        Policy { chain, options, joint_limits }
+        Policy { chain, options, joint_limits, left: false }
+    }
+
+    /// An IK seed for this arm.
+    fn seed(&self, right: &[f64; 7]) -> [f64; 7] {
+        if self.left {
+            mirror(right)
+        } else {
+            *right
+        }
     }
 
     /// The limits as the trajectory generator takes them.
@@ -169,7 +187,7 @@ impl Policy {
     /// The joints that put the gripper level at `tip`, height `z`, heading `yaw`: solved
     /// from one fixed seed, so they depend on the pose alone.
     pub fn canonical(&self, tip: [f64; 2], z: f64, yaw: f64, what: &str) -> Result<Joints, MotionError> {
-        self.solve_from(&SEED, tip, z, yaw).map_err(|source| MotionError::Ik { what: what.into(), source })
+        self.solve_from(&self.seed(&SEED), tip, z, yaw).map_err(|source| MotionError::Ik { what: what.into(), source })
     }
 
     fn solve_from(&self, seed: &[f64; 7], tip: [f64; 2], z: f64, yaw: f64) -> Result<Joints, IkError> {
@@ -194,7 +212,7 @@ impl Policy {
         let start = [points[0].x, points[0].y];
         let mut first_error = None;
         let mut tried: Vec<Joints> = Vec::new();
-        for seed in &ENTRY_SEEDS {
+        for seed in &ENTRY_SEEDS.map(|s| self.seed(&s)) {
             let entry = match self.solve_from(seed, start, points[0].z, yaw) {
                 Ok(e) => e,
                 Err(source) => {
@@ -415,6 +433,19 @@ impl Policy {
         let urdf_velocity: [f64; 7] = std::array::from_fn(|k| chain.joints[k].velocity);
         let limits = config.executor.joint_limits(&urdf_velocity);
         let options = MotionOptions::for_scene(scene, config);
-        Ok(Policy::new(chain, options, limits))
+        Ok(Policy { left: side == robot::baxter::Side::Left, ..Policy::new(chain, options, limits) })
+    }
+
+    /// The Baxter arm the config names (`pusher.side`), as [`Policy::baxter`].
+    pub fn configured(scene: &world::Scene, config: &world::Config) -> Result<Policy, robot::ModelError> {
+        Policy::baxter(side_of(config), scene, config)
+    }
+}
+
+/// The arm the config names (`pusher.side`).
+pub fn side_of(config: &world::Config) -> robot::baxter::Side {
+    match config.pusher.side {
+        world::config::ArmSide::Left => robot::baxter::Side::Left,
+        world::config::ArmSide::Right => robot::baxter::Side::Right,
     }
 }

@@ -192,3 +192,40 @@ fn a_phase_samples_the_same_motion_a_fraction_of_a_step_later() {
     let nan = all(dt, f64::NAN);
     assert_eq!(nan, on_step, "NaN is no phase");
 }
+
+/// The left arm works a shelf to the robot's left as the right arm works one to its right:
+/// for mirrored tool positions its moves put the tool at the mirrored places (y negated).
+/// Its joints are the right arm's mirrored (`motion::policy::mirror`) where the IK
+/// converges from the mirrored seed; where it needs a random restart the posture may be
+/// another of the arm's redundant ones, still within the limits.
+#[test]
+fn the_left_arm_moves_the_tool_as_the_right_arms_mirror_image() {
+    let config = world::Config::default();
+    let scene = world::Scene::with_cylinders(&config, "one can", [1.15, -0.30], &[[0.90, -0.30]]);
+    let right = Policy::baxter(Side::Right, &scene, &config).unwrap();
+    let left = Policy::baxter(Side::Left, &scene, &config).unwrap();
+    let tip = |p: &Policy, q: &motion::Joints| p.chain.pose(q).translation.vector;
+    let mirrored_exactly = [-0.30, -0.10]
+        .into_iter()
+        .filter(|&y| {
+            let (r, l) = (right.ready(y).unwrap(), left.ready(-y).unwrap());
+            let (tr, tl) = (tip(&right, &r), tip(&left, &l));
+            assert!((tr.x - tl.x).abs() < 1e-5 && (tr.y + tl.y).abs() < 1e-5 && (tr.z - tl.z).abs() < 1e-5);
+            let m = motion::policy::mirror(&r.into());
+            (0..7).all(|k| (l[k] - m[k]).abs() < 1e-6)
+        })
+        .count();
+    assert!(mirrored_exactly > 0, "the mirrored seed gives the mirrored posture where no restart is needed");
+    let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
+    let mirrored_waypoints = waypoints.map(|[x, y]| [x, -y]);
+    let (rs, _) = right.push(&right.ready(-0.3).unwrap(), &waypoints, 0.0).unwrap();
+    let (ls, _) = left.push(&left.ready(0.3).unwrap(), &mirrored_waypoints, 0.0).unwrap();
+    assert_eq!(rs.len(), ls.len(), "the same segments");
+    for (a, b) in rs.iter().zip(&ls) {
+        let (ta, tb) = (tip(&right, &a.end()), tip(&left, &b.end()));
+        assert!(
+            (ta.x - tb.x).abs() < 1e-4 && (ta.y + tb.y).abs() < 1e-4 && (ta.z - tb.z).abs() < 1e-4,
+            "{ta:?} vs {tb:?}"
+        );
+    }
+}

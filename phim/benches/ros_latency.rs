@@ -54,7 +54,8 @@ fn run(core: &Roscore, nodelay: bool, round: usize) -> (Vec<f64>, Vec<f64>) {
             .unwrap(),
     );
     let node = process::node().unwrap();
-    let publisher = process::publisher::<shm_types::JointCommand>(&node, &Services::with_prefix(&prefix).joint_command).unwrap();
+    let publisher =
+        process::publisher::<shm_types::JointCommand>(&node, &Services::with_prefix(&prefix).joint_command).unwrap();
     let until = Instant::now() + Duration::from_secs(20);
     while commands.publishers() == 0 {
         assert!(Instant::now() < until, "the bridge never published");
@@ -63,20 +64,33 @@ fn run(core: &Roscore, nodelay: bool, round: usize) -> (Vec<f64>, Vec<f64>) {
     // The bridge subscribes to iceoryx2 before it connects to ROS: it is listening.
     std::thread::sleep(Duration::from_millis(300));
     let sent: Arc<Mutex<Vec<Instant>>> = Arc::new(Mutex::new(Vec::new()));
-    let started = Instant::now();
-    for seq in 0..COMMANDS {
-        let deadline = started + PERIOD * seq as u32;
-        std::thread::sleep(deadline.saturating_duration_since(Instant::now()));
-        let mut c = shm_types::JointCommand { seq, arm: arm::RIGHT, mode: mode::POSITION, gripper: gripper::CLOSED, ..Default::default() };
-        // The sequence number rides in a joint's position (1e-4 rad apart).
-        c.positions[6] = seq as f64 * 1e-4;
-        sent.lock().unwrap().push(Instant::now());
-        process::send(&publisher, c).unwrap();
-    }
-    let mut arrived: Vec<(u64, Instant)> = Vec::new();
-    while let Some(c) = commands.recv_timeout(Duration::from_millis(500)) {
-        arrived.push(((c.command[6] / 1e-4).round() as u64, Instant::now()));
-    }
+    let arrived = std::thread::scope(|scope| {
+        // The robot's side takes each command as it comes, on a thread of its own.
+        let receiver = scope.spawn(|| {
+            let mut arrived: Vec<(u64, Instant)> = Vec::new();
+            while let Some(c) = commands.recv_timeout(Duration::from_millis(500)) {
+                arrived.push(((c.command[6] / 1e-4).round() as u64, Instant::now()));
+            }
+            arrived
+        });
+        let started = Instant::now();
+        for seq in 0..COMMANDS {
+            let deadline = started + PERIOD * seq as u32;
+            std::thread::sleep(deadline.saturating_duration_since(Instant::now()));
+            let mut c = shm_types::JointCommand {
+                seq,
+                arm: arm::RIGHT,
+                mode: mode::POSITION,
+                gripper: gripper::CLOSED,
+                ..Default::default()
+            };
+            // The sequence number rides in a joint's position (1e-4 rad apart).
+            c.positions[6] = seq as f64 * 1e-4;
+            sent.lock().unwrap().push(Instant::now());
+            process::send(&publisher, c).unwrap();
+        }
+        receiver.join().unwrap()
+    });
     drop(bridge);
     let sent = sent.lock().unwrap();
     // The first arrival of each sequence number (the bridge may fill in a late one).

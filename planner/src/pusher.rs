@@ -7,7 +7,6 @@ use crate::actions::Action;
 use crate::mcts::PlanError;
 use motion::{ArmInWorld, Joints, Policy, Segment};
 use nalgebra::Point3;
-use robot::baxter::Side;
 use robot::body::ArmBody;
 use std::borrow::Cow;
 use world::config::{Config, PusherModel};
@@ -69,7 +68,7 @@ impl SimWorld {
             PusherModel::Stick => None,
             PusherModel::Arm => {
                 let arm_error = |e: String| PlanError::Arm(e);
-                let policy = Policy::baxter(Side::Right, scene, config).map_err(|e| arm_error(e.to_string()))?;
+                let policy = Policy::configured(scene, config).map_err(|e| arm_error(e.to_string()))?;
                 let body = ArmBody::baxter(&policy.chain).map_err(|e| arm_error(e.to_string()))?;
                 let q = policy.ready(scene.pusher.tip[1]).map_err(|e| arm_error(e.to_string()))?;
                 world.park_pusher();

@@ -10,6 +10,7 @@ use crate::tcpros::{self, Header};
 use crate::wire::{self, Message};
 use crate::xmlrpc::Value;
 use std::collections::VecDeque;
+use std::io::Write;
 use std::marker::PhantomData;
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -315,7 +316,8 @@ struct PublisherShared {
     stop: AtomicBool,
     connections: Mutex<Vec<TcpStream>>,
     latched: Mutex<Option<Vec<u8>>>,
-    /// The frame being written, reused: publishing allocates nothing once it is large enough.
+    /// The frame being written (length and body), reused: publishing allocates nothing once
+    /// it is large enough.
     buffer: Mutex<Vec<u8>>,
 }
 
@@ -350,7 +352,7 @@ impl PublisherShared {
             return;
         }
         if let Some(last) = self.latched.lock().expect("not poisoned").as_ref() {
-            if tcpros::write_frame(&mut stream, last).is_err() {
+            if stream.write_all(last).is_err() {
                 return;
             }
         }
@@ -364,7 +366,6 @@ trait WriteHeader {
 
 impl WriteHeader for TcpStream {
     fn write_all_header(&mut self, h: &Header) -> std::io::Result<()> {
-        use std::io::Write;
         self.write_all(&h.encode())
     }
 }
@@ -382,10 +383,11 @@ impl<M: Message> Publisher<M> {
     /// subscriber whose connection fails (or stalls past the write timeout) is dropped.
     pub fn publish(&self, message: &M) -> usize {
         let mut buffer = self.link.buffer.lock().expect("not poisoned");
-        buffer.clear();
+        tcpros::start_frame(&mut buffer);
         message.encode(&mut buffer);
+        tcpros::finish_frame(&mut buffer);
         let mut connections = self.link.connections.lock().expect("not poisoned");
-        connections.retain_mut(|s| tcpros::write_frame(s, &buffer).is_ok());
+        connections.retain_mut(|s| s.write_all(&buffer).is_ok());
         if self.link.latch {
             *self.link.latched.lock().expect("not poisoned") = Some(buffer.clone());
         }

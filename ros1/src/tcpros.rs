@@ -2,7 +2,7 @@
 //! each prefixed with its length, the whole prefixed with its length), then carries
 //! messages, each prefixed with its length. All lengths are little-endian u32.
 
-use std::io::{Read, Write};
+use std::io::Read;
 
 /// The largest header or message accepted (a JointState of 20 joints is ~1 kB).
 pub const MAX_FRAME: usize = 16 << 20;
@@ -75,10 +75,19 @@ pub fn read_header(stream: &mut impl Read) -> Result<Header, String> {
     Header::decode(&buf)
 }
 
-/// Writes a frame: `body`'s length, then `body`.
-pub fn write_frame(stream: &mut impl Write, body: &[u8]) -> std::io::Result<()> {
-    stream.write_all(&(body.len() as u32).to_le_bytes())?;
-    stream.write_all(body)
+/// Starts a frame in `buf` (cleared): room for the length, which [`finish_frame`] fills in
+/// once the body is appended. A frame goes out in one write: written as length then body,
+/// with Nagle's algorithm on the body would wait for the peer's acknowledgement of the
+/// length (up to its delayed-ACK timeout, 40 ms on Linux).
+pub fn start_frame(buf: &mut Vec<u8>) {
+    buf.clear();
+    buf.extend_from_slice(&[0; 4]);
+}
+
+/// Fills in the length of the frame `start_frame` began.
+pub fn finish_frame(buf: &mut [u8]) {
+    let n = (buf.len() - 4) as u32;
+    buf[..4].copy_from_slice(&n.to_le_bytes());
 }
 
 #[cfg(test)]
@@ -97,6 +106,19 @@ mod tests {
         expected.extend_from_slice(b"type=std_msgs/String");
         assert_eq!(bytes, expected);
         assert_eq!(read_header(&mut bytes.as_slice()), Ok(h));
+    }
+
+    #[test]
+    fn a_frame_is_its_length_then_its_body_and_reads_back() {
+        let mut buf = vec![9, 9];
+        start_frame(&mut buf);
+        buf.extend_from_slice(b"abc");
+        finish_frame(&mut buf);
+        assert_eq!(buf, [3, 0, 0, 0, b'a', b'b', b'c']);
+        let mut body = Vec::new();
+        assert_eq!(read_frame(&mut buf.as_slice(), &mut body), Ok(true));
+        assert_eq!(body, b"abc");
+        assert_eq!(read_frame(&mut [].as_slice(), &mut body), Ok(false), "a clean end");
     }
 
     #[test]

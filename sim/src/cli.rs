@@ -56,7 +56,11 @@ pub fn run(args: &Args) -> Result<(), String> {
     eprintln!("phim-sim: {}", Config::source_line(args.config.as_deref()));
     config.physics.dt = 1.0 / args.rate;
     let scene = scene::load(&args.scene, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene;
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
+    let (side, arm_code) = match config.pusher.side {
+        world::config::ArmSide::Left => (Side::Left, shm_types::arm::LEFT),
+        world::config::ArmSide::Right => (Side::Right, RIGHT),
+    };
+    let chain = baxter::arm(side, baxter::ELECTRIC_GRIPPER).map_err(|e| e.to_string())?;
     let parse = |text: &str, n: usize, what: &str| -> Result<Vec<f64>, String> {
         let v: Vec<f64> = text
             .split(',')
@@ -69,11 +73,13 @@ pub fn run(args: &Args) -> Result<(), String> {
     };
     let joints = match &args.joints {
         Some(t) => SVector::from_column_slice(&parse(t, 7, "--joints")?),
+        // In front of the shelf, bent; the left arm mirrored.
+        None if side == Side::Left => SVector::from([-0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]),
         None => SVector::from([0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]),
     };
     let offset = parse(&args.disturb_offset, 2, "--disturb-offset")?;
     let mut twin =
-        Twin::new(&scene, &config, chain, RIGHT, joints, TwinOptions::default()).map_err(|e| e.to_string())?;
+        Twin::new(&scene, &config, chain, arm_code, joints, TwinOptions::default()).map_err(|e| e.to_string())?;
 
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;

@@ -151,7 +151,8 @@ impl<'a> ClosedLoop<'a> {
             inline_worker: setup.inline_worker,
             ..ExecutorOptions::default()
         };
-        let policy = motion::Policy::baxter(Side::Right, scene, config).map_err(|e| e.to_string())?;
+        let policy = motion::Policy::configured(scene, config).map_err(|e| e.to_string())?;
+        let side = if motion::policy::side_of(config) == Side::Left { arm::LEFT } else { arm::RIGHT };
         let start = policy.ready(scene.pusher.tip[1]).map_err(|e| e.to_string())?;
         let truth = if setup.noise > 0.0 {
             let noise = Noise { magnitude: setup.noise, ..Noise::default() };
@@ -160,9 +161,8 @@ impl<'a> ClosedLoop<'a> {
             scene.clone()
         };
         let chain = policy.chain.clone();
-        let twin =
-            Twin::new(&truth, config, chain, arm::RIGHT, start, TwinOptions::default()).map_err(|e| e.to_string())?;
-        let executor = Executor::new(policy, options, arm::RIGHT, scene, config).map_err(|e| e.to_string())?;
+        let twin = Twin::new(&truth, config, chain, side, start, TwinOptions::default()).map_err(|e| e.to_string())?;
+        let executor = Executor::new(policy, options, side, scene, config).map_err(|e| e.to_string())?;
         let mut planner = PlannerNode::new(scene.clone(), config.clone(), setup.method, setup.seed);
         // The first plan is made on the scene as given (perception's estimate).
         planner.on_tags(&tags_of(scene, 0, 0)).map_err(|e| e.to_string())?;

@@ -155,3 +155,19 @@ fn the_tool_stops_only_at_the_end_of_each_sweep() {
     assert!(actions >= 1, "{:?}", r.events);
     assert!(stops <= actions + 2, "{stops} stops for {actions} sweeps and the grasp");
 }
+
+/// The left arm (`pusher.side = "left"`) on a shelf to the robot's left: planned with the
+/// left arm's body, executed by the left arm's executor, pushed and grasped by the twin's
+/// left arm.
+#[test]
+fn the_left_arm_retrieves_the_target_from_a_shelf_on_its_side() {
+    let mut config = trial::with_arm(&world::Config::default());
+    config.pusher.side = world::config::ArmSide::Left;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/left_shelf.toml");
+    let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
+    let r =
+        trial::run(&scene, &config, &Setup { mode: Mode::ClosedLoop, max_seconds: 120.0, ..Setup::default() }).unwrap();
+    assert!(r.retrieved, "events: {:?}", r.events);
+    let pushed = r.events.iter().filter(|e| matches!(e, Event::ActionDone { .. })).count();
+    assert!(pushed >= 1, "it pushed: {:?}", r.events);
+}

@@ -65,7 +65,8 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     let stale = pair("--joints-stale-after", format!("{}", 0.1 * args.time_scale));
     let executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale(), stale].concat();
     if baxter {
-        let mut bridge = [rate(), pair("--side", args.side.clone())].concat();
+        // The arm comes with the config (pusher.side), as it does to every process.
+        let mut bridge = rate().to_vec();
         if let Some(uri) = &args.ros_master {
             bridge.extend(pair("--ros-master", uri.clone()));
         }
@@ -156,16 +157,9 @@ pub fn spawn(role: &'static str, args: &[String], log: Option<&Path>, bar: &Prog
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(Parser)]
-    struct Cli {
-        #[command(flatten)]
-        run: RunArgs,
-    }
 
     fn arguments_of(argv: &[&str]) -> Result<Vec<(&'static str, Vec<String>)>, Failure> {
-        let args = Cli::try_parse_from(std::iter::once("run").chain(argv.iter().copied())).unwrap().run;
+        let args = super::super::parse_args(argv);
         let shared = Shared {
             prefix: "p-1",
             config: Path::new("/tmp/p-1.config.toml"),
@@ -221,7 +215,6 @@ mod tests {
         assert_eq!(all.iter().map(|(r, _)| *r).collect::<Vec<_>>(), BAXTER_ROLES);
         let bridge = &all[3].1;
         assert_eq!(value(bridge, "--ros-master"), Some("http://robot:11311"));
-        assert_eq!(value(bridge, "--side"), Some("left"));
         assert_eq!(value(bridge, "--prefix"), Some("p-1"));
         assert!(!bridge.contains(&"--raw-position".to_string()), "RAW_POSITION_MODE only when asked");
         let perception = &all[0].1;

@@ -22,7 +22,6 @@ use crate::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::{Children, Shared};
 use record::Record;
-use robot::baxter::Side;
 use serde_json::json;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
@@ -58,7 +57,8 @@ pub struct RunArgs {
     /// http://localhost:11311).
     #[arg(long, value_name = "URI")]
     pub ros_master: Option<String>,
-    /// With --robot baxter: the arm that pushes.
+    /// The arm that pushes and executes, on the twin or the robot (the config's
+    /// `pusher.side` for every process).
     #[arg(long, default_value = "right", value_parser = ["left", "right"])]
     pub side: String,
     /// Scale the config's joint velocity limits by this (0 to 1]; default 0.5 on a real
@@ -158,6 +158,10 @@ fn run_config(args: &RunArgs, config: &Config) -> Result<Config, Failure> {
         return Err(Failure(format!("--velocity-scale {scale}: must be in (0, 1]")));
     }
     let mut config = config.clone();
+    config.pusher.side = match args.side.as_str() {
+        "left" => world::config::ArmSide::Left,
+        _ => world::config::ArmSide::Right,
+    };
     config.executor.velocity_scale *= scale;
     config.executor.velocity_limits.iter_mut().for_each(|v| *v *= scale);
     Ok(config)
@@ -183,7 +187,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let scene = scene::load(&scene_path, config, LoadOptions::default())?.scene;
     let prefix = args.prefix.clone().unwrap_or_else(|| format!("phim-run-{}", std::process::id()));
     // The arm starts level in front of the shelf, across from the pusher's start.
-    let ready = motion::Policy::baxter(Side::Right, &scene, config)?.ready(scene.pusher.tip[1])?;
+    let ready = motion::Policy::configured(&scene, config)?.ready(scene.pusher.tip[1])?;
 
     let bar = if args.headless { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
     bar.set_style(ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"));
@@ -341,6 +345,44 @@ fn watch_until_the_end(
         if started.elapsed().as_secs_f64() * args.time_scale > args.max_seconds {
             say.line(format!("phim run: no result after {} s of pipeline time; stopping", args.max_seconds));
             return Ok(ending);
+        }
+    }
+}
+
+/// `phim run ARGV...` parsed (the tests').
+#[cfg(test)]
+fn parse_args(argv: &[&str]) -> RunArgs {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+    Cli::try_parse_from(std::iter::once("run").chain(argv.iter().copied())).unwrap().run
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config_of(argv: &[&str], config: &Config) -> Result<Config, Failure> {
+        run_config(&parse_args(argv), config)
+    }
+
+    #[test]
+    fn every_process_gets_the_arm_and_on_a_robot_half_its_speed_unless_told() {
+        let base = Config::default();
+        let twin = config_of(&[], &base).unwrap();
+        assert_eq!((twin.executor.velocity_scale, twin.pusher.side), (1.0, world::config::ArmSide::Right));
+        let robot = config_of(&["--robot", "baxter", "--side", "left"], &base).unwrap();
+        assert_eq!((robot.executor.velocity_scale, robot.pusher.side), (0.5, world::config::ArmSide::Left));
+        let mut listed = base.clone();
+        listed.executor.velocity_limits = vec![1.0; 7];
+        let slow = config_of(&["--robot", "baxter", "--velocity-scale", "0.3"], &listed).unwrap();
+        assert_eq!(slow.executor.velocity_limits, vec![0.3; 7], "explicit limits are scaled too");
+        for bad in ["0", "1.5", "NaN"] {
+            let e = config_of(&["--velocity-scale", bad], &base).err().unwrap();
+            assert!(e.0.contains("--velocity-scale") && e.0.contains("(0, 1]"), "{}", e.0);
         }
     }
 }

@@ -17,7 +17,7 @@ pub use check::InvalidValue;
 pub use executor::ExecutorConfig;
 pub use physics::{FeasibilityConfig, PhysicsConfig};
 pub use planner::{PathMembership, PlannerConfig};
-pub use pusher::{PusherConfig, PusherModel};
+pub use pusher::{ArmSide, PusherConfig, PusherModel};
 pub use shelf::{ObjectDefaults, ShelfConfig};
 
 use serde::{Deserialize, Serialize};

@@ -17,6 +17,25 @@ pub enum PusherModel {
     Arm,
 }
 
+/// Which of Baxter's arms pushes and executes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmSide {
+    Left,
+    /// The paper's: its shelf stands to the robot's right.
+    #[default]
+    Right,
+}
+
+impl ArmSide {
+    pub fn name(self) -> &'static str {
+        match self {
+            ArmSide::Left => "left",
+            ArmSide::Right => "right",
+        }
+    }
+}
+
 /// The pusher: the original's kinematic stick, its axis horizontal, or the arm.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -24,6 +43,9 @@ pub struct PusherConfig {
     /// `arm` (the Baxter arm that executes the plan, the default) or `stick` (the
     /// original's, for the paper's reproduction: configs/stick.toml).
     pub model: PusherModel,
+    /// The arm that pushes (the planner's model of it) and executes (the executor, the
+    /// twin, the robot bridge): `right` (default) or `left`.
+    pub side: ArmSide,
     /// Where the tip starts when a scene does not say (the original's (0.72, −0.30)).
     pub start: [f64; 2],
     /// Height of the stick's axis above the table top: the S objects' mid-height (0.117 m).
@@ -49,6 +71,7 @@ impl Default for PusherConfig {
     fn default() -> Self {
         PusherConfig {
             model: PusherModel::Arm,
+            side: ArmSide::Right,
             start: [0.72, -0.30],
             height: 0.117,
             tip_offset: 0.3575,
