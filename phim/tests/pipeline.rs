@@ -135,6 +135,14 @@ fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
     assert!(!perception_bridge::log::parse(&tags, "tags.log").unwrap().is_empty());
     let status = std::fs::read_to_string(dir.join("status.csv")).unwrap();
     assert!(status.lines().last().unwrap().contains(",done,"), "{}", status.lines().last().unwrap());
+    // The picture of the run: one dashed sweep per action of every plan, the tool's path
+    // among the objects, the drift after each action, the outcome.
+    let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
+    let actions: usize = plans.as_array().unwrap().iter().map(|p| p["actions"].as_array().unwrap().len()).sum();
+    assert_eq!(svg.matches("class=\"planned\"").count(), actions, "{svg}");
+    let executed: Vec<&str> = svg.split("class=\"executed\"").collect();
+    assert!(executed.len() > 1, "the tool's path among the objects is drawn");
+    assert!(svg.contains("drift after each action: plan") && svg.contains("target retrieved"), "{svg}");
 }
 
 #[test]

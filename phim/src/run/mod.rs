@@ -15,6 +15,7 @@
 //! of the recording).
 
 mod launch;
+mod picture;
 mod record;
 mod watch;
 
@@ -74,8 +75,8 @@ pub struct RunArgs {
     /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
-    /// Write tags.log, plans.json, joints.csv, status.csv, summary.json, config.toml and the
-    /// processes' logs into this directory.
+    /// Write tags.log, plans.json, joints.csv, status.csv, summary.json, config.toml, the
+    /// processes' logs and a picture of the run (run.svg) into this directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
     /// No progress bar: one plain line per event (for logs and CI).
@@ -193,7 +194,9 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     bar.set_style(ProgressStyle::with_template("{spinner} {elapsed:>4} {msg}").expect("a valid template"));
     // Without a terminal the bar is hidden, and so would be what it prints: plain lines then.
     let say = Say { plain: args.headless || bar.is_hidden(), bar: bar.clone() };
-    let mut record = args.record.as_deref().map(Record::create).transpose()?;
+    let chain = robot::baxter::arm(motion::policy::side_of(config), robot::baxter::ELECTRIC_GRIPPER)?;
+    let picture = picture::RunPicture::new(&scene, chain);
+    let mut record = args.record.as_deref().map(|d| Record::create(d, picture)).transpose()?;
     let logs = args.record.as_ref().map(|d| d.join("logs"));
     if let Some(l) = &logs {
         std::fs::create_dir_all(l)?;

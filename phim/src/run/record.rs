@@ -1,5 +1,7 @@
-//! `phim run --record DIR`: the streams and the plans written as they come.
+//! `phim run --record DIR`: the streams and the plans written as they come, and at the
+//! end a picture of the run (`run.svg`, [`super::picture`]).
 
+use super::picture::RunPicture;
 use crate::Failure;
 use perception_bridge::log;
 use serde_json::json;
@@ -13,11 +15,12 @@ pub struct Record {
     joints: BufWriter<std::fs::File>,
     status: BufWriter<std::fs::File>,
     plans: Vec<serde_json::Value>,
+    picture: RunPicture,
     dir: PathBuf,
 }
 
 impl Record {
-    pub fn create(dir: &Path) -> Result<Record, Failure> {
+    pub fn create(dir: &Path, picture: RunPicture) -> Result<Record, Failure> {
         std::fs::create_dir_all(dir).map_err(|e| Failure(format!("{}: {e}", dir.display())))?;
         let file = |name: &str| -> Result<BufWriter<std::fs::File>, Failure> {
             let p = dir.join(name);
@@ -28,6 +31,7 @@ impl Record {
             joints: file("joints.csv")?,
             status: file("status.csv")?,
             plans: vec![],
+            picture,
             dir: dir.into(),
         };
         writeln!(r.tags, "{}", log::HEADER)?;
@@ -38,10 +42,12 @@ impl Record {
     }
 
     pub fn frame(&mut self, t: &TagPoses) -> std::io::Result<()> {
+        self.picture.frame(t);
         self.tags.write_all(log::format_frame(t).as_bytes())
     }
 
     pub fn command(&mut self, c: &JointCommand) -> std::io::Result<()> {
+        self.picture.command(c);
         let list = |v: &[f64; 7]| v.iter().map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(",");
         let t = c.stamp_ns as f64 * 1e-9;
         writeln!(
@@ -57,6 +63,7 @@ impl Record {
     }
 
     pub fn status(&mut self, s: &ExecutorStatus) -> std::io::Result<()> {
+        self.picture.status(s);
         writeln!(
             self.status,
             "{:.6},{},{},{},{},{},{},{},{:.6}",
@@ -73,6 +80,7 @@ impl Record {
     }
 
     pub fn plan(&mut self, p: &Plan) {
+        self.picture.plan(p);
         let actions: Vec<_> = p.actions[..p.count as usize]
             .iter()
             .map(|a| {
@@ -98,6 +106,8 @@ impl Record {
         self.status.flush()?;
         std::fs::write(self.dir.join("plans.json"), serde_json::to_string_pretty(&self.plans)?)?;
         std::fs::write(self.dir.join("summary.json"), serde_json::to_string_pretty(summary)?)?;
+        let outcome = summary["outcome"].as_str().unwrap_or("");
+        std::fs::write(self.dir.join("run.svg"), self.picture.svg(outcome))?;
         Ok(())
     }
 }

@@ -27,7 +27,7 @@ pub struct TopView {
     y_max: f64,
     width: f64,
     height: f64,
-    body: String,
+    pub(crate) body: String,
 }
 
 impl TopView {
