@@ -3,6 +3,7 @@
 //! `executor::control`; this file wires it to the services and paces it.
 
 use crate::events::{Event, ReplanReason};
+use crate::journal::Journal;
 use crate::pacing::Pacer;
 use crate::{Executor, ExecutorOptions, Mode, Output};
 use robot::baxter::Side;
@@ -34,6 +35,10 @@ pub struct Args {
     /// Hold the arm when its joint states are older than this (s, pipeline time).
     #[arg(long, default_value_t = 0.1)]
     pub joints_stale_after: f64,
+    /// Journal every input the loop takes and every command it sends to this file, for
+    /// `phim replay` (`phim run --record` asks for one).
+    #[arg(long, value_name = "FILE")]
+    pub journal: Option<PathBuf>,
     /// Stop after this long (s); default: until the grasp is done or signalled.
     #[arg(long)]
     pub max_seconds: Option<f64>,
@@ -70,6 +75,47 @@ fn describe(e: &Event, error: Option<&str>) -> String {
         Event::Done => "done: target grasped and lifted".into(),
         Event::Failed => format!("failed: {}", error.unwrap_or("unknown")),
     }
+}
+
+/// What a replay needs to build the same executor: its options, one `key=value` each.
+pub fn journal_header(o: &ExecutorOptions, side: u32) -> Vec<(&'static str, String)> {
+    vec![
+        ("mode", o.mode.name().into()),
+        ("rate", format!("{:?}", o.rate)),
+        ("drift_threshold", format!("{:?}", o.drift_threshold)),
+        ("stale_after", format!("{:?}", o.stale_after)),
+        ("joints_stale_after", format!("{:?}", o.joints_stale_after)),
+        ("resume_tolerance", format!("{:?}", o.resume_tolerance)),
+        ("invalid_hold", format!("{:?}", o.invalid_hold)),
+        ("settle", format!("{:?}", o.settle)),
+        ("request_every", format!("{:?}", o.request_every)),
+        ("max_replans", o.max_replans.to_string()),
+        ("side", side.to_string()),
+    ]
+}
+
+/// The options and the arm a journal's header gives (the worker scripted by the journal).
+pub fn options_from_journal(r: &crate::journal::Recorded) -> Result<(ExecutorOptions, u32), String> {
+    let get = |k: &str| r.get(k).ok_or_else(|| format!("the journal's header has no {k}"));
+    let num = |k: &str| -> Result<f64, String> {
+        get(k)?.parse::<f64>().map_err(|_| format!("the journal's header: {k} is not a number"))
+    };
+    let mode = Mode::parse(get("mode")?).ok_or("the journal's header: an unknown mode")?;
+    let options = ExecutorOptions {
+        mode,
+        rate: num("rate")?,
+        drift_threshold: num("drift_threshold")?,
+        stale_after: num("stale_after")?,
+        joints_stale_after: num("joints_stale_after")?,
+        resume_tolerance: num("resume_tolerance")?,
+        invalid_hold: num("invalid_hold")?,
+        settle: num("settle")?,
+        request_every: num("request_every")?,
+        max_replans: num("max_replans")? as u32,
+        inline_worker: true,
+        scripted_worker: true,
+    };
+    Ok((options, num("side")? as u32))
 }
 
 /// The options the arguments give.
@@ -115,19 +161,35 @@ impl Ports {
     }
 
     /// Hands the executor every sample that arrived since the last cycle, the arm's joints
-    /// first; what it rejects or decides goes to the log.
-    fn receive(&self, executor: &mut Executor, now: f64, log: &Log) -> Result<(), String> {
+    /// first (and to the journal, in that order); what it rejects or decides goes to the
+    /// log.
+    fn receive(
+        &self,
+        executor: &mut Executor,
+        now: f64,
+        log: &Log,
+        journal: &mut Option<Journal>,
+    ) -> Result<(), String> {
         while let Some(s) = self.joints.receive().map_err(ipc_error)? {
+            if let Some(j) = journal.as_mut() {
+                j.message(&*s);
+            }
             if let Err(e) = executor.on_joint_state(now, &s) {
                 log.send(Line::Rejected(e));
             }
         }
         while let Some(s) = self.tags.receive().map_err(ipc_error)? {
+            if let Some(j) = journal.as_mut() {
+                j.message(&*s);
+            }
             if let Err(e) = executor.on_tags(now, &s) {
                 log.send(Line::Rejected(e));
             }
         }
         while let Some(s) = self.plans.receive().map_err(ipc_error)? {
+            if let Some(j) = journal.as_mut() {
+                j.message(&*s);
+            }
             match executor.on_plan(now, &s) {
                 Ok(Some(e)) => log.event(e, executor),
                 Ok(None) => {}
@@ -229,8 +291,22 @@ pub fn run_observed(args: &Args, mut observe: impl FnMut(Stage)) -> Result<bool,
     let node = process::node()?;
     let ports = Ports::open(&node, &Services::with_prefix(&args.prefix))?;
     let (log, printer) = Log::start();
-    let result = control_loop(args, &node, &ports, &mut executor, &log, &mut observe);
+    let mut journal = match &args.journal {
+        Some(path) => Some(
+            Journal::create(path, &journal_header(executor.options(), side))
+                .map_err(|e| format!("{}: {e}", path.display()))?,
+        ),
+        None => None,
+    };
+    let result = control_loop(args, &node, &ports, &mut executor, &log, &mut journal, &mut observe);
     observe(Stage::Leaving);
+    if let (Some(j), Some(path)) = (journal, &args.journal) {
+        match j.finish() {
+            Ok(0) => {}
+            Ok(lost) => eprintln!("phim-executor: {lost} journal records lost (its writer fell behind)"),
+            Err(e) => eprintln!("phim-executor: the journal {}: {e}", path.display()),
+        }
+    }
     if log.dropped.get() > 0 {
         eprintln!("phim-executor: {} log lines dropped (the log thread fell behind)", log.dropped.get());
     }
@@ -246,6 +322,7 @@ fn control_loop(
     ports: &Ports,
     executor: &mut Executor,
     log: &Log,
+    journal: &mut Option<Journal>,
     observe: &mut impl FnMut(Stage),
 ) -> Result<bool, String> {
     let mut pacer = Pacer::new(args.rate * args.time_scale, std::time::Duration::from_micros(args.spin_us));
@@ -255,8 +332,19 @@ fn control_loop(
     let mut finished_at = None;
     loop {
         let now = pacer.now() * args.time_scale;
-        ports.receive(executor, now, log)?;
+        if let Some(j) = journal.as_mut() {
+            j.cycle(now);
+        }
+        ports.receive(executor, now, log, journal)?;
+        let results = executor.worker_results();
         let out = executor.cycle(now);
+        if let Some(j) = journal.as_mut() {
+            if executor.worker_results() != results {
+                j.worker_result();
+            }
+            out.command.inspect(|c| j.message(c));
+            out.replan.inspect(|r| j.message(r));
+        }
         let sent = ports.send(&out, cycle.is_multiple_of(status_every))?;
         for &e in out.events.iter() {
             log.event(e, executor);

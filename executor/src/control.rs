@@ -62,6 +62,8 @@ pub struct Executor {
     phase: Phase,
     worker: Worker,
     worker_busy: bool,
+    /// Results taken from the worker so far (a journal notes the cycles they come in).
+    worker_results: u64,
     plan: Box<Plan>,
     plan_id: Option<u64>,
     actions: Vec<Vec<Segment>>,
@@ -117,7 +119,9 @@ impl Executor {
         let JointLimits { limits, position_min, position_max } = policy.otg_limits();
         let chain = policy.chain.clone();
         let home = policy.home(scene.pusher.tip[1]);
-        let worker = if options.inline_worker {
+        let worker = if options.scripted_worker {
+            Worker::scripted(policy)
+        } else if options.inline_worker {
             Worker::inline(policy)
         } else {
             Worker::spawn(policy).map_err(|e| ExecutorError::Thread(e.to_string()))?
@@ -136,6 +140,7 @@ impl Executor {
             phase: Phase::Start,
             worker,
             worker_busy: false,
+            worker_results: 0,
             plan: Box::new(Plan::empty(0, 0)),
             plan_id: None,
             actions: Vec::new(),
@@ -164,6 +169,16 @@ impl Executor {
             chain,
             error: None,
         })
+    }
+
+    /// Results taken from the motion worker so far.
+    pub fn worker_results(&self) -> u64 {
+        self.worker_results
+    }
+
+    /// A replay: whether the scripted worker hands its result over in the next cycle.
+    pub fn release_worker(&mut self, now: bool) {
+        self.worker.release(now);
     }
 
     pub fn options(&self) -> &ExecutorOptions {
@@ -437,6 +452,7 @@ impl Executor {
     fn exchange_with_worker(&mut self) -> Option<Event> {
         let mut event = None;
         if let Some(p) = self.worker.poll() {
+            self.worker_results += 1;
             self.worker_busy = false;
             event = self.on_prepared(p);
         }

@@ -14,6 +14,7 @@ pub mod cli;
 pub mod control;
 pub mod events;
 pub mod hold;
+pub mod journal;
 pub mod options;
 pub mod pacing;
 pub mod phase;

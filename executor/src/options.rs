@@ -57,6 +57,9 @@ pub struct ExecutorOptions {
     /// inputs give the same run, cycle for cycle (trials on the twin's clock). Off for a
     /// real-time loop, which must never wait for IK.
     pub inline_worker: bool,
+    /// A replay's worker ([`crate::worker::Worker::scripted`]): inline, its results taken
+    /// in the cycles the journal says. Overrides `inline_worker`.
+    pub scripted_worker: bool,
 }
 
 impl Default for ExecutorOptions {
@@ -73,6 +76,7 @@ impl Default for ExecutorOptions {
             request_every: 1.0,
             max_replans: 8,
             inline_worker: false,
+            scripted_worker: false,
         }
     }
 }

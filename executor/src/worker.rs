@@ -64,8 +64,23 @@ fn prepare(policy: &Policy, job: &Job) -> Prepared {
 /// machine's load, so a seed gives the same run; the cycle that prepares takes
 /// milliseconds and allocates).
 pub enum Worker {
-    Thread { jobs: SyncSender<Job>, results: Receiver<Prepared>, discards: SyncSender<Discard> },
-    Inline { policy: Box<Policy>, ready: Option<Prepared> },
+    Thread {
+        jobs: SyncSender<Job>,
+        results: Receiver<Prepared>,
+        discards: SyncSender<Discard>,
+    },
+    Inline {
+        policy: Box<Policy>,
+        ready: Option<Prepared>,
+    },
+    /// A replay's: prepared inline, handed over only in the cycles a journal says the live
+    /// worker's result was taken ([`Worker::release`]), so the replay takes each motion in
+    /// the cycle the run did.
+    Scripted {
+        policy: Box<Policy>,
+        ready: Option<Prepared>,
+        release: bool,
+    },
 }
 
 /// Something the loop lets go of, freed off the loop's thread.
@@ -103,6 +118,18 @@ impl Worker {
         Worker::Inline { policy: Box::new(policy), ready: None }
     }
 
+    /// Prepares on the caller's thread, hands over when released.
+    pub fn scripted(policy: Policy) -> Worker {
+        Worker::Scripted { policy: Box::new(policy), ready: None, release: false }
+    }
+
+    /// A scripted worker hands its result over at the next poll (when `now`), or not.
+    pub fn release(&mut self, now: bool) {
+        if let Worker::Scripted { release, .. } = self {
+            *release = now;
+        }
+    }
+
     /// Hands a job over; false when the worker is still busy with the last one.
     pub fn submit(&mut self, job: Job) -> bool {
         match self {
@@ -110,7 +137,7 @@ impl Worker {
                 Ok(()) => true,
                 Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => false,
             },
-            Worker::Inline { policy, ready } => {
+            Worker::Inline { policy, ready } | Worker::Scripted { policy, ready, .. } => {
                 if ready.is_some() {
                     return false;
                 }
@@ -136,6 +163,13 @@ impl Worker {
                 Err(TryRecvError::Empty) | Err(TryRecvError::Disconnected) => None,
             },
             Worker::Inline { ready, .. } => ready.take(),
+            Worker::Scripted { ready, release, .. } => {
+                if *release {
+                    ready.take()
+                } else {
+                    None
+                }
+            }
         }
     }
 }

@@ -9,6 +9,7 @@ mod otg_cmd;
 mod ph_cmd;
 mod plan_cmd;
 mod push_cmd;
+mod replay_cmd;
 mod roles;
 mod run;
 mod scene_cmd;
@@ -69,6 +70,10 @@ enum Command {
     /// baxter`, a real Baxter over ROS 1 instead of the twin. Every process reads the
     /// config given with `phim --config FILE run`.
     Run(run::RunArgs),
+    /// A recording of `phim run --record DIR` run again: its plans made again from the
+    /// frames they came from, the executor fed its journaled inputs cycle by cycle; every
+    /// plan and command compared bit for bit (`--check`: exit 1 at the first difference).
+    Replay(replay_cmd::ReplayArgs),
     /// Plans executed by the executor in the twin, in one process on the twin's clock,
     /// closed and open loop: retrieved, replans, drift per action; deterministic.
     Trial(trial_cmd::TrialArgs),
@@ -118,6 +123,7 @@ fn main() -> ExitCode {
             Command::Otg(args) => otg_cmd::run(args, &config).map(|()| true),
             Command::Run(args) => run::run(args, &config),
             Command::Trial(args) => trial_cmd::run(args, &config),
+            Command::Replay(args) => replay_cmd::run(args),
         }
     };
     match run() {

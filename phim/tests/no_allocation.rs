@@ -178,6 +178,7 @@ fn the_executor_process_loop_allocates_only_what_iceoryx2_loans_for_each_sample(
     let ready = ready.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
     let prefix = format!("phim-test-process-loop-{}", std::process::id());
     let peers = Peers::start(&prefix, &scene, &ready);
+    let journal = std::env::temp_dir().join(format!("{prefix}.journal"));
     let args = executor::cli::Args {
         prefix: prefix.clone(),
         scene: Some(scene.into()),
@@ -187,6 +188,8 @@ fn the_executor_process_loop_allocates_only_what_iceoryx2_loans_for_each_sample(
         drift_threshold: 0.02,
         // 0.1 s of real time, as `phim run` gives it.
         joints_stale_after: 0.1 * SCALE,
+        // Journaled, as `phim run --record` has it: the journal allocates nothing either.
+        journal: Some(journal.clone()),
         max_seconds: Some(200.0),
         spin_us: 0,
         time_scale: SCALE,
@@ -216,4 +219,8 @@ fn the_executor_process_loop_allocates_only_what_iceoryx2_loans_for_each_sample(
     assert!(sent >= cycles as usize, "a command at least per cycle: {sent} samples");
     assert_eq!(counts(), (sent, sent), "(allocations, frees) in {cycles} cycles, {sent} samples sent");
     assert_eq!(process::services_under(&prefix).unwrap(), Vec::<String>::new(), "services left behind");
+    // The journal was written, every cycle of it.
+    let journaled = executor::journal::read(&std::fs::read(&journal).unwrap()).unwrap();
+    assert!(journaled.cycles.len() as u64 >= cycles, "{} cycles journaled", journaled.cycles.len());
+    let _ = std::fs::remove_file(&journal);
 }

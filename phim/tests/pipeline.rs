@@ -143,6 +143,110 @@ fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
     let executed: Vec<&str> = svg.split("class=\"executed\"").collect();
     assert!(executed.len() > 1, "the tool's path among the objects is drawn");
     assert!(svg.contains("drift after each action: plan") && svg.contains("target retrieved"), "{svg}");
+    replay_reproduces_the_run_and_names_what_was_altered(&dir, &plans);
+}
+
+fn replay(dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_phim")).args(["replay", "--check"]).arg(dir).current_dir(root()).output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A copy of a recording, to alter.
+fn copy_of(dir: &Path, name: &str) -> Recording {
+    let copy = Recording(dir.with_extension(name));
+    let _ = std::fs::remove_dir_all(&copy.0);
+    std::fs::create_dir_all(&copy.0).unwrap();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), copy.0.join(e.file_name())).unwrap();
+        }
+    }
+    copy
+}
+
+/// The byte offset of the first joint-state record of the journal, and its cycle.
+fn first_joint_state(journal: &[u8]) -> (usize, usize) {
+    use executor::journal::Raw;
+    let mut at = 16 + u32::from_le_bytes(journal[12..16].try_into().unwrap()) as usize;
+    let mut cycle = 0;
+    loop {
+        let size = match journal[at] {
+            b'C' => 8,
+            b'J' => return (at, cycle - 1),
+            b'T' => TagPoses::SIZE,
+            b'P' => shm_types::Plan::SIZE,
+            b'W' => 0,
+            b'O' => shm_types::JointCommand::SIZE,
+            b'R' => shm_types::ReplanRequest::SIZE,
+            other => panic!("record {other}"),
+        };
+        cycle += (journal[at] == b'C') as usize;
+        at += 1 + size;
+    }
+}
+
+fn replay_reproduces_the_run_and_names_what_was_altered(dir: &Path, plans: &serde_json::Value) {
+    let o = replay(dir);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("replayed: identical, bit for bit"), "{}", stdout(&o));
+    // The arm measured 0.01 rad off in the first joint state the executor took: its first
+    // command (the measured pose) differs in that very cycle.
+    let altered = copy_of(dir, "joints");
+    let path = altered.join("executor.journal");
+    let mut journal = std::fs::read(&path).unwrap();
+    let (at, cycle) = first_joint_state(&journal);
+    let position = at + 1 + 24;
+    let q = f64::from_le_bytes(journal[position..position + 8].try_into().unwrap()) + 0.01;
+    journal[position..position + 8].copy_from_slice(&q.to_le_bytes());
+    std::fs::write(&path, &journal).unwrap();
+    let o = replay(&altered);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains(&format!("cycle {cycle} (t = ")), "cycle {cycle}: {}", stdout(&o));
+    // The target 5 cm off in the frame the first plan was made from.
+    let altered = copy_of(dir, "frame");
+    let seq = plans[0]["perception_seq"].as_u64().unwrap();
+    let tags = std::fs::read_to_string(altered.join("tags.log")).unwrap();
+    let moved: Vec<String> = tags
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(' ').collect();
+            if f.len() == 9 && f[0] == seq.to_string() && f[3] == "0" {
+                let x: f64 = f[4].parse().unwrap();
+                [&f[..4], &[(x - 0.05).to_string().as_str()], &f[5..]].concat().join(" ")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert_ne!(moved.join("\n"), tags.trim_end(), "the frame was altered");
+    std::fs::write(altered.join("tags.log"), moved.join("\n") + "\n").unwrap();
+    let o = replay(&altered);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains(&format!("(from frame {seq}) differs")), "{}", stdout(&o));
+    // An old recording, a damaged journal, no recording at all: clear errors.
+    let old = copy_of(dir, "old");
+    let meta = std::fs::read_to_string(old.join("recording.json")).unwrap().replace("\"format\": 1", "\"format\": 99");
+    std::fs::write(old.join("recording.json"), meta).unwrap();
+    let o = replay(&old);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("recording format 99; this phim replays format 1"), "{}", stderr(&o));
+    let cut = copy_of(dir, "cut");
+    let journal = std::fs::read(cut.join("executor.journal")).unwrap();
+    std::fs::write(cut.join("executor.journal"), &journal[..journal.len() - 5]).unwrap();
+    let o = replay(&cut);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("executor.journal: damaged at byte") && stderr(&o).contains("cut short"),
+        "{}",
+        stderr(&o)
+    );
+    let o = replay(&dir.join("nothing-here"));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("recording.json"), "{}", stderr(&o));
 }
 
 #[test]

@@ -63,7 +63,10 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     let planner = [scene(), pair("--method", args.method.clone()), seed()].concat();
     // Joint states older than 0.1 s of real time hold the arm, whatever the time scale.
     let stale = pair("--joints-stale-after", format!("{}", 0.1 * args.time_scale));
-    let executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale(), stale].concat();
+    let mut executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale(), stale].concat();
+    if let Some(dir) = &args.record {
+        executor.extend(pair("--journal", dir.join("executor.journal").display().to_string()));
+    }
     if baxter {
         // The arm comes with the config (pusher.side), as it does to every process.
         let mut bridge = rate().to_vec();

@@ -208,6 +208,16 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         None => std::env::temp_dir().join(format!("{prefix}.config.toml")),
     };
     std::fs::write(&config_path, config.to_toml())?;
+    if let Some(dir) = &args.record {
+        // What `phim replay` needs besides the streams: the scene, and how the run was made.
+        let name = scene_path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or("scene.toml".into());
+        std::fs::copy(&scene_path, dir.join(&name)).map_err(|e| Failure(format!("{}: {e}", scene_path.display())))?;
+        let recording = json!({
+            "format": crate::replay_cmd::FORMAT, "scene": name, "method": args.method, "seed": args.seed,
+            "mode": args.mode, "robot": args.robot, "rate": args.rate, "phim": env!("CARGO_PKG_VERSION"),
+        });
+        std::fs::write(dir.join("recording.json"), serde_json::to_string_pretty(&recording)?)?;
+    }
     let _remove_config = args.record.is_none().then(|| RemoveOnDrop(config_path.clone()));
     let shared = Shared { prefix: &prefix, config: &config_path, scene: &scene_path, joints: ready.as_slice() };
     let arguments = launch::arguments(args, &shared)?;
