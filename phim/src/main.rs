@@ -16,6 +16,7 @@ mod scene_cmd;
 mod scene_set;
 mod svg;
 mod trial_cmd;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

@@ -252,11 +252,50 @@ fn replay_reproduces_the_run_and_names_what_was_altered(dir: &Path, plans: &serd
 #[test]
 fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     let _pipeline = one_at_a_time();
-    let (o, summary, dir) = phim_run("open", &["--mode", "open-loop"]);
+    let view = std::env::temp_dir().join(format!("{}.mcap", prefix("open")));
+    let v = view.display().to_string();
+    let (o, summary, dir) = phim_run("open", &["--mode", "open-loop", "--view-file", &v]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
     assert_eq!(summary["replans"], 0, "{summary}");
     assert_within_limits(&dir, 100.0);
+    view_file_opens_with_the_mcap_reader_and_holds_the_run(&view);
+    let _ = std::fs::remove_file(&view);
+}
+
+/// The view file, read with the `mcap` Python package (Foxglove's own reader; `.ci/run`
+/// installs it): every topic there, scene updates of the shelf, the objects (as many as
+/// the scene has), the plan and the arm (a line from the base through its 7 joints to the
+/// tool), and the executor's status to the end.
+fn view_file_opens_with_the_mcap_reader_and_holds_the_run(view: &Path) {
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+topics, last = {}, {}
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, message in make_reader(f).iter_messages():
+        d = json.loads(message.data)
+        topics.setdefault(channel.topic, [schema.name, 0])[1] += 1
+        last[channel.topic] = d
+print(json.dumps({"topics": topics, "last": last}))
+"#;
+    let o = Command::new("python3").arg("-c").arg(script).arg(view).output().unwrap();
+    assert!(o.status.success(), "python3 with the mcap package (pip install mcap): {}", stderr(&o));
+    let read: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let topics = &read["topics"];
+    for topic in ["/shelf", "/objects/perceived", "/objects/truth", "/plan", "/arm/commanded", "/arm/measured"] {
+        assert_eq!(topics[topic][0], "foxglove.SceneUpdate", "{topic}: {topics}");
+        assert!(topics[topic][1].as_u64().unwrap() >= 1, "{topic}: {topics}");
+    }
+    assert!(topics["/arm/commanded"][1].as_u64().unwrap() > 100, "{topics}");
+    let last = &read["last"];
+    let walls = last["/shelf"]["entities"][0]["cubes"].as_array().unwrap().len();
+    assert!(walls >= 4, "the table and the walls: {walls}");
+    let objects = last["/objects/perceived"]["entities"][0]["cylinders"].as_array().unwrap().len();
+    assert_eq!(objects, 8, "S2's target and 7 obstacles");
+    assert_eq!(last["/arm/commanded"]["entities"][0]["lines"][0]["points"].as_array().unwrap().len(), 9);
+    assert!(!last["/plan"]["entities"][0]["lines"].as_array().unwrap().is_empty(), "the plan's sweeps");
+    assert_eq!(last["/executor/status"]["state"], "done", "{}", last["/executor/status"]);
 }
 
 #[test]

@@ -17,6 +17,7 @@
 mod launch;
 mod picture;
 mod record;
+mod sinks;
 mod watch;
 
 use crate::Failure;
@@ -26,7 +27,7 @@ use record::Record;
 use serde_json::json;
 use shm_types::process::{self, ipc_error};
 use shm_types::services::Services;
-use shm_types::{ExecutorStatus, JointCommand, Plan, TagPoses};
+use shm_types::{ExecutorStatus, JointCommand, JointState, Plan, TagPoses};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use watch::{Ending, Watch};
@@ -79,6 +80,10 @@ pub struct RunArgs {
     /// processes' logs and a picture of the run (run.svg) into this directory.
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
+    /// Write the run as an MCAP file a viewer opens (Foxglove: the 3-D panel shows the
+    /// shelf, the objects perceived and true, the plans, the arm; a plot the status).
+    #[arg(long, value_name = "FILE")]
+    pub view_file: Option<PathBuf>,
     /// No progress bar: one plain line per event (for logs and CI).
     #[arg(long)]
     pub headless: bool,
@@ -120,6 +125,7 @@ struct Streams {
     tags: process::Subscriber<TagPoses>,
     truth: process::Subscriber<TagPoses>,
     command: process::Subscriber<JointCommand>,
+    joints: process::Subscriber<JointState>,
 }
 
 impl Streams {
@@ -130,6 +136,7 @@ impl Streams {
             tags: process::subscriber(node, &services.tag_poses)?,
             truth: process::subscriber(node, &services.ground_truth)?,
             command: process::subscriber(node, &services.joint_command)?,
+            joints: process::subscriber(node, &services.joint_state)?,
         })
     }
 }
@@ -195,8 +202,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     // Without a terminal the bar is hidden, and so would be what it prints: plain lines then.
     let say = Say { plain: args.headless || bar.is_hidden(), bar: bar.clone() };
     let chain = robot::baxter::arm(motion::policy::side_of(config), robot::baxter::ELECTRIC_GRIPPER)?;
-    let picture = picture::RunPicture::new(&scene, chain);
-    let mut record = args.record.as_deref().map(|d| Record::create(d, picture)).transpose()?;
+    let picture = picture::RunPicture::new(&scene, chain.clone());
+    let record = args.record.as_deref().map(|d| Record::create(d, picture)).transpose()?;
     let logs = args.record.as_ref().map(|d| d.join("logs"));
     if let Some(l) = &logs {
         std::fs::create_dir_all(l)?;
@@ -241,8 +248,18 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     bar.enable_steady_tick(Duration::from_millis(120));
 
     let started = Instant::now();
+    let epoch_ns =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
+    let view = match &args.view_file {
+        Some(path) => Some(
+            crate::view::View::create(path, &scene, config, chain, epoch_ns)
+                .map_err(|e| Failure(format!("{}: {e}", path.display())))?,
+        ),
+        None => None,
+    };
+    let mut sinks = sinks::Sinks::new(record, view, epoch_ns, started, args.time_scale);
     let mut watch = Watch::default();
-    let ending = watch_until_the_end(args, &node, &streams, &mut children, &mut watch, &mut record, &say, started)?;
+    let ending = watch_until_the_end(args, &node, &streams, &mut children, &mut watch, &mut sinks, &say, started)?;
     // Let the last ground truth in before the twin stops.
     std::thread::sleep(Duration::from_millis(50));
     while let Ok(Some(t)) = streams.truth.receive() {
@@ -258,7 +275,13 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64() * args.time_scale;
     let lift = (!baxter).then_some(watch.lift);
-    report(args, &scene.name, &prefix, &watch, &ending, seconds, lift, record, &say)
+    if let (Some(view), Some(path)) = (sinks.view.take(), &args.view_file) {
+        let counts = view.counts();
+        view.finish().map_err(|e| Failure(format!("{}: {e}", path.display())))?;
+        let topics = crate::view::TOPICS.iter().zip(counts).map(|(t, n)| format!("{t} {n}")).collect::<Vec<_>>();
+        say.line(format!("view written to {} ({}); open it in Foxglove", path.display(), topics.join(", ")));
+    }
+    report(args, &scene.name, &prefix, &watch, &ending, seconds, lift, sinks.record.take(), &say)
 }
 
 /// The last line, `summary.json` and the run's result: retrieved or not, or an error
@@ -310,7 +333,7 @@ fn watch_until_the_end(
     streams: &Streams,
     children: &mut Children,
     watch: &mut Watch,
-    record: &mut Option<Record>,
+    sinks: &mut sinks::Sinks,
     say: &Say,
     started: Instant,
 ) -> Result<Ending, Failure> {
@@ -323,22 +346,24 @@ fn watch_until_the_end(
         while let Some(p) = streams.plan.receive().map_err(ipc_error)? {
             if p.validate().is_ok() {
                 say.line(watch.on_plan(&p));
-                if let Some(r) = record.as_mut() {
-                    r.plan(&p);
-                }
+                sinks.plan(&p)?;
             }
         }
         while let Some(t) = streams.tags.receive().map_err(ipc_error)? {
-            record.as_mut().map(|r| r.frame(&t)).transpose()?;
+            sinks.frame(&t)?;
         }
         while let Some(t) = streams.truth.receive().map_err(ipc_error)? {
             watch.on_truth(&t);
+            sinks.truth(&t)?;
         }
         while let Some(c) = streams.command.receive().map_err(ipc_error)? {
-            record.as_mut().map(|r| r.command(&c)).transpose()?;
+            sinks.command(&c)?;
+        }
+        while let Some(j) = streams.joints.receive().map_err(ipc_error)? {
+            sinks.joints(&j)?;
         }
         while let Some(s) = streams.status.receive().map_err(ipc_error)? {
-            record.as_mut().map(|r| r.status(&s)).transpose()?;
+            sinks.status(&s)?;
             let (lines, message) = watch.on_status(&s);
             lines.into_iter().for_each(|l| say.line(l));
             say.bar.set_message(message);
