@@ -39,6 +39,10 @@ pub struct PlanArgs {
     /// Draw the plan into this SVG file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
+    /// Write the plan as an MCAP file for Foxglove's 3-D panel: the shelf, the objects,
+    /// the sweeps, and the objects after each action a second apart.
+    #[arg(long, value_name = "FILE")]
+    pub view_file: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -69,6 +73,28 @@ impl Method {
     }
 }
 
+/// The plan as a view: the scene at time 0 with every sweep, then the objects where the
+/// planner's simulation left them after each action, one second apart.
+fn write_view(
+    path: &std::path::Path,
+    scene: &world::Scene,
+    config: &Config,
+    plan: &planner::plan::Plan,
+) -> Result<(), Failure> {
+    let side = motion::policy::side_of(config);
+    let chain = robot::baxter::arm(side, robot::baxter::ELECTRIC_GRIPPER)?;
+    let mut view = crate::view::View::create(path, scene, config, chain, 0)?;
+    view.frame(&perception_bridge::tags_of(scene, 1, 0), false, 0)?;
+    view.plan(&planner_node::node::to_wire(plan, 1, 1), 0)?;
+    for (k, a) in plan.actions.iter().enumerate() {
+        let ns = (k as u64 + 1) * 1_000_000_000;
+        let objects =
+            a.objects.iter().map(|o| (o.id, o.id == scene.target.id, [o.position[0], o.position[1], o.z], o.yaw));
+        view.frame(&shm_types::TagPoses::of_objects(k as u64 + 2, ns, objects), false, ns)?;
+    }
+    Ok(view.finish()?)
+}
+
 /// Ok(true) when a plan was found.
 pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
     let mut config = config.clone();
@@ -94,6 +120,10 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
     }
     if let Some(path) = &args.svg {
         crate::write_file(path, &crate::svg::plan_picture(&scene, &config, &plan))?;
+    }
+    if let Some(path) = &args.view_file {
+        write_view(path, &scene, &config, &plan).map_err(|e| Failure(format!("{}: {}", path.display(), e.0)))?;
+        eprintln!("wrote {}", path.display());
     }
     if args.json {
         println!("{json}");

@@ -591,3 +591,35 @@ fn nasty_numbers_in_any_numeric_option_exit_cleanly_with_a_message() {
         }
     }
 }
+
+/// `phim plan --view-file`: read with Foxglove's mcap package, the scene at 0 s, the plan
+/// with a sweep per action, and the objects after each action a second apart.
+#[test]
+fn plan_view_file_holds_the_scene_the_sweeps_and_each_actions_outcome() {
+    let view = std::env::temp_dir().join(format!("phim-plan-view-{}.mcap", std::process::id()));
+    let o = phim(&["plan", "scenes/paper/S2.txt", "--json", "--view-file", view.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let actions = plan["actions"].as_array().unwrap().len();
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+out = []
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, message in make_reader(f).iter_messages():
+        out.append([channel.topic, message.log_time, json.loads(message.data)])
+print(json.dumps(out))
+"#;
+    let read = Command::new("python3").arg("-c").arg(script).arg(&view).output().unwrap();
+    assert!(read.status.success(), "python3 with the mcap package: {}", stderr(&read));
+    let messages: Vec<serde_json::Value> = serde_json::from_slice(&read.stdout).unwrap();
+    let on = |topic: &str| messages.iter().filter(|m| m[0] == topic).collect::<Vec<_>>();
+    let frames = on("/objects/perceived");
+    assert_eq!(frames.len(), actions + 1, "the start and each action");
+    let times: Vec<u64> = frames.iter().map(|m| m[1].as_u64().unwrap()).collect();
+    assert_eq!(times, (0..=actions as u64).map(|k| k * 1_000_000_000).collect::<Vec<_>>());
+    let sweeps = on("/plan")[0][2]["entities"][0]["lines"].as_array().unwrap().len();
+    assert_eq!(sweeps, actions);
+    assert_eq!(on("/shelf").len(), 1);
+    let _ = std::fs::remove_file(&view);
+}
