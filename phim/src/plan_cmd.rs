@@ -83,7 +83,8 @@ fn write_view(
 ) -> Result<(), Failure> {
     let side = motion::policy::side_of(config);
     let chain = robot::baxter::arm(side, robot::baxter::ELECTRIC_GRIPPER)?;
-    let mut view = crate::view::View::create(path, scene, config, chain, 0)?;
+    let to = crate::view::Outputs { file: Some(path), live: None };
+    let mut view = crate::view::View::create(to, scene, config, chain, 0)?;
     view.frame(&perception_bridge::tags_of(scene, 1, 0), false, 0)?;
     view.plan(&planner_node::node::to_wire(plan, 1, 1), 0)?;
     for (k, a) in plan.actions.iter().enumerate() {

@@ -586,3 +586,67 @@ fn bad_messages_are_rejected_counted_and_hold_the_arm() {
     // The pipeline carries on once good frames flow again.
     assert_eq!(p.executor_exit(Duration::from_secs(60)), Some(0));
 }
+
+/// `phim run --view 0`: a Foxglove WebSocket client (Python's `websockets`, speaking
+/// `foxglove.websocket.v1`) connects while the run goes on, is told the channels,
+/// subscribes to all, and receives the shelf (latched) and the streams as they come.
+#[test]
+fn a_viewer_connected_to_the_live_view_receives_the_run() {
+    use std::io::BufRead;
+    let _pipeline = one_at_a_time();
+    let p = prefix("live");
+    let mut run = Command::new(env!("CARGO_BIN_EXE_phim"))
+        .args(["run", "--headless", "--prefix", &p, "--max-seconds", "60", "--view", "0"])
+        .args(["--scene", "phim/tests/data/clear.toml"])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(run.stderr.take().unwrap()).lines();
+    let url = loop {
+        let line = lines.next().expect("phim run said where the live view is").unwrap();
+        if let Some(rest) = line.split("live view on ").nth(1) {
+            break rest.split(':').take(3).collect::<Vec<_>>().join(":");
+        }
+    };
+    let rest = std::thread::spawn(move || lines.map_while(Result::ok).collect::<Vec<_>>().join("\n"));
+    let client = r#"
+import asyncio, json, sys, websockets
+async def main(url):
+    counts = {}
+    async with websockets.connect(url, subprotocols=["foxglove.websocket.v1"]) as ws:
+        info = json.loads(await ws.recv())
+        advertised = json.loads(await ws.recv())
+        topics = {c["id"]: c["topic"] for c in advertised["channels"]}
+        subs = {k: topics[c] for k, c in enumerate(topics)}
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": k, "channelId": c} for k, c in enumerate(topics)]}))
+        loop = asyncio.get_running_loop()
+        end = loop.time() + 3
+        while loop.time() < end:
+            try:
+                m = await asyncio.wait_for(ws.recv(), 0.5)
+            except asyncio.TimeoutError:
+                continue
+            if isinstance(m, bytes) and m[0] == 1:
+                json.loads(m[13:])
+                topic = subs[int.from_bytes(m[1:5], "little")]
+                counts[topic] = counts.get(topic, 0) + 1
+        print(json.dumps({"protocol": ws.subprotocol, "server": info["op"] + ":" + info["name"], "counts": counts}))
+asyncio.run(main(sys.argv[1]))
+"#;
+    let o = Command::new("python3").arg("-c").arg(client).arg(&url).output().unwrap();
+    assert!(o.status.success(), "python3 with websockets (pip install websockets): {}", stderr(&o));
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let status = run.wait().unwrap();
+    let log = rest.join().unwrap();
+    assert!(status.success(), "{log}");
+    assert_eq!(got["protocol"], "foxglove.websocket.v1", "{got}");
+    assert_eq!(got["server"], "serverInfo:phim", "{got}");
+    let counts = &got["counts"];
+    assert_eq!(counts["/shelf"], 1, "the shelf, latched: {got}");
+    for topic in ["/objects/perceived", "/objects/truth", "/arm/commanded", "/arm/measured", "/executor/status"] {
+        assert!(counts[topic].as_u64().unwrap_or(0) >= 10, "{topic}: {got}");
+    }
+    assert_eq!(process::services_under(&p).unwrap(), Vec::<String>::new(), "services left behind");
+}

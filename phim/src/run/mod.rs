@@ -84,6 +84,10 @@ pub struct RunArgs {
     /// shelf, the objects perceived and true, the plans, the arm; a plot the status).
     #[arg(long, value_name = "FILE")]
     pub view_file: Option<PathBuf>,
+    /// Serve the run live to Foxglove (its WebSocket protocol) on this port (default
+    /// 8765, Foxglove's; 0: any free one, printed).
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "8765")]
+    pub view: Option<u16>,
     /// No progress bar: one plain line per event (for logs and CI).
     #[arg(long)]
     pub headless: bool,
@@ -250,12 +254,23 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let started = Instant::now();
     let epoch_ns =
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
-    let view = match &args.view_file {
-        Some(path) => Some(
-            crate::view::View::create(path, &scene, config, chain, epoch_ns)
-                .map_err(|e| Failure(format!("{}: {e}", path.display())))?,
-        ),
-        None => None,
+    let view = if args.view_file.is_some() || args.view.is_some() {
+        let to = crate::view::Outputs { file: args.view_file.as_deref(), live: args.view };
+        let what = args
+            .view_file
+            .as_ref()
+            .map_or_else(|| format!("the live view on port {:?}", args.view), |p| p.display().to_string());
+        let view = crate::view::View::create(to, &scene, config, chain, epoch_ns)
+            .map_err(|e| Failure(format!("{what}: {e}")))?;
+        if let Some(live) = &view.live {
+            say.line(format!(
+                "live view on ws://localhost:{}: in Foxglove, Open connection → Foxglove WebSocket → this URL",
+                live.port
+            ));
+        }
+        Some(view)
+    } else {
+        None
     };
     let mut sinks = sinks::Sinks::new(record, view, epoch_ns, started, args.time_scale);
     let mut watch = Watch::default();

@@ -6,10 +6,14 @@
 //! JSON, the status `phim.ExecutorStatus`.
 //!
 //! Written by `phim run`'s watcher, which sees every stream anyway: nothing in the
-//! pipeline's processes changes, and a view costs the control loop nothing.
+//! pipeline's processes changes, and a view costs the control loop nothing. The same
+//! messages go to a file (`--view-file`) and live to Foxglove (`--view`, [`live`]).
 
+pub mod live;
 pub mod mcap;
+mod sha1;
 
+use live::LiveView;
 use mcap::McapWriter;
 use serde_json::{json, Value};
 use shm_types::{hold, role, state, ExecutorStatus, JointCommand, JointState, Plan, TagPoses};
@@ -82,9 +86,17 @@ impl Entity {
     }
 }
 
-/// A view file being written.
+/// Where a view goes: a file, a live server, or both.
+pub struct Outputs<'a> {
+    pub file: Option<&'a Path>,
+    /// The port to serve the live view on (0: any free one).
+    pub live: Option<u16>,
+}
+
+/// A view being written.
 pub struct View {
-    out: McapWriter<BufWriter<std::fs::File>>,
+    out: Option<McapWriter<BufWriter<std::fs::File>>>,
+    pub live: Option<LiveView>,
     scene: Scene,
     /// The shape of an object the scene does not list.
     default_shape: Shape,
@@ -97,24 +109,52 @@ pub struct View {
 impl View {
     /// A view of `scene` pushed by the arm `chain`, the shelf drawn at `ns`.
     pub fn create(
-        path: &Path,
+        to: Outputs,
         scene: &Scene,
         config: &world::Config,
         chain: robot::Chain<7>,
         ns: u64,
     ) -> std::io::Result<View> {
-        let file = std::fs::File::create(path)?;
-        let mut out = McapWriter::new(BufWriter::new(file))?;
-        // Viewers know these schemas by name; the JSON Schema only says it is an object.
-        out.schema(SCENE_SCHEMA, "foxglove.SceneUpdate", "jsonschema", r#"{"type":"object"}"#)?;
-        out.schema(STATUS_SCHEMA, "phim.ExecutorStatus", "jsonschema", &status_schema().to_string())?;
-        for (k, topic) in TOPICS.iter().enumerate() {
-            let schema = if *topic == "/executor/status" { STATUS_SCHEMA } else { SCENE_SCHEMA };
-            out.channel(k as u16 + 1, schema, topic, "json")?;
-        }
+        let schema_of = |topic: &str| {
+            if topic == "/executor/status" {
+                (STATUS_SCHEMA, "phim.ExecutorStatus", status_schema().to_string())
+            } else {
+                // Viewers know this schema by name; the JSON Schema only says it is an object.
+                (SCENE_SCHEMA, "foxglove.SceneUpdate", r#"{"type":"object"}"#.to_string())
+            }
+        };
+        let out = match to.file {
+            Some(path) => {
+                let mut out = McapWriter::new(BufWriter::new(std::fs::File::create(path)?))?;
+                for (id, topic) in [(SCENE_SCHEMA, "/shelf"), (STATUS_SCHEMA, "/executor/status")] {
+                    let (_, name, text) = schema_of(topic);
+                    out.schema(id, name, "jsonschema", &text)?;
+                }
+                for (k, topic) in TOPICS.iter().enumerate() {
+                    out.channel(k as u16 + 1, schema_of(topic).0, topic, "json")?;
+                }
+                Some(out)
+            }
+            None => None,
+        };
+        let live = match to.live {
+            Some(port) => {
+                let channels: Vec<live::Channel> = TOPICS
+                    .iter()
+                    .enumerate()
+                    .map(|(k, topic)| {
+                        let (_, schema_name, schema) = schema_of(topic);
+                        live::Channel { id: k as u16 + 1, topic, schema_name, schema }
+                    })
+                    .collect();
+                Some(LiveView::start(port, &channels)?)
+            }
+            None => None,
+        };
         let default_shape = Shape::default_cylinder(&config.objects);
         let mut v = View {
             out,
+            live,
             scene: scene.clone(),
             default_shape,
             chain,
@@ -130,7 +170,14 @@ impl View {
     fn send(&mut self, topic: usize, ns: u64, value: &Value) -> std::io::Result<()> {
         self.sequence[topic] += 1;
         self.last[topic] = Some(ns);
-        self.out.message(topic as u16 + 1, self.sequence[topic], ns, value.to_string().as_bytes())
+        let bytes = value.to_string();
+        if let Some(live) = &self.live {
+            live.send(topic as u16 + 1, ns, bytes.as_bytes());
+        }
+        match self.out.as_mut() {
+            Some(out) => out.message(topic as u16 + 1, self.sequence[topic], ns, bytes.as_bytes()),
+            None => Ok(()),
+        }
     }
 
     /// Whether `topic` is due at `ns` (at most every [`EVERY_NS`]).
@@ -255,7 +302,10 @@ impl View {
     }
 
     pub fn finish(self) -> std::io::Result<()> {
-        self.out.finish().map(|_| ())
+        match self.out {
+            Some(out) => out.finish().map(|_| ()),
+            None => Ok(()),
+        }
     }
 }
 
