@@ -293,7 +293,10 @@ print(json.dumps({"topics": topics, "last": last}))
     assert!(walls >= 4, "the table and the walls: {walls}");
     let objects = last["/objects/perceived"]["entities"][0]["cylinders"].as_array().unwrap().len();
     assert_eq!(objects, 8, "S2's target and 7 obstacles");
-    assert_eq!(last["/arm/commanded"]["entities"][0]["lines"][0]["points"].as_array().unwrap().len(), 9);
+    let arm = &last["/arm/commanded"]["entities"][0];
+    assert_eq!(arm["lines"][0]["points"].as_array().unwrap().len(), 9, "base, 7 joints, tool");
+    let parts = ["cubes", "cylinders", "spheres"].iter().map(|k| arm[k].as_array().unwrap().len()).sum::<usize>();
+    assert!(parts >= 4, "the pushing body's parts: {arm}");
     assert!(!last["/plan"]["entities"][0]["lines"].as_array().unwrap().is_empty(), "the plan's sweeps");
     assert_eq!(last["/executor/status"]["state"], "done", "{}", last["/executor/status"]);
 }

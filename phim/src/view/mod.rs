@@ -15,6 +15,7 @@ mod sha1;
 
 use live::LiveView;
 use mcap::McapWriter;
+use robot::body::{ArmBody, PartShape};
 use serde_json::{json, Value};
 use shm_types::{hold, role, state, ExecutorStatus, JointCommand, JointState, Plan, TagPoses};
 use std::io::BufWriter;
@@ -52,6 +53,7 @@ fn time(ns: u64) -> Value {
 struct Entity {
     cubes: Vec<Value>,
     cylinders: Vec<Value>,
+    spheres: Vec<Value>,
     lines: Vec<Value>,
     texts: Vec<Value>,
 }
@@ -60,7 +62,7 @@ impl Entity {
     fn update(self, id: &str, ns: u64) -> Value {
         json!({"deletions": [], "entities": [{
             "timestamp": time(ns), "frame_id": "base", "id": id, "lifetime": time(0), "frame_locked": false,
-            "metadata": [], "arrows": [], "spheres": [], "triangles": [], "models": [],
+            "metadata": [], "arrows": [], "triangles": [], "models": [], "spheres": self.spheres,
             "cubes": self.cubes, "cylinders": self.cylinders, "lines": self.lines, "texts": self.texts,
         }]})
     }
@@ -75,6 +77,24 @@ impl Entity {
             Shape::Box { size } => self.cubes.push(json!({
                 "pose": pose(x, y, table_z + size[2] / 2.0, yaw), "size": point(size[0], size[1], size[2]), "color": c,
             })),
+        }
+    }
+
+    /// A part of the arm's body at `at`.
+    fn part(&mut self, shape: &PartShape, at: &nalgebra::Isometry3<f64>, c: Value) {
+        let (t, q) = (at.translation.vector, at.rotation.into_inner());
+        let pose = json!({"position": point(t.x, t.y, t.z), "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w}});
+        match *shape {
+            PartShape::Box { half } => self
+                .cubes
+                .push(json!({"pose": pose, "size": point(2.0 * half[0], 2.0 * half[1], 2.0 * half[2]), "color": c})),
+            PartShape::Cylinder { radius, half_length } => self.cylinders.push(json!({
+                "pose": pose, "size": point(2.0 * radius, 2.0 * radius, 2.0 * half_length),
+                "bottom_scale": 1.0, "top_scale": 1.0, "color": c,
+            })),
+            PartShape::Ball { radius } => self
+                .spheres
+                .push(json!({"pose": pose, "size": point(2.0 * radius, 2.0 * radius, 2.0 * radius), "color": c})),
         }
     }
 
@@ -101,6 +121,12 @@ pub struct View {
     /// The shape of an object the scene does not list.
     default_shape: Shape,
     chain: robot::Chain<7>,
+    /// The arm's pushing body (the URDF's collision shapes from the forearm on, the
+    /// electric gripper), the one the planner and the twin push with.
+    body: Option<ArmBody>,
+    poses: Vec<nalgebra::Isometry3<f64>>,
+    /// Whether the gripper was last commanded open.
+    open: bool,
     sequence: [u32; TOPICS.len()],
     last: [Option<u64>; TOPICS.len()],
     status: Option<ExecutorStatus>,
@@ -152,11 +178,16 @@ impl View {
             None => None,
         };
         let default_shape = Shape::default_cylinder(&config.objects);
+        let body = ArmBody::baxter(&chain).ok();
+        let poses = vec![nalgebra::Isometry3::identity(); body.as_ref().map_or(0, |b| b.parts.len())];
         let mut v = View {
             out,
             live,
             scene: scene.clone(),
             default_shape,
+            body,
+            poses,
+            open: false,
             chain,
             sequence: [0; TOPICS.len()],
             last: [None; TOPICS.len()],
@@ -243,11 +274,12 @@ impl View {
             let hex = crate::svg::ACTIONS[k % crate::svg::ACTIONS.len()];
             let points = a.waypoints[..a.waypoint_count as usize].iter().map(|w| point(w[0], w[1], push)).collect();
             e.line(points, 0.01, colour(hex, 1.0));
-            if k + 1 == p.count as usize {
-                for o in &a.expected[..a.object_count as usize] {
-                    let shape = self.scene.objects().find(|s| s.id == o.id).map_or(self.default_shape, |s| s.shape);
-                    e.object(&shape, table, [o.x, o.y], o.yaw, colour("#2ca02c", 0.25));
-                }
+            // Where the plan expects the objects after this action, in its colour; the
+            // later actions' more opaque.
+            let alpha = 0.15 + 0.25 * (k + 1) as f64 / p.count as f64;
+            for o in &a.expected[..a.object_count as usize] {
+                let shape = self.scene.objects().find(|s| s.id == o.id).map_or(self.default_shape, |s| s.shape);
+                e.object(&shape, table, [o.x, o.y], o.yaw, colour(hex, alpha));
             }
         }
         let value = e.update(&format!("plan {}", p.id), ns);
@@ -266,11 +298,18 @@ impl View {
         points.push(point(tool.x, tool.y, tool.z));
         let mut e = Entity::default();
         e.line(points, 0.05, colour(hex, 0.8));
+        if let Some(body) = &self.body {
+            body.poses(&self.chain, &q, self.open, &mut self.poses);
+            for (part, at) in body.parts.iter().zip(&self.poses) {
+                e.part(&part.shape, at, colour(hex, 0.6));
+            }
+        }
         let value = e.update(TOPICS[topic], ns);
         self.send(topic, ns, &value)
     }
 
     pub fn command(&mut self, c: &JointCommand, ns: u64) -> std::io::Result<()> {
+        self.open = c.gripper == shm_types::gripper::OPEN;
         self.arm(4, &c.positions, "#ff7f0e", ns)
     }
 
