@@ -69,6 +69,10 @@ pub struct TrialArgs {
     /// Write trial.json and trial.svg here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Write each run as an MCAP view (Foxglove) into this directory:
+    /// SCENE-MODE-TRIAL.mcap, on the twin's clock.
+    #[arg(long, value_name = "DIR")]
+    pub view_dir: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
@@ -179,6 +183,9 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
     if !(args.rate.is_finite() && (10.0..=1000.0).contains(&args.rate)) {
         return Err(Failure(format!("--rate {}: 10 to 1000 cycles per second", args.rate)));
     }
+    if let Some(dir) = &args.view_dir {
+        std::fs::create_dir_all(dir).map_err(|e| Failure(format!("{}: {e}", dir.display())))?;
+    }
     if !(args.max_seconds.is_finite() && args.max_seconds > 0.0 && args.max_seconds <= 86_400.0) {
         return Err(Failure(format!("--max-seconds {}: a positive time up to a day", args.max_seconds)));
     }
@@ -215,7 +222,44 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
             noise: args.noise,
             ..Setup::default()
         };
-        let (planned, summary) = match trial::run(scene, &config, &setup) {
+        let viewed = args.view_dir.as_ref().map(|dir| {
+            let name: String =
+                scene.name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+            let path = dir.join(format!("{name}-{}-{t}.mcap", mode.name()));
+            let chain = robot::baxter::arm(motion::policy::side_of(&config), robot::baxter::ELECTRIC_GRIPPER)
+                .map_err(|e| e.to_string());
+            let view = chain.and_then(|c| {
+                let to = crate::view::Outputs { file: Some(path.as_path()), live: None };
+                crate::view::View::create(to, scene, &config, c, 0).map_err(|e| e.to_string())
+            });
+            (path, view)
+        });
+        let result = match viewed {
+            Some((path, Ok(mut view))) => {
+                let mut failed = None;
+                let mut show = |seen: trial::Seen, now: f64| {
+                    let ns = (now * 1e9) as u64;
+                    let written = match seen {
+                        trial::Seen::Joints(js) => view.joints(js, ns),
+                        trial::Seen::Objects(t) => view.frame(t, false, ns),
+                        trial::Seen::Plan(p) => view.plan(p, ns),
+                        trial::Seen::Command(c) => view.command(c, ns),
+                        trial::Seen::Status(s) => view.status(s, ns),
+                    };
+                    if let Err(e) = written {
+                        failed.get_or_insert(e);
+                    }
+                };
+                let r = trial::run_observed(scene, &config, &setup, &mut show);
+                match failed.map_or_else(|| view.finish(), Err) {
+                    Ok(()) => r,
+                    Err(e) => Err(format!("{}: {e}", path.display())),
+                }
+            }
+            Some((path, Err(e))) => Err(format!("{}: {e}", path.display())),
+            None => trial::run(scene, &config, &setup),
+        };
+        let (planned, summary) = match result {
             Ok(r) => (!matches!(r.events.first(), Some(Event::PlanFailed { .. }) | None), r.summary()),
             Err(e) => (
                 false,

@@ -623,3 +623,40 @@ print(json.dumps(out))
     assert_eq!(on("/shelf").len(), 1);
     let _ = std::fs::remove_file(&view);
 }
+
+/// `phim trial --view-dir`: one MCAP view per run, on the twin's clock, read with
+/// Foxglove's mcap package: the twin's objects and arm through the run, the plan, and
+/// the executor's status to the end.
+#[test]
+fn trial_view_dir_holds_a_view_per_run() {
+    let dir = std::env::temp_dir().join(format!("phim-trial-views-{}", std::process::id()));
+    let o = phim(&["trial", "phim/tests/data/clear.toml", "--view-dir", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+topics, status, end = {}, None, 0
+with open(sys.argv[1], "rb") as f:
+    for schema, channel, message in make_reader(f).iter_messages():
+        topics[channel.topic] = topics.get(channel.topic, 0) + 1
+        end = max(end, message.log_time)
+        if channel.topic == "/executor/status":
+            status = json.loads(message.data)
+print(json.dumps({"topics": topics, "status": status, "end": end}))
+"#;
+    for mode in ["closed-loop", "open-loop"] {
+        let file = dir.join(format!("clear-{mode}-0.mcap"));
+        let read = Command::new("python3").arg("-c").arg(script).arg(&file).output().unwrap();
+        assert!(read.status.success(), "{}: {}", file.display(), stderr(&read));
+        let v: serde_json::Value = serde_json::from_slice(&read.stdout).unwrap();
+        for topic in ["/objects/perceived", "/arm/commanded", "/arm/measured"] {
+            assert!(v["topics"][topic].as_u64().unwrap_or(0) > 50, "{mode} {topic}: {v}");
+        }
+        assert_eq!(v["topics"]["/plan"], 1, "{v}");
+        assert_eq!(v["status"]["state"], "done", "{v}");
+        // The twin's clock: about the 10 s the grasp takes.
+        let end = v["end"].as_f64().unwrap() / 1e9;
+        assert!((5.0..30.0).contains(&end), "{mode}: ends at {end} s");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

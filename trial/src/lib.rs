@@ -112,15 +112,38 @@ impl Run {
     }
 }
 
+/// What a run shows as it goes, for a viewer: each message between the twin, the
+/// planner and the executor, at the twin's time.
+#[derive(Clone, Copy, Debug)]
+pub enum Seen<'a> {
+    /// The twin's arm, as the executor is told it.
+    Joints(&'a shm_types::JointState),
+    /// The twin's objects, as perception (here the truth) gives them.
+    Objects(&'a shm_types::TagPoses),
+    Plan(&'a shm_types::Plan),
+    Command(&'a shm_types::JointCommand),
+    Status(&'a shm_types::ExecutorStatus),
+}
+
 /// Runs the executor around the twin of `scene`. `config` is used as given (the pipeline
 /// plans with `pusher.model = "arm"`); its physics time step is the twin's.
 pub fn run(scene: &Scene, config: &Config, setup: &Setup) -> Result<Run, String> {
+    run_observed(scene, config, setup, &mut |_, _| {})
+}
+
+/// [`run`], showing `observe` every message with the twin's time.
+pub fn run_observed(
+    scene: &Scene,
+    config: &Config,
+    setup: &Setup,
+    observe: &mut dyn FnMut(Seen, f64),
+) -> Result<Run, String> {
     let mut closed = ClosedLoop::new(scene, config, setup)?;
     let rate = setup.rate;
     let mut k = 0u64;
     loop {
         let now = k as f64 / rate;
-        if now > setup.max_seconds || closed.cycle(k, now) {
+        if now > setup.max_seconds || closed.cycle(k, now, observe) {
             break;
         }
         k += 1;
@@ -202,18 +225,21 @@ impl<'a> ClosedLoop<'a> {
     /// Cycle `k` at `now`: the twin's joints and (every `frame_every`) its objects to the
     /// executor and the planner, a plan to the executor, the executor's cycle, its command
     /// and request out, the twin stepped to the next cycle. True once the run is over.
-    fn cycle(&mut self, k: u64, now: f64) -> bool {
+    fn cycle(&mut self, k: u64, now: f64, observe: &mut dyn FnMut(Seen, f64)) -> bool {
         let js = self.twin.joint_state(k);
+        observe(Seen::Joints(&js), now);
         let _ = self.guarded(|e| e.on_joint_state(now, &js));
         let dark = self.setup.blackout.is_some_and(|(a, b)| now >= a && now < b);
         if k.is_multiple_of(self.frame_every) && !dark {
             let tags = self.twin.ground_truth(k + 1);
+            observe(Seen::Objects(&tags), now);
             let _ = self.guarded(|e| e.on_tags(now, &tags));
             if k > 0 {
                 let _ = self.planner.on_tags(&tags);
             }
         }
         if let Some(Ok(plan)) = self.planner.poll() {
+            observe(Seen::Plan(&plan), now);
             if let Ok(Some(e)) = self.guarded(|e| e.on_plan(now, &plan)) {
                 self.record(e, now);
             }
@@ -223,8 +249,10 @@ impl<'a> ClosedLoop<'a> {
             let _ = self.planner.on_replan(&r);
         }
         if let Some(c) = out.command {
+            observe(Seen::Command(&c), now);
             let _ = self.twin.command_at(&c, now);
         }
+        observe(Seen::Status(&out.status), now);
         for &e in out.events.iter() {
             self.record(e, now);
         }
