@@ -79,12 +79,28 @@ pub fn extremals(s0: State, target: State, lim: &Limits) -> Extremals {
 /// The candidate durations of the up-direction shapes (jerk pattern +J, 0, −J, 0, −J, 0, +J),
 /// one function per shape.
 fn up(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
+    one_ramp(s0, target, lim, emit);
     with_cruise(s0, target, lim, emit);
     let t = Terms::new(s0, target, lim);
     no_plateau(&t, emit);
     plateau_at_max(&t, emit);
     plateau_at_min(&t, emit);
     both_plateaus(&t, lim, emit);
+}
+
+/// One ramp of the acceleration straight to the target's: the shape in which every other
+/// phase has vanished. A state on the switching curve has it — one braking time-optimally
+/// to its stopping point, as every state of a hold's brake is. It is the no-plateau
+/// shape's limit at x = 0, which that shape cannot take (its peak divides by x); without
+/// it such a problem had no profile at all. The check keeps it only if it lands on the
+/// target.
+fn one_ramp(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
+    let d = target.a - s0.a;
+    if d > 0.0 {
+        emit([d / lim.j_max, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    } else if d < 0.0 {
+        emit([0.0, 0.0, -d / lim.j_max, 0.0, 0.0, 0.0, 0.0]);
+    }
 }
 
 /// With a cruise at v_max: the first half reaches (v_max, 0), the second leaves it.
