@@ -37,7 +37,8 @@ pub struct Args {
     /// Stop after this much twin time (s).
     #[arg(long)]
     pub max_seconds: Option<f64>,
-    /// At this twin time (s), move every object by --disturb-offset.
+    /// At this twin time (s), move every object by --disturb-offset: as soon after it as the
+    /// whole move fits (the arm may be in the way: it waits up to 5 s), then what fits.
     #[arg(long)]
     pub disturb_at: Option<f64>,
     #[arg(long, default_value = "0.03,0", value_name = "DX,DY", allow_hyphen_values = true)]
@@ -101,7 +102,10 @@ pub fn run(args: &Args) -> Result<(), String> {
                 eprintln!("phim-sim: rejected a command: {e}");
             }
         }
-        if !disturbed && args.disturb_at.is_some_and(|t| twin.now() >= t) {
+        // The disturbance a test asks for at a time: the arm may be beside an object then,
+        // depending on how long planning took; it waits (up to 5 s) for room for it all.
+        let due = args.disturb_at.filter(|&t| !disturbed && twin.now() >= t);
+        if due.is_some_and(|t| twin.disturbance_fits([offset[0], offset[1]]) || twin.now() >= t + 5.0) {
             let [x, y] = twin.disturb([offset[0], offset[1]]);
             eprintln!(
                 "phim-sim: disturbance at {:.2} s: every object moved ({x:.3}, {y:.3}) m of the ({:.3}, {:.3}) m asked",

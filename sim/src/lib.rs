@@ -243,6 +243,11 @@ impl Twin {
     pub fn disturb(&mut self, offset: [f64; 2]) -> [f64; 2] {
         self.world.displace_objects(offset)
     }
+
+    /// Whether the whole of `offset` fits now: no object would move into a wall or the arm.
+    pub fn disturbance_fits(&self, offset: [f64; 2]) -> bool {
+        self.world.shift_fits(offset)
+    }
 }
 
 /// The right arm code for [`Twin::new`].

@@ -228,3 +228,19 @@ fn a_move_through_free_space_is_not_simulated() {
     assert!(touch.steps > 60, "{}", touch.steps);
     assert!(touch.objects[1].position[0] > 0.96);
 }
+
+/// A disturbance moves every object as far as the walls (and the arm's kinematic bodies,
+/// in the twin) leave room: the whole shift where it fits, the part that fits where it does
+/// not, and `shift_fits` says which beforehand.
+#[test]
+fn a_shift_of_every_object_stops_at_what_is_in_the_way() {
+    let config = Config::default();
+    // One can 3 cm from the right wall's inner face (interior y from −0.555).
+    let scene = scene_with(&config, [1.10, -0.30], &[[0.90, -0.555 + 0.039 + 0.03]]);
+    let mut world = ShelfWorld::new(&scene, &config).unwrap();
+    assert!(world.shift_fits([0.0, 0.02]), "away from the wall: free");
+    assert!(world.shift_fits([0.0, -0.02]), "2 cm toward the wall: it fits in 3");
+    assert!(!world.shift_fits([0.0, -0.05]), "5 cm toward the wall: into it");
+    let applied = world.displace_objects([0.0, -0.05]);
+    assert!(applied[1] < -0.02 && applied[1] > -0.035, "as far as the wall: {applied:?}");
+}

@@ -286,6 +286,12 @@ impl ShelfWorld {
         applied
     }
 
+    /// Whether every object fits moved by `shift` (nothing it would overlap that it does
+    /// not overlap now).
+    pub fn shift_fits(&self, shift: Vec2) -> bool {
+        !self.shift_overlaps(shift)
+    }
+
     /// Whether some object moved by `shift` would overlap a wall or a moved body that it
     /// does not overlap now.
     fn shift_overlaps(&self, shift: Vec2) -> bool {
