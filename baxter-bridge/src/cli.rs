@@ -248,6 +248,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         *sent += 1;
     };
     let mut late_reported = 0;
+    let mut held_reported = 0;
     loop {
         if ipc.wait(Duration::from_micros(500)).is_err() || ros.shutdown_requested() {
             break;
@@ -314,6 +315,14 @@ pub fn run(args: &Args) -> Result<(), String> {
                 )),
                 Fill::Wait => {}
             },
+        }
+        if streamer.held > held_reported {
+            held_reported = streamer.held;
+            if held_reported == 1 || held_reported.is_multiple_of(100) {
+                eprintln!(
+                    "phim-baxter: the executor's stream jumped (a stall caught up): {held_reported} commands held to the velocity limits"
+                );
+            }
         }
         if streamer.gaps.late > late_reported {
             late_reported = streamer.gaps.late;

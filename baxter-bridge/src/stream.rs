@@ -4,6 +4,11 @@
 //! of a jerk-limited brake from the last command (never a step beyond the limits), and it
 //! brakes to rest the same way when it is stopped. After `silent_after` without the
 //! executor it stops streaming: the robot then leaves command mode and holds by itself.
+//!
+//! And no step it sends is faster than the velocity limits over one period: an executor
+//! that stalled and catches up (its deadlines are absolute: the cycles it missed run back
+//! to back) or two commands found in one poll would otherwise jump; such a jump is spread
+//! over the next periods at the limit, and counted.
 
 use otg::{Halt, Limits, State};
 
@@ -36,8 +41,12 @@ pub struct Streamer {
     /// the periods of it sent.
     filling: Option<([Halt; 7], u32)>,
     sent_at: Option<f64>,
+    /// The positions last sent.
+    sent_positions: Option<[f64; 7]>,
     silent_after: f64,
     pub gaps: Gaps,
+    /// Commands held to the velocity limits (a jump spread over periods).
+    pub held: u64,
 }
 
 impl Streamer {
@@ -52,8 +61,10 @@ impl Streamer {
             last: None,
             filling: None,
             sent_at: None,
+            sent_positions: None,
             silent_after,
             gaps: Gaps::default(),
+            held: 0,
         })
     }
 
@@ -68,12 +79,31 @@ impl Streamer {
         self.sent_at = Some(now);
     }
 
-    /// The executor's command arrived at `now`: it is what goes out.
+    /// `wanted`, each joint at most one period at its velocity limit from what was sent
+    /// last: what goes out.
+    fn limited(&mut self, wanted: [f64; 7]) -> [f64; 7] {
+        let Some(before) = self.sent_positions else {
+            self.sent_positions = Some(wanted);
+            return wanted;
+        };
+        let mut held = false;
+        let out = std::array::from_fn(|k| {
+            let l = &self.limits[k];
+            let step = (wanted[k] - before[k]).clamp(l.v_min * self.period, l.v_max * self.period);
+            held |= step != wanted[k] - before[k];
+            before[k] + step
+        });
+        self.held += held as u64;
+        self.sent_positions = Some(out);
+        out
+    }
+
+    /// The executor's command arrived at `now`: it goes out (within the velocity limits).
     pub fn command(&mut self, now: f64, state: [State; 7]) -> [f64; 7] {
         self.last = Some((now, state));
         self.filling = None;
         self.sent(now);
-        state.map(|s| s.p)
+        self.limited(state.map(|s| s.p))
     }
 
     /// Between the executor's commands: what to send at `now`.
@@ -95,7 +125,7 @@ impl Streamer {
         let t = *k as f64 * self.period;
         let next = std::array::from_fn(|j| halts[j].at(t).p);
         self.sent(now);
-        Fill::Send(next)
+        Fill::Send(self.limited(next))
     }
 
     /// The command last sent, as a state.
@@ -120,7 +150,15 @@ impl Streamer {
         let duration = halts.iter().map(|h| h.duration).fold(0.0, f64::max);
         let periods = (duration / self.period).ceil().max(1.0) as u32;
         self.filling = Some((halts, periods));
-        (1..=periods).map(|k| std::array::from_fn(|j| halts[j].at(k as f64 * self.period).p)).collect()
+        let rest: [f64; 7] = std::array::from_fn(|j| halts[j].rest());
+        let mut out: Vec<[f64; 7]> = (1..=periods)
+            .map(|k| self.limited(std::array::from_fn(|j| halts[j].at(k as f64 * self.period).p)))
+            .collect();
+        // A command that lagged behind a jump catches up with the rest, at the limit.
+        while out.last().is_some_and(|p| *p != rest) && out.len() < 10 * periods as usize + 100 {
+            out.push(self.limited(rest));
+        }
+        out
     }
 
     pub fn period(&self) -> f64 {
@@ -159,9 +197,24 @@ mod tests {
             assert_eq!(s.fill(t + 0.001), Fill::Wait);
         }
         assert!(v_last < 0.9, "braking: {v_last} rad/s after 0.2 s");
-        // The executor again: its command goes out as it is.
-        assert_eq!(s.command(0.214, moving(0.5, 0.0)), [0.5; 7]);
-        assert_eq!(s.gaps.late, 0);
+        // The executor again, a little ahead of the brake: its command goes out as it is.
+        let ahead = last + 0.01;
+        assert_eq!(s.command(0.214, moving(ahead, 0.0)), [ahead; 7]);
+        assert_eq!((s.gaps.late, s.held), (0, 0));
+    }
+
+    #[test]
+    fn a_jump_in_the_executors_stream_goes_out_at_the_velocity_limit() {
+        let mut s = Streamer::new(100.0, limits(), 1.0).unwrap();
+        assert_eq!(s.command(0.0, moving(0.0, 0.0)), [0.0; 7]);
+        // Two periods' worth at the limit in one: 0.03 rad where 0.015 may go.
+        let first = s.command(0.01, moving(0.03, 1.5));
+        assert!((first[0] - 0.015).abs() < 1e-12, "{first:?}");
+        let second = s.command(0.02, moving(0.04, 1.0));
+        assert!((second[0] - 0.03).abs() < 1e-12, "caught up by the limit: {second:?}");
+        let third = s.command(0.03, moving(0.045, 0.5));
+        assert!((third[0] - 0.045).abs() < 1e-12, "then as commanded: {third:?}");
+        assert_eq!(s.held, 2);
     }
 
     #[test]
