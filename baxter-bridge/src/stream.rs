@@ -90,7 +90,8 @@ impl Streamer {
         let out = std::array::from_fn(|k| {
             let l = &self.limits[k];
             let step = (wanted[k] - before[k]).clamp(l.v_min * self.period, l.v_max * self.period);
-            held |= step != wanted[k] - before[k];
+            // A motion at the limit is clamped by its rounding: not a jump.
+            held |= (step - (wanted[k] - before[k])).abs() > 1e-9;
             before[k] + step
         });
         self.held += held as u64;
