@@ -20,6 +20,7 @@ use shm_types::services::Services;
 use shm_types::{arm, robot_state};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
+use world::config::ArmSide;
 use world::Config;
 
 #[derive(clap::Args, Debug)]
@@ -62,12 +63,11 @@ const SILENT_AFTER: f64 = 1.0;
 /// Joint states older than this are reported (s): the executor holds on them.
 const JOINTS_STALE: f64 = 0.1;
 
-/// The side's arm code and ROS names.
-fn side_of(name: &str) -> Result<(Side, u32), String> {
-    match name {
-        "left" => Ok((Side::Left, arm::LEFT)),
-        "right" => Ok((Side::Right, arm::RIGHT)),
-        other => Err(format!("--side {other}: left or right")),
+/// The config's arm, and its wire code.
+fn side_of(side: ArmSide) -> (Side, u32) {
+    match side {
+        ArmSide::Left => (Side::Left, arm::LEFT),
+        ArmSide::Right => (Side::Right, arm::RIGHT),
     }
 }
 
@@ -201,7 +201,7 @@ pub fn run(args: &Args) -> Result<(), String> {
              (set pusher.side, or `phim run --side {side}`)"
         ));
     }
-    let (side, arm_code) = side_of(configured)?;
+    let (side, arm_code) = side_of(config.pusher.side);
     let mut streamer = Streamer::new(args.rate, limits(&config, side)?, SILENT_AFTER)?;
     if !(args.enable_timeout.is_finite() && args.enable_timeout > 0.0) {
         return Err("--enable-timeout must be a positive time (s)".into());

@@ -527,20 +527,17 @@ impl Executor {
     /// commanded (it may have sagged or been moved by hand while disabled), the executor
     /// fails rather than command a jump back.
     fn check_arm_where_commanded(&mut self, events: &mut Events) {
-        let off = (0..7).map(|k| ((self.measured[k] - self.state[k].p).abs(), k)).fold((0.0, 0), |a, b| {
-            if b.0 > a.0 {
-                b
-            } else {
-                a
-            }
-        });
-        if off.0 > self.options.resume_tolerance && self.phase != Phase::Failed {
+        let (off, joint) = (0..7)
+            .map(|k| ((self.measured[k] - self.state[k].p).abs(), k))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap_or((0.0, 0));
+        if off > self.options.resume_tolerance && self.phase != Phase::Failed {
             const JOINTS: [&str; 7] = ["s0", "s1", "e0", "e1", "w0", "w1", "w2"];
             self.phase = Phase::Failed;
             self.error = Some(format!(
                 "the arm moved while the robot was not ready ({} is {:.3} rad from the last command; more than {} rad): \
                  not resuming",
-                JOINTS[off.1], off.0, self.options.resume_tolerance
+                JOINTS[joint], off, self.options.resume_tolerance
             ));
             events.push(Some(Event::Failed));
         }

@@ -14,6 +14,7 @@
 //! hands it back once written. Should the writer fall behind, records are counted as lost
 //! rather than waited for.
 
+use crate::options::{ExecutorOptions, Mode};
 use shm_types::{JointCommand, JointState, Plan, ReplanRequest, TagPoses};
 use std::io::Write;
 use std::path::Path;
@@ -184,6 +185,47 @@ impl Recorded {
     pub fn get(&self, key: &str) -> Option<&str> {
         self.header.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
+}
+
+/// What a replay needs to build the same executor: its options, one `key=value` each.
+pub fn header(o: &ExecutorOptions, side: u32) -> Vec<(&'static str, String)> {
+    vec![
+        ("mode", o.mode.name().into()),
+        ("rate", format!("{:?}", o.rate)),
+        ("drift_threshold", format!("{:?}", o.drift_threshold)),
+        ("stale_after", format!("{:?}", o.stale_after)),
+        ("joints_stale_after", format!("{:?}", o.joints_stale_after)),
+        ("resume_tolerance", format!("{:?}", o.resume_tolerance)),
+        ("invalid_hold", format!("{:?}", o.invalid_hold)),
+        ("settle", format!("{:?}", o.settle)),
+        ("request_every", format!("{:?}", o.request_every)),
+        ("max_replans", o.max_replans.to_string()),
+        ("side", side.to_string()),
+    ]
+}
+
+/// The options and the arm a journal's header gives (the worker scripted by the journal).
+pub fn options(r: &Recorded) -> Result<(ExecutorOptions, u32), String> {
+    let get = |k: &str| r.get(k).ok_or_else(|| format!("the journal's header has no {k}"));
+    let num = |k: &str| -> Result<f64, String> {
+        get(k)?.parse::<f64>().map_err(|_| format!("the journal's header: {k} is not a number"))
+    };
+    let mode = Mode::parse(get("mode")?).ok_or("the journal's header: an unknown mode")?;
+    let options = ExecutorOptions {
+        mode,
+        rate: num("rate")?,
+        drift_threshold: num("drift_threshold")?,
+        stale_after: num("stale_after")?,
+        joints_stale_after: num("joints_stale_after")?,
+        resume_tolerance: num("resume_tolerance")?,
+        invalid_hold: num("invalid_hold")?,
+        settle: num("settle")?,
+        request_every: num("request_every")?,
+        max_replans: num("max_replans")? as u32,
+        inline_worker: true,
+        scripted_worker: true,
+    };
+    Ok((options, num("side")? as u32))
 }
 
 /// Why a journal cannot be read.

@@ -83,7 +83,7 @@ fn open(dir: &Path) -> Result<Recording, Failure> {
 
 /// Runs the executor again on the journal; the first difference, if any.
 fn replay_executor(r: &Recording) -> Result<(usize, Option<String>), Failure> {
-    let (options, side) = executor::cli::options_from_journal(&r.journal).map_err(Failure)?;
+    let (options, side) = journal::options(&r.journal).map_err(Failure)?;
     let policy = motion::Policy::configured(&r.scene, &r.config)?;
     let mut executor = Executor::new(policy, options, side, &r.scene, &r.config)?;
     for (k, c) in r.journal.cycles.iter().enumerate() {

@@ -68,10 +68,7 @@ impl NodeShared {
         let reply = http::call(&self.master, method, params)
             .map_err(|reason| RosError::MasterUnreachable { uri: self.master_text.clone(), reason })?;
         match reply.as_array() {
-            Some([code, message, value]) if code.as_int() == Some(1) => {
-                let _ = message;
-                Ok(value.clone())
-            }
+            Some([code, _, value]) if code.as_int() == Some(1) => Ok(value.clone()),
             Some([_, message, _]) => Err(RosError::Refused {
                 method,
                 topic: topic.into(),
@@ -81,6 +78,12 @@ impl NodeShared {
                 Err(RosError::Refused { method, topic: topic.into(), message: format!("a malformed answer {reply:?}") })
             }
         }
+    }
+
+    /// Tells the master that `topic` is no longer published or subscribed (`method`).
+    fn unregister(&self, method: &'static str, topic: &str) {
+        let params = [self.name.as_str().into(), topic.into(), self.api.as_str().into()];
+        let _ = self.master_call(method, topic, &params);
     }
 
     /// Answers one slave API call.
@@ -406,8 +409,7 @@ impl<M: Message> Publisher<M> {
 
 impl<M: Message> Drop for Publisher<M> {
     fn drop(&mut self) {
-        let params = [self.node.name.as_str().into(), self.link.topic.as_str().into(), self.node.api.as_str().into()];
-        let _ = self.node.master_call("unregisterPublisher", &self.link.topic, &params);
+        self.node.unregister("unregisterPublisher", &self.link.topic);
         self.node.publications.lock().expect("not poisoned").retain(|p| p.port != self.port);
         self.link.stop.store(true, Ordering::SeqCst);
         wake(self.port);
@@ -583,9 +585,10 @@ impl<M: Message> Subscriber<M> {
 
 impl<M: Message> Drop for Subscriber<M> {
     fn drop(&mut self) {
-        let params = [self.node.name.as_str().into(), self.link.topic.as_str().into(), self.node.api.as_str().into()];
-        let _ = self.node.master_call("unregisterSubscriber", &self.link.topic, &params);
-        self.node.subscriptions.lock().expect("not poisoned").retain(|l| l.topic() != self.link.topic);
+        self.node.unregister("unregisterSubscriber", &self.link.topic);
+        // This subscription only: another to the same topic in this node stays.
+        let me = Arc::as_ptr(&self.link) as *const ();
+        self.node.subscriptions.lock().expect("not poisoned").retain(|l| Arc::as_ptr(l) as *const () != me);
         self.link.stop.store(true, Ordering::SeqCst);
         for (_, s) in self.link.connected.lock().expect("not poisoned").drain(..) {
             let _ = s.shutdown(Shutdown::Both);

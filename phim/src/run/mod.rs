@@ -129,18 +129,19 @@ struct Streams {
     tags: process::Subscriber<TagPoses>,
     truth: process::Subscriber<TagPoses>,
     command: process::Subscriber<JointCommand>,
-    joints: process::Subscriber<JointState>,
+    /// The arm's measured joints: only a view draws them.
+    joints: Option<process::Subscriber<JointState>>,
 }
 
 impl Streams {
-    fn open(node: &process::Node, services: &Services) -> Result<Streams, Failure> {
+    fn open(node: &process::Node, services: &Services, viewed: bool) -> Result<Streams, Failure> {
         Ok(Streams {
             status: process::subscriber(node, &services.executor_status)?,
             plan: process::subscriber(node, &services.plan)?,
             tags: process::subscriber(node, &services.tag_poses)?,
             truth: process::subscriber(node, &services.ground_truth)?,
             command: process::subscriber(node, &services.joint_command)?,
-            joints: process::subscriber(node, &services.joint_state)?,
+            joints: viewed.then(|| process::subscriber(node, &services.joint_state)).transpose()?,
         })
     }
 }
@@ -234,7 +235,8 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let arguments = launch::arguments(args, &shared)?;
 
     let node = process::node()?;
-    let streams = Streams::open(&node, &Services::with_prefix(&prefix))?;
+    let viewed = args.view_file.is_some() || args.view.is_some();
+    let streams = Streams::open(&node, &Services::with_prefix(&prefix), viewed)?;
     let scaled = if args.time_scale != 1.0 { format!(", {}× real time", args.time_scale) } else { String::new() };
     let robot = if baxter { format!("Baxter ({} arm)", args.side) } else { "the twin".into() };
     say.line(format!(
@@ -254,7 +256,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
     let started = Instant::now();
     let epoch_ns =
         std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
-    let view = if args.view_file.is_some() || args.view.is_some() {
+    let view = if viewed {
         let to = crate::view::Outputs { file: args.view_file.as_deref(), live: args.view };
         let what = args
             .view_file
@@ -374,8 +376,10 @@ fn watch_until_the_end(
         while let Some(c) = streams.command.receive().map_err(ipc_error)? {
             sinks.command(&c)?;
         }
-        while let Some(j) = streams.joints.receive().map_err(ipc_error)? {
-            sinks.joints(&j)?;
+        if let Some(joints) = &streams.joints {
+            while let Some(j) = joints.receive().map_err(ipc_error)? {
+                sinks.joints(&j)?;
+            }
         }
         while let Some(s) = streams.status.receive().map_err(ipc_error)? {
             sinks.status(&s)?;
