@@ -21,7 +21,7 @@ use motion::segment::{path_parameter_limits, JointLimits};
 use motion::{JointPath, Policy, Segment};
 use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
 use shm_types::{
-    gripper, mode, role, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
+    gripper, mode, role, tag_flags, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
 };
 use world::config::Config;
 use world::path_region::PathRegion;
@@ -204,7 +204,8 @@ impl Executor {
         tags.validate().inspect_err(|_| self.reject(now))?;
         self.object_speed = match self.tags_at {
             Some(then) if now > then => {
-                let moved = tags.tags().iter().map(|t| {
+                // A stale tag's pose is an old one: it says nothing of motion now.
+                let moved = tags.tags().iter().filter(|t| t.flags & tag_flags::STALE == 0).map(|t| {
                     let before = self.tags.tags().iter().find(|b| b.id == t.id);
                     before.map_or(f64::INFINITY, |b| (t.x - b.x).hypot(t.y - b.y))
                 });
@@ -294,7 +295,9 @@ impl Executor {
         let action = &self.plan.actions[k];
         let mut drift: f64 = 0.0;
         for e in &action.expected[..action.object_count as usize] {
-            if let Some(t) = self.tags.tags().iter().find(|t| t.id == e.id) {
+            // An object unseen (stale) is not measured: its old pose is no drift.
+            let seen = self.tags.tags().iter().find(|t| t.id == e.id && t.flags & tag_flags::STALE == 0);
+            if let Some(t) = seen {
                 drift = drift.max(((t.x - e.x).powi(2) + (t.y - e.y).powi(2)).sqrt());
             }
         }

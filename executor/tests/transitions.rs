@@ -265,6 +265,20 @@ fn drift_in_open_loop_is_reported_and_the_plan_goes_on() {
 }
 
 #[test]
+fn a_stale_tag_is_not_measured_as_drift() {
+    // Obstacle 2 is expected 6 cm from the pose perception last saw it at, but perception
+    // has not seen it for a while (a camera's tag under the arm): no drift, no replan.
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[(2, [0.0, -0.06])]);
+    let k = rig.tags.tags().iter().position(|t| t.id == 2).expect("tag 2");
+    rig.tags.tags[k].flags = shm_types::tag_flags::STALE;
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    // The sweep done, it asks again only because S2's cans are still in Π (as the same
+    // plan does with nothing stale); the 6 cm never counted.
+    let Some(&(_, Event::ReplanRequested { reason, drift, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!((reason, drift), (ReplanReason::PathNotClear, 0.0), "{:?}", rig.events);
+}
+
+#[test]
 fn a_plan_done_with_obstacles_still_in_the_path_asks_for_another_in_closed_loop() {
     // The sweep moves nothing here: S2's cans stay in Π, where the plan expected them.
     let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[]);

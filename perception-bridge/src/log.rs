@@ -2,16 +2,17 @@
 //! `--source replay`.
 //!
 //! ```text
-//! # phim tag log v1: seq stamp_ns id role x y z yaw quality
-//! 1 33000000 0 0 1.1312 -0.2743 0.1175 0 1
-//! 1 33000000 1 1 0.7746 -0.1671 0.1175 0 1
+//! # phim tag log v2: seq stamp_ns id role x y z yaw quality flags
+//! 1 33000000 0 0 1.1312 -0.2743 0.1175 0 1 0
+//! 1 33000000 1 1 0.7746 -0.1671 0.1175 0 1 1
 //! ```
 //! Lines of one frame share its seq; a frame with no tags is a line `seq stamp_ns -`.
+//! A v1 log's lines (without flags) are read as flags 0.
 
 use shm_types::{Tag, TagPoses, MAX_TAGS};
 use std::fmt::Write as _;
 
-pub const HEADER: &str = "# phim tag log v1: seq stamp_ns id role x y z yaw quality";
+pub const HEADER: &str = "# phim tag log v2: seq stamp_ns id role x y z yaw quality flags";
 
 /// A log that cannot be replayed: where and why.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -31,8 +32,8 @@ pub fn format_frame(f: &TagPoses) -> String {
     for t in f.tags() {
         let _ = writeln!(
             out,
-            "{} {} {} {} {} {} {} {} {}",
-            f.seq, f.stamp_ns, t.id, t.role, t.x, t.y, t.z, t.yaw, t.quality
+            "{} {} {} {} {} {} {} {} {} {}",
+            f.seq, f.stamp_ns, t.id, t.role, t.x, t.y, t.z, t.yaw, t.quality, t.flags
         );
     }
     out
@@ -52,7 +53,7 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TagPoses>, LogError> {
         let words: Vec<&str> = raw.split_whitespace().collect();
         let int = |w: &str| w.parse::<u64>().map_err(|_| err(format!("`{w}` is not a whole number")));
         if words.len() < 3 {
-            return Err(err(format!("{} fields, 3 or 9 expected", words.len())));
+            return Err(err(format!("{} fields, 3 or 10 expected", words.len())));
         }
         let (seq, stamp) = (int(words[0])?, int(words[1])?);
         if frames.last().is_none_or(|f| f.seq != seq) {
@@ -68,8 +69,8 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TagPoses>, LogError> {
         if words.len() == 3 && words[2] == "-" {
             continue;
         }
-        if words.len() != 9 {
-            return Err(err(format!("{} fields, 9 expected", words.len())));
+        if words.len() != 9 && words.len() != 10 {
+            return Err(err(format!("{} fields, 10 expected (9 in a v1 log)", words.len())));
         }
         let num = |w: &str| w.parse::<f64>().map_err(|_| err(format!("`{w}` is not a number")));
         let frame = frames.last_mut().expect("pushed above");
@@ -87,6 +88,8 @@ pub fn parse(text: &str, file: &str) -> Result<Vec<TagPoses>, LogError> {
             z: num(words[6])?,
             yaw: num(words[7])?,
             quality: num(words[8])?,
+            flags: words.get(9).map_or(Ok(0), |w| small(w, "flags"))?,
+            _reserved: 0,
         };
         frame.tags[frame.count as usize] = tag;
         frame.count += 1;

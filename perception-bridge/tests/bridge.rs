@@ -48,8 +48,9 @@ fn noise_dropouts_and_latency_are_what_was_asked() {
 #[test]
 fn a_log_round_trips_and_a_bad_one_says_where() {
     let scene = s2();
-    let frames: Vec<TagPoses> =
+    let mut frames: Vec<TagPoses> =
         (1..=3).map(|s| tags_of(&scene, s, s * 33_000_000)).chain([TagPoses::empty(4, 132_000_000)]).collect();
+    frames[1].tags[1].flags = shm_types::tag_flags::STALE;
     let text =
         std::iter::once(format!("{}\n", log::HEADER)).chain(frames.iter().map(log::format_frame)).collect::<String>();
     assert_eq!(log::parse(&text, "run.log").unwrap(), frames);
@@ -63,6 +64,11 @@ fn a_log_round_trips_and_a_bad_one_says_where() {
     // An id that does not fit the wire's 32 bits is refused, not cut to another tag's.
     let e = log::parse("1 0 4294967296 0 1.0 -0.3 0.1 0 1\n", "run.log").unwrap_err();
     assert_eq!(e.to_string(), "run.log:1: tag id 4294967296 does not fit 32 bits");
+    // A v1 log (no flags) still replays; a flag no one defined is refused.
+    let v1 = log::parse("# phim tag log v1\n1 0 0 0 1.0 -0.3 0.1 0 1\n", "old.log").unwrap();
+    assert_eq!((v1[0].count, v1[0].tags[0].flags), (1, 0));
+    let e = log::parse("1 0 0 0 1.0 -0.3 0.1 0 1 8\n", "run.log").unwrap_err();
+    assert!(e.to_string().contains("flags"), "{e}");
 }
 
 #[test]

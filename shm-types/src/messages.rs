@@ -20,6 +20,15 @@ pub mod role {
     pub const WALL: u32 = 2;
 }
 
+/// `Tag::flags` bits.
+pub mod tag_flags {
+    /// Not seen in the latest frames: the pose is the last one seen (a camera's tag
+    /// hidden under the arm). Consumers that measure motion skip it.
+    pub const STALE: u32 = 1;
+    /// Every bit defined.
+    pub const ALL: u32 = STALE;
+}
+
 /// `JointCommand::arm` and `JointState::arm` codes.
 pub mod arm {
     pub const LEFT: u32 = 0;
@@ -142,6 +151,9 @@ pub struct Tag {
     pub yaw: f64,
     /// Detection quality in [0, 1].
     pub quality: f64,
+    /// [`tag_flags`] bits.
+    pub flags: u32,
+    pub _reserved: u32,
 }
 
 /// What perception sees, one frame.
@@ -319,7 +331,7 @@ impl TagPoses {
         let mut f = TagPoses::empty(seq, stamp_ns);
         for (k, (id, target, [x, y, z], yaw)) in objects.into_iter().take(MAX_TAGS).enumerate() {
             let role = if target { role::TARGET } else { role::OBSTACLE };
-            f.tags[k] = Tag { id, role, x, y, z, yaw, quality: 1.0 };
+            f.tags[k] = Tag { id, role, x, y, z, yaw, quality: 1.0, ..Tag::default() };
             f.count = k as u32 + 1;
         }
         f

@@ -112,6 +112,13 @@ impl TagPoses {
         for (i, t) in self.tags[..n].iter().enumerate() {
             code(M, Field::at("tags", i).then("role", None), t.role, &[role::TARGET, role::OBSTACLE, role::WALL])?;
             finite(M, Field::at("tags", i), &[t.yaw, t.quality])?;
+            if t.flags & !tag_flags::ALL != 0 {
+                return Err(WireError::UnknownCode {
+                    message: M,
+                    field: Field::at("tags", i).then("flags", None),
+                    code: t.flags,
+                });
+            }
             within(M, Field::at("tags", i), &[t.x, t.y, t.z], MAX_DISTANCE)?;
             if !(0.0..=1.0).contains(&t.quality) {
                 return Err(WireError::OutOfRange {

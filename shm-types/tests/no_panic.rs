@@ -6,7 +6,17 @@ use fuzz_input::{cases, no_panic, Mutator};
 use shm_types::*;
 
 fn tag(m: &mut Mutator) -> Tag {
-    Tag { id: m.count(70), role: m.count(3), x: m.f64(), y: m.f64(), z: m.f64(), yaw: m.f64(), quality: m.f64() }
+    Tag {
+        id: m.count(70),
+        role: m.count(3),
+        x: m.f64(),
+        y: m.f64(),
+        z: m.f64(),
+        yaw: m.f64(),
+        quality: m.f64(),
+        flags: m.count(3),
+        _reserved: 0,
+    }
 }
 
 fn frame(m: &mut Mutator) -> TagPoses {

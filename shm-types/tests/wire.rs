@@ -17,6 +17,8 @@ fn frame(seq: u64) -> TagPoses {
             z: 0.117,
             yaw: 0.0,
             quality: 1.0,
+            flags: if i == 2 { tag_flags::STALE } else { 0 },
+            _reserved: 0,
         };
     }
     f

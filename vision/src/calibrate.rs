@@ -241,3 +241,17 @@ fn refine(start: Isometry3<f64>, points: &[Point3<f64>], rays: &[[f64; 2]]) -> O
     }
     Some(pose)
 }
+
+/// The calibration tags among `detections`, with their positions from `tags` (sorted by
+/// id; an id read twice is dropped, as no position can tell which read is right).
+pub fn sightings(detections: &[crate::apriltag::Detection], tags: &crate::tags_file::Tags) -> Vec<Sighting> {
+    let mut out: Vec<Sighting> = detections
+        .iter()
+        .filter(|d| detections.iter().filter(|e| e.id == d.id).count() == 1)
+        .filter_map(|d| {
+            tags.calibration_tag(d.id).map(|c| Sighting { id: d.id, pixel: d.center, position: c.position })
+        })
+        .collect();
+    out.sort_by_key(|s| s.id);
+    out
+}
