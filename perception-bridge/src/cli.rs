@@ -1,6 +1,7 @@
-//! `phim-perception`: the perception bridge process. Publishes `TagPoses` at a fixed rate
-//! from a source — the twin's ground truth, a scene file (a static world) or a recorded
-//! log — as imperfect as asked, and optionally records what it published.
+//! `phim-perception`: the perception bridge process. Publishes `TagPoses` from a source —
+//! the twin's ground truth, a scene file (a static world), a recorded log (each at a fixed
+//! rate), a camera or a directory of its frames (AprilTags located in the robot frame) —
+//! as imperfect as asked, and optionally records what it published.
 
 use crate::{log, Degrade, Imperfection};
 use shm_types::process::{self, ipc_error};
@@ -9,7 +10,11 @@ use shm_types::TagPoses;
 use std::io::Write;
 use std::path::PathBuf;
 
+use crate::camera::{CameraPerception, Heights};
+use std::path::Path;
 use std::time::{Duration, Instant};
+use vision::frames::{Files, FrameSource};
+use vision::tracker::TrackerOptions;
 use world::scene::{self, LoadOptions};
 use world::Config;
 
@@ -19,9 +24,37 @@ pub struct Args {
     #[arg(long, default_value = "phim")]
     pub prefix: String,
     /// The source: `sim` (the twin's ground truth, on the same prefix), `scene FILE` (a
-    /// static world from a scene file) or `replay FILE` (a tag log written by --record).
+    /// static world from a scene file), `replay FILE` (a tag log written by --record),
+    /// `camera` (AprilTags from the V4L2 device --device) or `frames DIR` (AprilTags in
+    /// the directory's .png/.jpg images, by name, one per period). The last two need
+    /// --camera and --tags.
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
     pub source: Vec<String>,
+    /// The camera model (camera.toml: intrinsics, distortion, robot_from_camera; see
+    /// `phim calibrate`), for `--source camera` and `--source frames`.
+    #[arg(long, value_name = "FILE")]
+    pub camera: Option<PathBuf>,
+    /// The tags file (tags.toml: family, size, plane, target, obstacles, calibration).
+    #[arg(long, value_name = "FILE")]
+    pub tags: Option<PathBuf>,
+    /// The V4L2 device of `--source camera`.
+    #[arg(long, value_name = "PATH", default_value = "/dev/video0")]
+    pub device: PathBuf,
+    /// The AprilTag detector's worker threads.
+    #[arg(long, default_value_t = 1)]
+    pub detector_threads: usize,
+    /// Camera tags: the weight of a new sighting in a tag's smoothed pose, in (0, 1] (1:
+    /// no smoothing).
+    #[arg(long, default_value_t = TrackerOptions::default().smoothing)]
+    pub smoothing: f64,
+    /// Camera tags: a sighting this far (m) from the tag's pose is held back until 3 in a
+    /// row agree (a misread is never taken; a can moved under the arm is, a little late).
+    #[arg(long, default_value_t = TrackerOptions::default().jump)]
+    pub jump: f64,
+    /// Camera tags: a tag not seen this long (s) is flagged stale, its last pose kept; a
+    /// stale target holds the planner.
+    #[arg(long, default_value_t = TrackerOptions::default().stale_after)]
+    pub stale_after: f64,
     /// A config file (see `phim --config`): the shelf and objects a `scene FILE` source
     /// fills in.
     #[arg(long, value_name = "FILE")]
@@ -59,12 +92,34 @@ enum Source {
     Sim,
     Scene(Box<world::Scene>),
     Replay(Vec<TagPoses>),
+    /// Frames from a camera or files, and what sees their tags.
+    Images {
+        frames: Box<dyn FrameSource>,
+        perception: Box<CameraPerception>,
+        device: bool,
+    },
 }
 
 impl Source {
     /// `--source KIND [FILE]`, its file read (a scene filled in from `config`).
-    fn from_args(source: &[String], config: &Config) -> Result<Source, String> {
+    fn from_args(args: &Args, config: &Config) -> Result<Source, String> {
+        let source = &args.source;
         match (source[0].as_str(), source.get(1).map(PathBuf::from)) {
+            ("camera", None) | ("frames", Some(_)) => {
+                let perception = camera_perception(args, config)?;
+                let camera = perception.locator().camera();
+                let (frames, device): (Box<dyn FrameSource>, bool) = match source.get(1) {
+                    None => (
+                        Box::new(
+                            vision::frames::v4l2::Camera::open(&args.device, camera.width as u32, camera.height as u32)
+                                .map_err(|e| e.to_string())?,
+                        ),
+                        true,
+                    ),
+                    Some(dir) => (Box::new(Files::directory(Path::new(dir)).map_err(|e| e.to_string())?), false),
+                };
+                Ok(Source::Images { frames, perception: Box::new(perception), device })
+            }
             ("sim", None) => Ok(Source::Sim),
             ("scene", Some(path)) => Ok(Source::Scene(Box::new(
                 scene::load(&path, config, LoadOptions::default()).map_err(|e| e.to_string())?.scene,
@@ -73,20 +128,74 @@ impl Source {
                 let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
                 Ok(Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?))
             }
-            (kind, _) => Err(format!("--source {kind}: expected `sim`, `scene FILE` or `replay FILE`")),
+            (kind, _) => {
+                Err(format!("--source {kind}: expected `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`"))
+            }
         }
     }
 
     /// What the source shows at frame `tick` (numbered `seq`, stamped `now`): None at the
     /// end of a replay, Some(None) when there is nothing to see yet (no twin).
-    fn frame(&self, tick: u32, seq: u64, now: Duration, latest_truth: Option<TagPoses>) -> Option<Option<TagPoses>> {
+    fn frame(
+        &mut self,
+        tick: u32,
+        seq: u64,
+        now: Duration,
+        latest_truth: Option<TagPoses>,
+    ) -> Option<Option<TagPoses>> {
         let stamp_ns = now.as_nanos() as u64;
         match self {
             Source::Sim => Some(latest_truth.map(|t| TagPoses { seq, stamp_ns, ..t })),
             Source::Scene(s) => Some(Some(crate::tags_of(s, seq, stamp_ns))),
             Source::Replay(frames) => frames.get(tick as usize).map(|f| Some(*f)),
+            Source::Images { frames, perception, .. } => {
+                let frame = frames.next_frame()?;
+                let seen = frame.map_err(|e| e.to_string()).and_then(|f| {
+                    perception.frame(&f.image, &f.name, now.as_secs_f64(), seq, stamp_ns).map_err(|e| e.to_string())
+                });
+                match seen {
+                    Ok((poses, _, notices)) => {
+                        for n in notices {
+                            eprintln!("phim-perception: {n}");
+                        }
+                        Some(Some(poses))
+                    }
+                    // A frame that cannot be read is skipped, said; the next may be fine.
+                    Err(e) => {
+                        eprintln!("phim-perception: {e}: frame skipped");
+                        Some(None)
+                    }
+                }
+            }
         }
     }
+}
+
+/// The camera and tags files of `--source camera` or `frames`, read and checked.
+pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerception, String> {
+    let need = |p: &Option<PathBuf>, what: &str| {
+        p.clone().ok_or_else(|| format!("--source {} needs --{what} FILE", args.source[0]))
+    };
+    let camera = vision::Camera::load(&need(&args.camera, "camera")?).map_err(|e| e.to_string())?;
+    let tags = vision::Tags::load(&need(&args.tags, "tags")?).map_err(|e| e.to_string())?;
+    let detector = vision::DetectorOptions { threads: args.detector_threads, ..Default::default() };
+    if !(args.smoothing > 0.0 && args.smoothing <= 1.0) {
+        return Err(format!("--smoothing {}: the weight of a new sighting must be in (0, 1]", args.smoothing));
+    }
+    if !(args.jump.is_finite() && args.jump > 0.0 && args.stale_after.is_finite() && args.stale_after > 0.0) {
+        return Err("--jump and --stale-after must be finite and > 0".into());
+    }
+    // The tracker's clock is the pipeline's: --stale-after is in its seconds.
+    let tracking = TrackerOptions {
+        smoothing: args.smoothing,
+        jump: args.jump,
+        stale_after: args.stale_after,
+        ..TrackerOptions::default()
+    };
+    CameraPerception::new(camera, tags, Heights::of(config), detector, tracking).map_err(|e| {
+        let path = args.camera.as_deref().map_or(String::new(), |p| format!("{}: ", p.display()));
+        format!("{path}{e}")
+    })
 }
 
 /// The imperfections asked for, checked.
@@ -118,7 +227,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let mut degrade = Degrade::new(imperfection(args)?, args.seed);
     let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
     eprintln!("phim-perception: {}", Config::source_line(args.config.as_deref()));
-    let source = Source::from_args(&args.source, &config)?;
+    let mut source = Source::from_args(args, &config)?;
     let mut record = open_record(args.record.as_deref())?;
 
     let services = Services::with_prefix(&args.prefix);
@@ -133,6 +242,10 @@ pub fn run(args: &Args) -> Result<(), String> {
     let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
     let started = Instant::now();
     let mut tick: u32 = 0;
+    // Frames published so far + 1: a camera's unreadable frame takes no number.
+    let mut seq: u64 = 1;
+    // A camera paces itself (capture waits for the next frame); the others run at --rate.
+    let paced = !matches!(source, Source::Images { device: true, .. });
     loop {
         // The pipeline's clock: real time times the scale.
         let now = started.elapsed().mul_f64(args.time_scale);
@@ -147,7 +260,8 @@ pub fn run(args: &Args) -> Result<(), String> {
                 }
             }
         }
-        let Some(seen) = source.frame(tick, tick as u64 + 1, now, latest_truth) else { break };
+        let Some(seen) = source.frame(tick, seq, now, latest_truth) else { break };
+        seq += seen.is_some() as u64;
         for frame in seen.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
             process::send(&publisher, frame)?;
             if let Some(f) = record.as_mut() {
@@ -157,7 +271,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         tick += 1;
         // Absolute deadlines: the k-th frame at k periods, whatever the last one cost.
         let next = period * tick;
-        let wait = next.saturating_sub(started.elapsed());
+        let wait = if paced { next.saturating_sub(started.elapsed()) } else { Duration::ZERO };
         if node.wait(wait).is_err() {
             break;
         }

@@ -8,6 +8,7 @@
 //! Sources: a scene file (a static world, before the simulated twin exists), a recorded
 //! log; the twin's ground truth comes with the sim.
 
+pub mod camera;
 pub mod cli;
 pub mod log;
 

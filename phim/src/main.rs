@@ -15,6 +15,7 @@ mod run;
 mod scene_cmd;
 mod scene_set;
 mod svg;
+mod tags_cmd;
 mod trial_cmd;
 mod view;
 
@@ -78,6 +79,10 @@ enum Command {
     /// Plans executed by the executor in the twin, in one process on the twin's clock,
     /// closed and open loop: retrieved, replans, drift per action; deterministic.
     Trial(trial_cmd::TrialArgs),
+    /// The AprilTags of camera frames in the robot frame: id, role, position, yaw, margin.
+    Tags(tags_cmd::TagsArgs),
+    /// The camera's pose (robot_from_camera) from ≥ 4 calibration tags of known position.
+    Calibrate(tags_cmd::CalibrateArgs),
 }
 
 /// Bad input or a failure to carry out the command: the message. Exits 2.
@@ -125,6 +130,8 @@ fn main() -> ExitCode {
             Command::Run(args) => run::run(args, &config),
             Command::Trial(args) => trial_cmd::run(args, &config),
             Command::Replay(args) => replay_cmd::run(args),
+            Command::Tags(args) => tags_cmd::tags(args, &config),
+            Command::Calibrate(args) => tags_cmd::calibrate_cmd(args),
         }
     };
     match run() {

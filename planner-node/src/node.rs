@@ -8,7 +8,9 @@
 
 use planner::baselines::{self, Method};
 use planner::plan::Plan;
-use shm_types::{role, ObjectPose, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS};
+use shm_types::{
+    role, tag_flags, ObjectPose, ReplanRequest, TagPoses, WireError, MAX_ACTIONS, MAX_OBJECTS, MAX_WAYPOINTS,
+};
 use world::config::Config;
 use world::scene::{reconcile, validate, Object, Scene, Shape};
 
@@ -19,6 +21,9 @@ pub enum FrameError {
     Wire(#[from] WireError),
     #[error("frame {seq}: {targets} targets, exactly one expected")]
     Targets { seq: u64, targets: usize },
+    /// Perception has lost sight of the target: its pose is an old one.
+    #[error("frame {seq}: the target (tag {id}) is stale (not seen lately): no plan from an old pose; holding until it is seen")]
+    TargetStale { seq: u64, id: u32 },
     #[error("frame {seq}: {why}")]
     Scene { seq: u64, why: String },
     /// A tag's height says its object is not standing: toppled, or fallen onto something.
@@ -35,6 +40,9 @@ pub fn scene_from_tags(template: &Scene, tags: &TagPoses, config: &Config) -> Re
     let targets: Vec<_> = tags.tags().iter().filter(|t| t.role == role::TARGET).collect();
     if targets.len() != 1 {
         return Err(FrameError::Targets { seq, targets: targets.len() });
+    }
+    if targets[0].flags & tag_flags::STALE != 0 {
+        return Err(FrameError::TargetStale { seq, id: targets[0].id });
     }
     let known = |id: u32| template.objects().find(|o| o.id == id);
     // An object lying on its side or on another has its centre well off its upright

@@ -90,6 +90,17 @@ fn the_node_plans_once_then_on_request_and_drops_bad_frames() {
     node.on_tags(&no_target).unwrap();
     node.on_replan(&ReplanRequest { seq: 3, ..Default::default() }).unwrap();
     assert!(matches!(node.poll(), Some(Err(planner_node::node::FrameError::Targets { targets: 0, .. }))));
+    // Nor does it plan from a target perception has lost sight of (stale).
+    let mut stale = tags_of(&scene, 5, 50);
+    stale.tags[0].flags = shm_types::tag_flags::STALE;
+    node.on_tags(&stale).unwrap();
+    node.on_replan(&ReplanRequest { seq: 4, ..Default::default() }).unwrap();
+    let refused = node.poll();
+    assert!(matches!(refused, Some(Err(planner_node::node::FrameError::TargetStale { seq: 5, .. }))), "{refused:?}");
+    // Seen again, it plans.
+    node.on_tags(&tags_of(&scene, 6, 60)).unwrap();
+    node.on_replan(&ReplanRequest { seq: 5, ..Default::default() }).unwrap();
+    assert!(matches!(node.poll(), Some(Ok(_))));
 }
 
 #[test]

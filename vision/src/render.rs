@@ -52,6 +52,26 @@ pub struct Table {
     pub tags: Vec<PrintedTag>,
 }
 
+impl Table {
+    /// A bare table at height `z`, of grey `level`.
+    pub fn new(z: f64, level: u8) -> Table {
+        Table { z, level, patches: Vec::new(), tags: Vec::new() }
+    }
+
+    /// A can standing at `xy`, its top at `top`: a light disc of `radius` with a tag of
+    /// edge `size` centred on it, turned by `yaw`.
+    pub fn add_can(&mut self, pattern: Pattern, xy: [f64; 2], yaw: f64, top: f64, radius: f64, size: f64) {
+        let centre = [xy[0], xy[1], top];
+        self.patches.push(Patch { centre, shape: PatchShape::Disc { radius }, level: 200 });
+        self.tags.push(PrintedTag { pattern, centre, yaw, size });
+    }
+
+    /// A tag lying flat at `centre` (a calibration tag on the table).
+    pub fn add_tag(&mut self, pattern: Pattern, centre: [f64; 3], yaw: f64, size: f64) {
+        self.tags.push(PrintedTag { pattern, centre, yaw, size });
+    }
+}
+
 /// How the frame is exposed and degraded.
 #[derive(Clone, Copy, Debug)]
 pub struct Exposure {

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use nalgebra::Isometry3;
-use vision::render::{Exposure, Patch, PatchShape, PrintedTag, Table};
+use vision::render::{Exposure, Table};
 use vision::{Camera, Detector};
 
 pub const CAMERA_TOML: &str = r#"
@@ -72,22 +72,12 @@ pub fn cans() -> Vec<Can> {
 
 /// A table of `cans` (white tops, a tag on each) and flat calibration tags on the table.
 pub fn table(detector: &Detector, cans: &[Can], calibration: &[(u32, [f64; 3], f64)]) -> Table {
-    let mut table = Table { z: 0.0, level: 110, patches: Vec::new(), tags: Vec::new() };
+    let mut table = Table::new(0.0, 110);
     for c in cans {
-        table.patches.push(Patch {
-            centre: [c.xy[0], c.xy[1], TOP],
-            shape: PatchShape::Disc { radius: CAN_RADIUS },
-            level: 200,
-        });
-        table.tags.push(PrintedTag {
-            pattern: detector.pattern(c.id).expect("a tag36h11 id"),
-            centre: [c.xy[0], c.xy[1], TOP],
-            yaw: c.yaw,
-            size: 0.045,
-        });
+        table.add_can(detector.pattern(c.id).expect("a tag36h11 id"), c.xy, c.yaw, TOP, CAN_RADIUS, 0.045);
     }
     for &(id, centre, yaw) in calibration {
-        table.tags.push(PrintedTag { pattern: detector.pattern(id).expect("an id"), centre, yaw, size: 0.045 });
+        table.add_tag(detector.pattern(id).expect("an id"), centre, yaw, 0.045);
     }
     table
 }
