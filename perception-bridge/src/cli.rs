@@ -43,6 +43,10 @@ pub struct Args {
     /// The AprilTag detector's worker threads.
     #[arg(long, default_value_t = 1)]
     pub detector_threads: usize,
+    /// The AprilTag detector finds quads on the frame decimated by this (1: full
+    /// resolution, slowest; the corners are refined at full resolution either way).
+    #[arg(long, default_value_t = vision::DetectorOptions::default().quad_decimate)]
+    pub decimate: f32,
     /// Camera tags: the weight of a new sighting in a tag's smoothed pose, in (0, 1] (1:
     /// no smoothing).
     #[arg(long, default_value_t = TrackerOptions::default().smoothing)]
@@ -148,26 +152,65 @@ impl Source {
             Source::Sim => Some(latest_truth.map(|t| TagPoses { seq, stamp_ns, ..t })),
             Source::Scene(s) => Some(Some(crate::tags_of(s, seq, stamp_ns))),
             Source::Replay(frames) => frames.get(tick as usize).map(|f| Some(*f)),
-            Source::Images { frames, perception, .. } => {
-                let frame = frames.next_frame()?;
-                let seen = frame.map_err(|e| e.to_string()).and_then(|f| {
-                    perception.frame(&f.image, &f.name, now.as_secs_f64(), seq, stamp_ns).map_err(|e| e.to_string())
-                });
-                match seen {
-                    Ok((poses, _, notices)) => {
-                        for n in notices {
-                            eprintln!("phim-perception: {n}");
-                        }
-                        Some(Some(poses))
-                    }
-                    // A frame that cannot be read is skipped, said; the next may be fine.
-                    Err(e) => {
-                        eprintln!("phim-perception: {e}: frame skipped");
-                        Some(None)
-                    }
+            Source::Images { .. } => unreachable!("image frames come through `image_frame`"),
+        }
+    }
+
+    /// The next image's tags, stamped when it arrived (`clock`, the pipeline's); None at
+    /// the end of the files, Some(None) for a frame that could not be read (said, skipped).
+    fn image_frame(&mut self, seq: u64, clock: &dyn Fn() -> Duration, timing: &mut Timing) -> Option<Option<TagPoses>> {
+        let Source::Images { frames, perception, .. } = self else { return None };
+        let frame = frames.next_frame()?;
+        let located = Instant::now();
+        // Stamped with the moment it was captured, on the pipeline's clock.
+        let now = clock().saturating_sub(frame.as_ref().map_or(Duration::ZERO, |f| f.captured.elapsed()));
+        let seen = frame.map_err(|e| e.to_string()).and_then(|f| {
+            let seen = perception.frame(&f.image, &f.name, now.as_secs_f64(), seq, now.as_nanos() as u64);
+            seen.map(|s| (s, f.captured)).map_err(|e| e.to_string())
+        });
+        match seen {
+            Ok(((poses, _, notices), captured)) => {
+                for n in notices {
+                    eprintln!("phim-perception: {n}");
                 }
+                timing.arrived = Some(captured);
+                timing.detection.push(located.elapsed().as_secs_f64());
+                Some(Some(poses))
+            }
+            // A frame that cannot be read is skipped, said; the next may be fine.
+            Err(e) => {
+                eprintln!("phim-perception: {e}: frame skipped");
+                Some(None)
             }
         }
+    }
+}
+
+/// Image frames' costs: decoding and locating their tags, and arrival to publication.
+#[derive(Default)]
+struct Timing {
+    arrived: Option<Instant>,
+    /// Per frame (s).
+    detection: Vec<f64>,
+    published: Vec<f64>,
+}
+
+impl Timing {
+    fn summary(&self) -> Option<String> {
+        let stats = |v: &[f64]| {
+            let mut s = v.to_vec();
+            s.sort_by(f64::total_cmp);
+            let at = |p: f64| s[((s.len() - 1) as f64 * p).round() as usize] * 1e3;
+            format!("median {:.1} ms, p99 {:.1} ms", at(0.5), at(0.99))
+        };
+        (!self.published.is_empty()).then(|| {
+            format!(
+                "{} frames: tags located in {}; frame to TagPoses published in {}",
+                self.published.len(),
+                stats(&self.detection),
+                stats(&self.published)
+            )
+        })
     }
 }
 
@@ -178,7 +221,11 @@ pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerceptio
     };
     let camera = vision::Camera::load(&need(&args.camera, "camera")?).map_err(|e| e.to_string())?;
     let tags = vision::Tags::load(&need(&args.tags, "tags")?).map_err(|e| e.to_string())?;
-    let detector = vision::DetectorOptions { threads: args.detector_threads, ..Default::default() };
+    if !(args.decimate.is_finite() && (1.0..=8.0).contains(&args.decimate)) {
+        return Err(format!("--decimate {}: from 1 (full resolution) to 8", args.decimate));
+    }
+    let detector =
+        vision::DetectorOptions { threads: args.detector_threads, quad_decimate: args.decimate, ..Default::default() };
     if !(args.smoothing > 0.0 && args.smoothing <= 1.0) {
         return Err(format!("--smoothing {}: the weight of a new sighting must be in (0, 1]", args.smoothing));
     }
@@ -246,6 +293,8 @@ pub fn run(args: &Args) -> Result<(), String> {
     let mut seq: u64 = 1;
     // A camera paces itself (capture waits for the next frame); the others run at --rate.
     let paced = !matches!(source, Source::Images { device: true, .. });
+    let clock = || started.elapsed().mul_f64(args.time_scale);
+    let mut timing = Timing::default();
     loop {
         // The pipeline's clock: real time times the scale.
         let now = started.elapsed().mul_f64(args.time_scale);
@@ -260,10 +309,18 @@ pub fn run(args: &Args) -> Result<(), String> {
                 }
             }
         }
-        let Some(seen) = source.frame(tick, seq, now, latest_truth) else { break };
+        let seen = if matches!(source, Source::Images { .. }) {
+            source.image_frame(seq, &clock, &mut timing)
+        } else {
+            source.frame(tick, seq, now, latest_truth)
+        };
+        let Some(seen) = seen else { break };
         seq += seen.is_some() as u64;
         for frame in seen.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
             process::send(&publisher, frame)?;
+            if let Some(arrived) = timing.arrived.take() {
+                timing.published.push(arrived.elapsed().as_secs_f64());
+            }
             if let Some(f) = record.as_mut() {
                 f.write_all(log::format_frame(&frame).as_bytes()).map_err(|e| e.to_string())?;
             }
@@ -275,6 +332,9 @@ pub fn run(args: &Args) -> Result<(), String> {
         if node.wait(wait).is_err() {
             break;
         }
+    }
+    if let Some(summary) = timing.summary() {
+        eprintln!("phim-perception: {summary}");
     }
     Ok(())
 }

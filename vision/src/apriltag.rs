@@ -104,13 +104,16 @@ pub struct Detection {
     pub corners: [[f64; 2]; 4],
 }
 
-/// How the detector works; the library's defaults but for the decimation, which at 2
-/// loses tags 40 px wide.
+/// How the detector works. The defaults are measured (docs/BENCHMARKS.md, "AprilTag
+/// detection"): on noisy 1280×960 frames of 40 px tags, decimation 2 with a 0.8 px blur
+/// finds every tag as precisely as full resolution, 10× faster.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetectorOptions {
-    /// Quads are found on the image decimated by this factor (1 = full resolution).
+    /// Quads are found on the image decimated by this factor (1 = full resolution); the
+    /// edges are then refined at full resolution, so the poses lose nothing. Sensor noise
+    /// makes segments of every speck: the less decimation, the more.
     pub quad_decimate: f32,
-    /// Gaussian blur σ before quad finding (px; 0 = none).
+    /// Gaussian blur σ before quad finding (px; 0 = none; negative: sharpening).
     pub quad_sigma: f32,
     /// Worker threads.
     pub threads: usize,
@@ -120,7 +123,7 @@ pub struct DetectorOptions {
 
 impl Default for DetectorOptions {
     fn default() -> Self {
-        DetectorOptions { quad_decimate: 1.0, quad_sigma: 0.0, threads: 1, max_hamming: 1 }
+        DetectorOptions { quad_decimate: 2.0, quad_sigma: 0.8, threads: 1, max_hamming: 1 }
     }
 }
 
@@ -168,7 +171,7 @@ impl Detector {
         unsafe {
             sys::apriltag_detector_add_family_bits(detector, raw_family, options.max_hamming as i32);
             (*detector).quad_decimate = options.quad_decimate.max(1.0);
-            (*detector).quad_sigma = options.quad_sigma.max(0.0);
+            (*detector).quad_sigma = options.quad_sigma;
             (*detector).nthreads = options.threads.clamp(1, 64) as i32;
             (*detector).refine_edges = true;
         }
@@ -179,21 +182,31 @@ impl Detector {
         self.family
     }
 
+    /// (decimation, blur σ) as the library holds them.
+    fn filtering(&self) -> (f32, f32) {
+        // SAFETY: the detector is valid for self's life.
+        unsafe { ((*self.detector).quad_decimate, (*self.detector).quad_sigma) }
+    }
+
     /// The tags in `image`, in the library's order.
     pub fn detect(&mut self, image: &GrayImage) -> Result<Vec<Detection>, DetectorError> {
         let (width, height) = (image.width(), image.height());
         if width == 0 || height == 0 || width > 32767 || height > 32767 {
             return Err(DetectorError::ImageSize { width, height });
         }
-        // The library only reads the buffer: it is borrowed, not copied.
-        let mut raw = sys::image_u8_t {
-            width: width as i32,
-            height: height as i32,
-            stride: width as i32,
-            buf: image.pixels().as_ptr() as *mut u8,
+        // Undecimated with a blur (or sharpening) σ, the library filters the caller's
+        // buffer in place (apriltag.c: `quad_im = im_orig`, then the blur): it gets a
+        // copy. Otherwise it only reads, and the image is borrowed.
+        let (decimate, sigma) = self.filtering();
+        let writes = decimate <= 1.0 && sigma != 0.0;
+        let mut copy = writes.then(|| image.pixels().to_vec());
+        let buf = match copy.as_mut() {
+            Some(c) => c.as_mut_ptr(),
+            None => image.pixels().as_ptr() as *mut u8,
         };
-        // SAFETY: the detector is valid; `raw` describes `image`'s buffer exactly and
-        // lives through the call; the library does not write to it.
+        let mut raw = sys::image_u8_t { width: width as i32, height: height as i32, stride: width as i32, buf };
+        // SAFETY: the detector is valid; `raw` describes a buffer of width × height bytes
+        // that lives through the call; the library writes only to a `copy` (above).
         let found = unsafe { sys::apriltag_detector_detect(self.detector, &mut raw) };
         if found.is_null() {
             return Ok(Vec::new());

@@ -12,6 +12,8 @@ pub struct Frame {
     pub image: GrayImage,
     /// A file's path, or the device and the frame's sequence number.
     pub name: String,
+    /// When it was captured: a device's kernel timestamp, a file's read's start.
+    pub captured: std::time::Instant,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -70,9 +72,10 @@ impl FrameSource for Files {
     fn next_frame(&mut self) -> Option<Result<Frame, FrameError>> {
         let path = self.paths.get(self.next)?;
         self.next += 1;
+        let captured = std::time::Instant::now();
         Some(
             GrayImage::load(path)
-                .map(|image| Frame { image, name: path.display().to_string() })
+                .map(|image| Frame { image, name: path.display().to_string(), captured })
                 .map_err(FrameError::from),
         )
     }

@@ -161,3 +161,26 @@ fn a_frame_of_another_size_than_the_camera_file_is_refused_by_name() {
     let e = locator(camera()).see(&image, "small.png").expect_err("wrong size");
     assert_eq!(e.to_string(), "small.png: the frame is 640×480 px, the camera file says 1280×960");
 }
+
+#[test]
+fn detection_leaves_the_image_as_it_was_whatever_the_filtering() {
+    // Undecimated with a blur σ, the C library blurs its input in place: the wrapper
+    // must hand it a copy, never the caller's (shared) pixels.
+    let camera = camera();
+    let image = render(
+        &camera,
+        &pose(&camera),
+        &table(&detector(), &cans(), &[]),
+        &Exposure { noise: 3.0, ..Exposure::default() },
+    );
+    let before = image.clone();
+    for (quad_decimate, quad_sigma) in [(1.0, 0.8), (1.0, -0.8), (2.0, 0.8), (1.0, 0.0)] {
+        let mut d = Detector::new(
+            Family::Tag36h11,
+            DetectorOptions { quad_decimate, quad_sigma, ..DetectorOptions::default() },
+        )
+        .unwrap();
+        assert_eq!(d.detect(&image).unwrap().len(), cans().len());
+        assert!(image == before, "decimate {quad_decimate}, σ {quad_sigma}: the image was changed");
+    }
+}

@@ -34,15 +34,20 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     let perception: Vec<String> = match args.perception.as_slice() {
         [kind] if kind == "sim" && baxter => {
             return Err(Failure(
-                "--robot baxter has no twin to see through: give --perception scene FILE (a static world) or \
-                 --perception replay FILE (a recorded tag log)"
+                "--robot baxter has no twin to see through: give --perception camera (AprilTags from --device), \
+                 frames DIR (a directory of camera frames), scene FILE (a static world) or replay FILE (a \
+                 recorded tag log)"
                     .into(),
             ))
         }
         [kind] if kind == "sim" => vec!["--source".into(), "sim".into()],
         [kind, file] if kind == "replay" || kind == "scene" => vec!["--source".into(), kind.clone(), file.clone()],
+        [kind, ..] if kind == "camera" || kind == "frames" => camera_source(args)?,
         other => {
-            return Err(Failure(format!("--perception {}: `sim`, `scene FILE` or `replay FILE`", other.join(" "))))
+            return Err(Failure(format!(
+                "--perception {}: `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`",
+                other.join(" ")
+            )))
         }
     };
     let common = |extra: Vec<String>| -> Vec<String> {
@@ -86,6 +91,29 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     }
     let children = [common(sim), common(perception), common(planner), common(executor)];
     Ok(TWIN_ROLES.into_iter().zip(children).collect())
+}
+
+/// The perception bridge's arguments for `--perception camera` or `frames DIR`.
+fn camera_source(args: &RunArgs) -> Result<Vec<String>, Failure> {
+    let kind = args.perception[0].as_str();
+    let (Some(camera), Some(tags)) = (&args.camera, &args.tags) else {
+        return Err(Failure(format!("--perception {kind} needs --camera CAMERA.toml and --tags TAGS.toml")));
+    };
+    let mut v: Vec<String> = vec!["--source".into()];
+    v.extend(args.perception.iter().cloned());
+    if kind == "camera" {
+        if args.perception.len() != 1 {
+            return Err(Failure("--perception camera takes no file: the device is --device".into()));
+        }
+        if args.time_scale != 1.0 {
+            return Err(Failure("--perception camera sees the real world: --time-scale must be 1".into()));
+        }
+        v.extend(["--device".into(), args.device.display().to_string()]);
+    } else if args.perception.len() != 2 {
+        return Err(Failure("--perception frames DIR: the directory of frames is missing".into()));
+    }
+    v.extend(["--camera".into(), camera.display().to_string(), "--tags".into(), tags.display().to_string()]);
+    Ok(v)
 }
 
 /// The running children, by role; stopped when dropped.
@@ -228,6 +256,32 @@ mod tests {
     }
 
     #[test]
+    fn a_camera_perception_takes_its_files_and_device_and_refuses_what_cannot_be() {
+        let camera = ["--camera", "c.toml", "--tags", "t.toml"];
+        let all = arguments_of(
+            &[&["--robot", "baxter", "--perception", "camera", "--device", "/dev/video4"][..], &camera].concat(),
+        )
+        .unwrap();
+        let perception = &all[0].1;
+        assert_eq!(value(perception, "--source"), Some("camera"));
+        assert_eq!(value(perception, "--device"), Some("/dev/video4"));
+        assert_eq!((value(perception, "--camera"), value(perception, "--tags")), (Some("c.toml"), Some("t.toml")));
+        let all = arguments_of(&[&["--perception", "frames", "shots"][..], &camera].concat()).unwrap();
+        let perception = &all[1].1;
+        let source = perception.iter().position(|a| a == "--source").unwrap();
+        assert_eq!(perception[source + 1..source + 3], ["frames", "shots"]);
+        assert_eq!(value(perception, "--device"), None);
+        for (bad, why) in [
+            (vec!["--perception", "camera"], "needs --camera CAMERA.toml and --tags TAGS.toml"),
+            ([&["--perception", "camera", "--time-scale", "4"][..], &camera].concat(), "--time-scale must be 1"),
+            ([&["--perception", "frames"][..], &camera].concat(), "the directory of frames is missing"),
+        ] {
+            let e = arguments_of(&bad).err().expect(why);
+            assert!(e.0.contains(why), "{}", e.0);
+        }
+    }
+
+    #[test]
     fn a_disturbance_goes_to_the_twin_and_a_replay_to_perception() {
         let all = arguments_of(&["--disturb-at", "6", "--disturb-offset", "0,0.04", "--perception", "replay", "t.log"])
             .unwrap();
@@ -235,7 +289,11 @@ mod tests {
         assert_eq!((value(sim, "--disturb-at"), value(sim, "--disturb-offset")), (Some("6"), Some("0,0.04")));
         let source = perception.iter().position(|a| a == "--source").unwrap();
         assert_eq!(perception[source + 1..source + 3], ["replay", "t.log"]);
-        let bad = arguments_of(&["--perception", "camera"]).err().unwrap();
-        assert!(bad.0.contains("--perception camera: `sim`, `scene FILE` or `replay FILE`"), "{}", bad.0);
+        let bad = arguments_of(&["--perception", "radar"]).err().unwrap();
+        assert!(
+            bad.0.contains("--perception radar: `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`"),
+            "{}",
+            bad.0
+        );
     }
 }

@@ -47,10 +47,21 @@ pub struct RunArgs {
     #[arg(long, default_value = "closed-loop", value_parser = ["closed-loop", "open-loop"])]
     pub mode: String,
     /// Perception: `sim` (the twin's ground truth, with --sigma noise), `scene FILE` (a
-    /// static world from a scene file) or `replay FILE` (a tag log, e.g. the tags.log of
-    /// an earlier --record).
+    /// static world from a scene file), `replay FILE` (a tag log, e.g. the tags.log of
+    /// an earlier --record), `camera` (AprilTags from the V4L2 --device) or `frames DIR`
+    /// (AprilTags in a directory of camera frames); the last two need --camera and --tags.
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], default_value = "sim")]
     pub perception: Vec<String>,
+    /// With --perception camera|frames: the camera model (see configs/camera.toml and
+    /// `phim calibrate`).
+    #[arg(long, value_name = "CAMERA.toml")]
+    pub camera: Option<PathBuf>,
+    /// With --perception camera|frames: which tag is what (see configs/tags.toml).
+    #[arg(long, value_name = "TAGS.toml")]
+    pub tags: Option<PathBuf>,
+    /// With --perception camera: the V4L2 device.
+    #[arg(long, value_name = "PATH", default_value = "/dev/video0")]
+    pub device: PathBuf,
     /// The arm: `twin` (the simulated robot and shelf) or `baxter` (a real Baxter over
     /// ROS 1: no twin is started; give --perception scene FILE or replay FILE).
     #[arg(long, default_value = "twin", value_parser = ["twin", "baxter"])]

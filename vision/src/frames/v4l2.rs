@@ -275,7 +275,11 @@ impl Camera {
         // The buffer goes back to the driver whatever the conversion made of it.
         self.ioctl(QBUF, &mut buf, "VIDIOC_QBUF")?;
         let image = converted?;
-        Ok(Frame { image, name: format!("{} #{}", self.device.display(), buf.sequence) })
+        Ok(Frame {
+            image,
+            name: format!("{} #{}", self.device.display(), buf.sequence),
+            captured: captured_at(&buf.timestamp),
+        })
     }
 
     fn convert(&self, buf: &Buffer) -> Result<GrayImage, FrameError> {
@@ -307,6 +311,23 @@ impl Camera {
             }
         }
     }
+}
+
+/// The instant of a buffer's timestamp: uvcvideo stamps frames on CLOCK_MONOTONIC, the
+/// clock `Instant` reads, as the age of the frame now. A timestamp in the future or
+/// unset (0) is taken as now.
+fn captured_at(stamp: &libc::timeval) -> std::time::Instant {
+    let now = std::time::Instant::now();
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid timespec to write to.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut t) };
+    let now_ns = t.tv_sec as i128 * 1_000_000_000 + t.tv_nsec as i128;
+    let stamp_ns = stamp.tv_sec as i128 * 1_000_000_000 + stamp.tv_usec as i128 * 1000;
+    let age = now_ns - stamp_ns;
+    if stamp_ns == 0 || !(0..10_000_000_000).contains(&age) {
+        return now;
+    }
+    now.checked_sub(std::time::Duration::from_nanos(age as u64)).unwrap_or(now)
 }
 
 impl FrameSource for Camera {
