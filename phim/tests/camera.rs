@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 use vision::render::{render, Exposure, Table};
-use vision::{Camera, Detector, DetectorOptions, Family, GrayImage};
+use vision::{Camera, Detector, DetectorOptions, Family};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -230,14 +230,21 @@ fn perception_on_a_frames_directory_publishes_what_tags_prints() {
     for r in &received {
         assert_eq!(Some(r), logged.iter().find(|f| f.seq == r.seq), "what was sent is what was logged");
     }
-    // The first frame is what `phim tags` printed: x, y, yaw exactly; the objects'
+    // The first frame is what `phim tags` printed: x, y, yaw; the objects'
     // centres half their 0.235 m height below the tags.
     let first = &logged[0];
     assert_eq!(first.tags().len(), printed.len());
     for t in first.tags() {
         let p = find(&printed, t.id);
         let pos: Vec<f64> = p["position"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-        assert_eq!((t.x, t.y, t.yaw), (pos[0], pos[1], p["yaw"].as_f64().unwrap()), "tag {}", t.id);
+        // Equal but for serde_json's parsing, which may be an ulp off without its
+        // float_roundtrip feature.
+        let same = |a: f64, b: f64| (a - b).abs() <= 1e-12;
+        assert!(
+            same(t.x, pos[0]) && same(t.y, pos[1]) && same(t.yaw, p["yaw"].as_f64().unwrap()),
+            "tag {}: {t:?}, {p}",
+            t.id
+        );
         assert!((t.z - (pos[2] - 0.1175)).abs() < 1e-12);
         assert_eq!(t.role, if t.id == 0 { shm_types::role::TARGET } else { shm_types::role::OBSTACLE });
         assert_eq!(t.flags, 0);
