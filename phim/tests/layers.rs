@@ -30,7 +30,7 @@ fn the_executor_and_the_perception_bridge_link_no_planner() {
 
 #[test]
 fn the_algorithm_crates_know_nothing_of_transport_or_the_command_line() {
-    for krate in ["world", "planner", "robot", "otg", "motion"] {
+    for krate in ["world", "planner", "robot", "otg", "motion", "vision"] {
         let manifest = format!("{}/../{krate}/Cargo.toml", env!("CARGO_MANIFEST_DIR"));
         let deps = dependencies(&manifest);
         for transport in ["iceoryx2", "shm-types", "clap", "indicatif"] {
