@@ -43,15 +43,17 @@ pub struct CameraPerception {
 }
 
 impl CameraPerception {
+    /// `quad_decimate`: None to choose it from the camera and the tags' size.
     pub fn new(
         camera: Camera,
         tags: Tags,
         heights: Heights,
         detector: DetectorOptions,
+        quad_decimate: Option<f32>,
         tracking: TrackerOptions,
     ) -> Result<CameraPerception, LocatorError> {
         Ok(CameraPerception {
-            locator: Locator::new(camera, tags, heights.tops(), detector)?,
+            locator: Locator::new(camera, tags, heights.tops(), detector, quad_decimate)?,
             tracker: Tracker::new(tracking),
             heights,
             reported_unknown: Vec::new(),

@@ -45,8 +45,10 @@ pub struct Args {
     pub detector_threads: usize,
     /// The AprilTag detector finds quads on the frame decimated by this (1: full
     /// resolution, slowest; the corners are refined at full resolution either way).
-    #[arg(long, default_value_t = vision::DetectorOptions::default().quad_decimate)]
-    pub decimate: f32,
+    /// 1.5 or a whole number. Default: 2, or 1.5 or 1 where the smallest tag in view would
+    /// be under 12 px wide decimated (a low-resolution camera, small tags, a far table).
+    #[arg(long)]
+    pub decimate: Option<f32>,
     /// Camera tags: the weight of a new sighting in a tag's smoothed pose, in (0, 1] (1:
     /// no smoothing).
     #[arg(long, default_value_t = TrackerOptions::default().smoothing)]
@@ -221,11 +223,10 @@ pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerceptio
     };
     let camera = vision::Camera::load(&need(&args.camera, "camera")?).map_err(|e| e.to_string())?;
     let tags = vision::Tags::load(&need(&args.tags, "tags")?).map_err(|e| e.to_string())?;
-    if !(args.decimate.is_finite() && (1.0..=8.0).contains(&args.decimate)) {
-        return Err(format!("--decimate {}: from 1 (full resolution) to 8", args.decimate));
+    if let Some(d) = args.decimate.filter(|d| !(d.is_finite() && (1.0..=8.0).contains(d))) {
+        return Err(format!("--decimate {d}: from 1 (full resolution) to 8"));
     }
-    let detector =
-        vision::DetectorOptions { threads: args.detector_threads, quad_decimate: args.decimate, ..Default::default() };
+    let detector = vision::DetectorOptions { threads: args.detector_threads, ..Default::default() };
     if !(args.smoothing > 0.0 && args.smoothing <= 1.0) {
         return Err(format!("--smoothing {}: the weight of a new sighting must be in (0, 1]", args.smoothing));
     }
@@ -239,7 +240,7 @@ pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerceptio
         stale_after: args.stale_after,
         ..TrackerOptions::default()
     };
-    CameraPerception::new(camera, tags, Heights::of(config), detector, tracking).map_err(|e| {
+    CameraPerception::new(camera, tags, Heights::of(config), detector, args.decimate, tracking).map_err(|e| {
         let path = args.camera.as_deref().map_or(String::new(), |p| format!("{}: ", p.display()));
         format!("{path}{e}")
     })

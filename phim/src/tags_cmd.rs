@@ -34,7 +34,7 @@ pub struct TagsArgs {
 pub fn tags(args: &TagsArgs, config: &Config) -> Result<bool, Failure> {
     let camera = Camera::load(&args.camera)?;
     let tags = Tags::load(&args.tags)?;
-    let mut locator = Locator::new(camera, tags, Heights::of(config).tops(), DetectorOptions::default())
+    let mut locator = Locator::new(camera, tags, Heights::of(config).tops(), DetectorOptions::default(), None)
         .map_err(|e| Failure(format!("{}: {e}", args.camera.display())))?;
     let mut frames = Vec::new();
     let mut failed = Vec::new();
@@ -164,7 +164,9 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool, Failure> {
             camera.height
         )));
     }
-    let mut detector = Detector::new(tags.family, DetectorOptions::default())?;
+    // One frame, once: full resolution, so no calibration tag is too small to be found.
+    let mut detector =
+        Detector::new(tags.family, DetectorOptions { quad_decimate: 1.0, ..DetectorOptions::default() })?;
     let detections = detector.detect(&image)?;
     let seen = sightings(&detections, &tags);
     let missing: Vec<_> =

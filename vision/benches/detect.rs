@@ -60,7 +60,7 @@ fn main() {
     {
         let options =
             DetectorOptions { quad_decimate: decimate, quad_sigma: sigma, threads, ..DetectorOptions::default() };
-        let mut locator = Locator::new(camera.clone(), tags.clone(), tops, options).expect("locator");
+        let mut locator = Locator::new(camera.clone(), tags.clone(), tops, options, Some(decimate)).expect("locator");
         let mut times = Vec::with_capacity(FRAMES);
         let mut found = 0;
         let (mut worst_xy, mut worst_yaw) = (0.0f64, 0.0f64);

@@ -109,7 +109,8 @@ pub struct Detection {
 /// finds every tag as precisely as full resolution, 10× faster.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetectorOptions {
-    /// Quads are found on the image decimated by this factor (1 = full resolution); the
+    /// Quads are found on the image decimated by this factor: 1 (full resolution), 1.5 or
+    /// a whole number, the only factors the library does right. The
     /// edges are then refined at full resolution, so the poses lose nothing. Sensor noise
     /// makes segments of every speck: the less decimation, the more.
     pub quad_decimate: f32,
@@ -133,6 +134,8 @@ pub enum DetectorError {
     Allocation(&'static str),
     #[error("an image of {width}×{height} px cannot be searched (at most 32767 on a side, at least 1)")]
     ImageSize { width: usize, height: usize },
+    #[error("quad_decimate {0}: the library decimates by 1.5 or a whole factor ≥ 1 (another is done as its whole part, and every quad then scaled wrong)")]
+    Decimation(f32),
     #[error("max_hamming {0}: the library corrects at most 2 bits")]
     Hamming(u32),
     #[error("tag {id} is not in {family} (which has {count} codes)")]
@@ -143,6 +146,7 @@ pub enum DetectorError {
 /// perception thread can own it.
 pub struct Detector {
     family: Family,
+    max_hamming: u32,
     raw_family: *mut sys::apriltag_family_t,
     detector: *mut sys::apriltag_detector_t,
 }
@@ -155,6 +159,10 @@ impl Detector {
     pub fn new(family: Family, options: DetectorOptions) -> Result<Detector, DetectorError> {
         if options.max_hamming > 2 {
             return Err(DetectorError::Hamming(options.max_hamming));
+        }
+        let d = options.quad_decimate;
+        if !(d == 1.5 || (d >= 1.0 && d <= 64.0 && d.fract() == 0.0)) {
+            return Err(DetectorError::Decimation(d));
         }
         let raw_family = family.create();
         if raw_family.is_null() {
@@ -170,16 +178,28 @@ impl Detector {
         // which outlives it (dropped after it, in Drop).
         unsafe {
             sys::apriltag_detector_add_family_bits(detector, raw_family, options.max_hamming as i32);
-            (*detector).quad_decimate = options.quad_decimate.max(1.0);
+            (*detector).quad_decimate = options.quad_decimate;
             (*detector).quad_sigma = options.quad_sigma;
             (*detector).nthreads = options.threads.clamp(1, 64) as i32;
             (*detector).refine_edges = true;
         }
-        Ok(Detector { family, raw_family, detector })
+        Ok(Detector { family, max_hamming: options.max_hamming, raw_family, detector })
     }
 
     pub fn family(&self) -> Family {
         self.family
+    }
+
+    /// The options as the library holds them.
+    pub fn options(&self) -> DetectorOptions {
+        // SAFETY: the detector is valid for self's life.
+        let d = unsafe { &*self.detector };
+        DetectorOptions {
+            quad_decimate: d.quad_decimate,
+            quad_sigma: d.quad_sigma,
+            threads: d.nthreads as usize,
+            max_hamming: self.max_hamming,
+        }
     }
 
     /// (decimation, blur σ) as the library holds them.

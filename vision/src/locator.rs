@@ -39,6 +39,32 @@ pub struct ObjectTops {
     pub obstacle: f64,
 }
 
+/// Tags narrower than this in the decimated frame start to be lost (px): the benchmark's
+/// 35 px tags are all found at decimation 3 (12 px).
+const MIN_DECIMATED_WIDTH: f64 = 12.0;
+
+/// The width in pixels of the smallest tag of edge `size` lying at height `z` the camera
+/// can see: at the farthest point of the plane in view (its image corners' and edges'
+/// rays; a ray above the horizon counts as 3 m away).
+pub fn smallest_tag_pixels(camera: &Camera, robot_from_camera: &Isometry3<f64>, z: f64, size: f64) -> f64 {
+    let (w, h) = (camera.width as f64 - 1.0, camera.height as f64 - 1.0);
+    let far = [[0.0, 0.0], [w, 0.0], [0.0, h], [w, h], [w / 2.0, 0.0], [w / 2.0, h], [0.0, h / 2.0], [w, h / 2.0]]
+        .iter()
+        .map(|&pixel| {
+            camera
+                .on_plane(robot_from_camera, pixel, z)
+                .map_or(3.0, |p| robot_from_camera.inverse_transform_point(&p).z.min(3.0))
+        })
+        .fold(0.0f64, f64::max);
+    camera.fx.min(camera.fy) * size / far.max(1e-3)
+}
+
+/// The coarsest decimation the library can do (2, 1.5 or 1; 2 is the measured default)
+/// that keeps the smallest tag in view at least 12 px wide in the decimated frame.
+pub fn decimation_for(smallest_pixels: f64) -> f32 {
+    [2.0f32, 1.5].into_iter().find(|&d| smallest_pixels / d as f64 >= MIN_DECIMATED_WIDTH).unwrap_or(1.0)
+}
+
 /// Detector, camera and tags file together.
 pub struct Locator {
     detector: Detector,
@@ -59,15 +85,20 @@ pub enum LocatorError {
 }
 
 impl Locator {
-    /// Needs a placed camera (`robot_from_camera`).
+    /// Needs a placed camera (`robot_from_camera`). A `quad_decimate` of None is chosen
+    /// from the camera and the tags ([`decimation_for`] the smallest object tag in view).
     pub fn new(
         camera: Camera,
         tags: Tags,
         tops: ObjectTops,
         options: DetectorOptions,
+        quad_decimate: Option<f32>,
     ) -> Result<Locator, LocatorError> {
         let robot_from_camera = camera.placed().map_err(LocatorError::Camera)?;
-        let detector = Detector::new(tags.family, options)?;
+        let top = tags.plane_z.unwrap_or(tops.target.max(tops.obstacle));
+        let quad_decimate = quad_decimate
+            .unwrap_or_else(|| decimation_for(smallest_tag_pixels(&camera, &robot_from_camera, top, tags.size)));
+        let detector = Detector::new(tags.family, DetectorOptions { quad_decimate, ..options })?;
         Ok(Locator { detector, camera, robot_from_camera, tags, tops })
     }
 
@@ -77,6 +108,11 @@ impl Locator {
 
     pub fn camera(&self) -> &Camera {
         &self.camera
+    }
+
+    /// The decimation the detector runs at.
+    pub fn decimation(&self) -> f32 {
+        self.detector.options().quad_decimate
     }
 
     /// The height tag `id` of `role` lies at.

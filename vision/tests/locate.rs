@@ -12,7 +12,7 @@ const TOPS: ObjectTops = ObjectTops { target: 0.235, obstacle: 0.235 };
 
 fn locator(camera: Camera) -> Locator {
     let tags = Tags::parse(common::TAGS_TOML).expect("the example tags");
-    Locator::new(camera, tags, TOPS, DetectorOptions::default()).expect("a locator")
+    Locator::new(camera, tags, TOPS, DetectorOptions::default(), None).expect("a locator")
 }
 
 fn detector() -> Detector {
@@ -183,4 +183,102 @@ fn detection_leaves_the_image_as_it_was_whatever_the_filtering() {
         assert_eq!(d.detect(&image).unwrap().len(), cans().len());
         assert!(image == before, "decimate {quad_decimate}, σ {quad_sigma}: the image was changed");
     }
+}
+
+#[test]
+fn other_families_are_found_by_their_own_patterns() {
+    let camera = camera();
+    let placed = pose(&camera);
+    let cans = cans();
+    for family in [Family::Tag25h9, Family::TagStandard41h12, Family::Tag16h5] {
+        let text = common::TAGS_TOML.replace("family = \"tag36h11\"", &format!("family = \"{}\"", family.name()));
+        let tags = Tags::parse(&text).expect("tags");
+        let patterns = Detector::new(family, DetectorOptions::default()).expect("detector");
+        let image =
+            render(&camera, &placed, &table(&patterns, &cans, &[]), &Exposure { noise: 2.0, ..Exposure::default() });
+        let seen = Locator::new(camera.clone(), tags, TOPS, DetectorOptions::default(), None)
+            .expect("locator")
+            .see(&image, family.name())
+            .expect("frame");
+        for can in &cans {
+            let t = seen
+                .tags
+                .iter()
+                .find(|t| t.id == can.id)
+                .unwrap_or_else(|| panic!("{}: tag {} not found", family.name(), can.id));
+            let off = (t.position[0] - can.xy[0]).hypot(t.position[1] - can.xy[1]);
+            assert!(
+                off < 0.005 && wrap(t.yaw - can.yaw).abs() < 3f64.to_radians(),
+                "{}: tag {} {off} m off",
+                family.name(),
+                can.id
+            );
+        }
+    }
+}
+
+#[test]
+fn a_jpeg_frame_is_read_and_located_like_a_png() {
+    let camera = camera();
+    let image = render(
+        &camera,
+        &pose(&camera),
+        &table(&detector(), &cans(), &[]),
+        &Exposure { noise: 2.0, ..Exposure::default() },
+    );
+    let mut bytes = Vec::new();
+    let mut encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 80);
+    encoder
+        .encode(image.pixels(), camera.width as u32, camera.height as u32, image::ExtendedColorType::L8)
+        .expect("jpeg");
+    let decoded = vision::GrayImage::decode(&bytes, std::path::Path::new("frame.jpg")).expect("a JPEG");
+    let seen = locator(camera).see(&decoded, "frame.jpg").expect("frame");
+    assert_eq!(seen.tags.len(), cans().len(), "{:?}", seen.rejected);
+    for can in cans() {
+        let t = seen.tags.iter().find(|t| t.id == can.id).expect("found");
+        assert!((t.position[0] - can.xy[0]).hypot(t.position[1] - can.xy[1]) < 0.005);
+    }
+}
+
+#[test]
+fn a_low_resolution_camera_straight_down_sees_small_tags_at_a_finer_decimation() {
+    // 640×480, f = 400 px, 0.92 m above the cans' tops: tags 20 px wide. Decimated by 2
+    // they would be 10 px, and with noise half of them are lost; the locator chooses 1.5.
+    let mut camera = Camera::pinhole(640, 480, 400.0);
+    let placed = vision::render::look_at([0.78, -0.28, 1.155], [0.78, -0.28, 0.0], [1.0, 0.0, 0.0]);
+    camera.robot_from_camera = Some(placed);
+    let small = vision::locator::smallest_tag_pixels(&camera, &placed, 0.235, 0.045);
+    assert!((small - 19.6).abs() < 0.2, "{small}");
+    let cans: Vec<Can> =
+        [(0, [0.70, -0.35], 0.2), (1, [0.86, -0.20], 1.4), (2, [0.62, -0.12], -2.0), (3, [0.95, -0.45], 3.0)]
+            .into_iter()
+            .map(|(id, xy, yaw)| Can { id, xy, yaw })
+            .collect();
+    let image =
+        render(&camera, &placed, &table(&detector(), &cans, &[]), &Exposure { noise: 2.0, ..Exposure::default() });
+    let mut locator = locator(camera);
+    assert_eq!(locator.decimation(), 1.5);
+    let seen = locator.see(&image, "low resolution").expect("frame");
+    for can in &cans {
+        let t = seen.tags.iter().find(|t| t.id == can.id).unwrap_or_else(|| panic!("tag {} not found", can.id));
+        assert!((t.position[0] - can.xy[0]).hypot(t.position[1] - can.xy[1]) < 0.005, "tag {}", can.id);
+        assert!(wrap(t.yaw - can.yaw).abs() < 3f64.to_radians(), "tag {}", can.id);
+    }
+}
+
+#[test]
+fn a_decimation_the_library_cannot_do_is_refused() {
+    // It decimates by 1.5 or a whole factor; 1.63 would be done as 1 and the quads then
+    // scaled by 1.63: nothing found, silently.
+    for bad in [1.63f32, 0.5, 2.5, f32::NAN] {
+        let e = Detector::new(Family::Tag36h11, DetectorOptions { quad_decimate: bad, ..DetectorOptions::default() });
+        assert!(matches!(e, Err(vision::apriltag::DetectorError::Decimation(_))), "{bad}");
+    }
+    for good in [1.0f32, 1.5, 2.0, 3.0] {
+        assert!(Detector::new(Family::Tag36h11, DetectorOptions { quad_decimate: good, ..DetectorOptions::default() })
+            .is_ok());
+    }
+    assert_eq!(vision::locator::decimation_for(40.0), 2.0);
+    assert_eq!(vision::locator::decimation_for(19.6), 1.5);
+    assert_eq!(vision::locator::decimation_for(15.0), 1.0);
 }
