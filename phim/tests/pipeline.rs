@@ -214,7 +214,7 @@ fn replay_reproduces_the_run_and_names_what_was_altered(dir: &Path, plans: &serd
         .lines()
         .map(|l| {
             let f: Vec<&str> = l.split(' ').collect();
-            if f.len() == 9 && f[0] == seq.to_string() && f[3] == "0" {
+            if f.len() == 10 && f[0] == seq.to_string() && f[3] == "0" {
                 let x: f64 = f[4].parse().unwrap();
                 [&f[..4], &[(x - 0.05).to_string().as_str()], &f[5..]].concat().join(" ")
             } else {
