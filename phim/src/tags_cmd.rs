@@ -29,6 +29,10 @@ pub struct TagsArgs {
     /// JSON: {"frames": [{"file", "tags": [{"id", "role", "position", "yaw", "margin", …}], …}]}.
     #[arg(long)]
     json: bool,
+    /// Write a picture of each frame with its tags outlined and labelled into this
+    /// directory (FRAME's name, .svg; the frame embedded).
+    #[arg(long, value_name = "DIR")]
+    svg: Option<PathBuf>,
 }
 
 pub fn tags(args: &TagsArgs, config: &Config) -> Result<bool, Failure> {
@@ -42,9 +46,18 @@ pub fn tags(args: &TagsArgs, config: &Config) -> Result<bool, Failure> {
         let name = path.display().to_string();
         let seen = GrayImage::load(path)
             .map_err(|e| e.to_string())
-            .and_then(|image| locator.see(&image, &name).map_err(|e| e.to_string()));
+            .and_then(|image| locator.see(&image, &name).map(|seen| (image, seen)).map_err(|e| e.to_string()));
         match seen {
-            Ok(seen) => frames.push((name, seen)),
+            Ok((image, seen)) => {
+                if let Some(dir) = &args.svg {
+                    let stem = path.file_stem().map_or("frame".into(), |s| s.to_string_lossy().into_owned());
+                    write_file(
+                        &dir.join(format!("{stem}.svg")),
+                        &crate::svg::frame::tags_picture(&name, &image, &seen),
+                    )?;
+                }
+                frames.push((name, seen));
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 failed.push(name);

@@ -90,6 +90,26 @@ fn tags_prints_each_frames_tags_in_the_robot_frame_and_names_a_bad_file() {
     assert_located(out[1]["tags"].as_array().unwrap(), SECOND);
     assert_eq!(out[2]["tags"].as_array().unwrap().len(), 0, "a frame with no tags is an empty list");
 
+    // Pictures: one per frame, the frame embedded, each tag outlined and labelled; a tag
+    // the tags file does not list is outlined as unknown.
+    frame(&[(0, 0.80, -0.30, 0.3), (42, 0.70, -0.45, 0.0)], &[], &Exposure::default(), &d.join("stray.png"));
+    let pictures = d.join("pictures");
+    let stray = d.join("stray.png").display().to_string();
+    let o = phim(
+        &["tags", &frames[0], &stray, "--camera", "configs/camera.toml", "--tags", "configs/tags.toml"]
+            .into_iter()
+            .chain(["--svg", pictures.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let a = std::fs::read_to_string(pictures.join("a.svg")).unwrap();
+    assert!(a.contains("href=\"data:image/png;base64,iVBORw0KGgo"), "the frame is embedded as a PNG");
+    assert_eq!(a.matches("<polygon").count(), FIRST.len());
+    assert!(a.contains(">0 target<") && a.contains(">3 obstacle<") && a.contains("0.800, -0.300 m, 17°"), "labels");
+    assert!(a.contains("4 located, 0 unknown, 0 not located"));
+    let s = std::fs::read_to_string(pictures.join("stray.svg")).unwrap();
+    assert!(s.contains(">42 unknown<") && s.contains("1 located, 1 unknown"), "{}", &s[s.len().saturating_sub(600)..]);
+
     // A truncated PNG and a text file named .png: exit 2, each named; the good frame is still printed.
     let png = std::fs::read(d.join("a.png")).unwrap();
     std::fs::write(d.join("cut.png"), &png[..png.len() / 3]).unwrap();

@@ -70,6 +70,21 @@ impl GrayImage {
         Ok(GrayImage { width, height, pixels: luma.into_raw() })
     }
 
+    /// The image as 8-bit grey PNG bytes.
+    pub fn to_png(&self) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
+        image::ImageEncoder::write_image(
+            encoder,
+            &self.pixels,
+            self.width as u32,
+            self.height as u32,
+            image::ExtendedColorType::L8,
+        )
+        .expect("an in-memory PNG of a consistent image");
+        bytes
+    }
+
     /// Writes the image as an 8-bit grey PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), ImageError> {
         let image = image::GrayImage::from_raw(self.width as u32, self.height as u32, self.pixels.clone())

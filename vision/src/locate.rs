@@ -37,6 +37,15 @@ pub enum LocateError {
     NotSquare { id: u32, z: f64, min: f64, max: f64, size: f64 },
 }
 
+impl LocateError {
+    /// The tag it is about.
+    pub fn id(&self) -> u32 {
+        match self {
+            LocateError::OffPlane { id, .. } | LocateError::NotSquare { id, .. } => *id,
+        }
+    }
+}
+
 /// Edges measured on the plane may differ from the tag's size by this fraction: a
 /// corner's pixel error at 1.25 m is about a millimetre, 2 % of a 45 mm tag; a tag on a
 /// plane 5 cm off measures 4 % off; a misread quad is far more.

@@ -1,7 +1,7 @@
 //! One frame's tags in the robot frame: detection, roles from the tags file, each tag
 //! located on its plane (an object's top, a calibration tag's known height).
 
-use crate::apriltag::{Detector, DetectorError, DetectorOptions};
+use crate::apriltag::{Detection, Detector, DetectorError, DetectorOptions};
 use crate::camera::Camera;
 use crate::gray::GrayImage;
 use crate::locate::{locate_on_plane, LocateError};
@@ -30,6 +30,8 @@ pub struct FrameTags {
     pub unknown: Vec<u32>,
     /// Tags detected but not located, and why.
     pub rejected: Vec<LocateError>,
+    /// Every detection, as the library made it (for pictures of the frame).
+    pub detections: Vec<Detection>,
 }
 
 /// Where object tags lie when the tags file gives no `plane_z`: each role's top.
@@ -138,6 +140,7 @@ impl Locator {
         let mut frame = FrameTags::default();
         let mut detections = self.detector.detect(image)?;
         detections.sort_by(|a, b| a.id.cmp(&b.id).then(b.margin.total_cmp(&a.margin)));
+        frame.detections = detections.clone();
         for d in &detections {
             // Two reads of one id: the library found the tag twice or the scene has a
             // duplicate; neither can be trusted, so the weaker is dropped.

@@ -6,6 +6,7 @@
 
 pub mod chart;
 pub mod diagram;
+pub mod frame;
 pub mod lines;
 
 use world::config::PusherConfig;
