@@ -151,6 +151,10 @@ pub struct CalibrateArgs {
     /// Where to write the calibrated camera file (may be the --camera file itself).
     #[arg(long, value_name = "CAMERA.toml")]
     out: PathBuf,
+    /// Also a picture of the frame: each calibration tag as detected, where the solved
+    /// camera puts its listed position, the residual (×10).
+    #[arg(long, value_name = "FILE.svg")]
+    svg: Option<PathBuf>,
 }
 
 /// A residual above which a calibration tag's listed position is probably wrong (px).
@@ -214,6 +218,10 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool, Failure> {
             pose.rotation.angle_to(&before.rotation).to_degrees(),
             args.camera.display()
         );
+    }
+    if let Some(path) = &args.svg {
+        let name = args.frame.display().to_string();
+        write_file(path, &crate::svg::frame::calibration_picture(&name, &image, &camera, &seen, &solved))?;
     }
     camera.robot_from_camera = Some(pose);
     let text = format!(

@@ -147,9 +147,25 @@ fn calibrate_recovers_the_camera_that_then_locates_the_tags() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("not calibrated (run `phim calibrate`)"), "{}", text(&o.stderr));
 
-    let o =
-        phim(&["calibrate", cal_png.to_str().unwrap(), "--camera", uncal, "--tags", "configs/tags.toml", "--out", out]);
+    let picture = d.join("calibration.svg");
+    let o = phim(&[
+        "calibrate",
+        cal_png.to_str().unwrap(),
+        "--camera",
+        uncal,
+        "--tags",
+        "configs/tags.toml",
+        "--out",
+        out,
+        "--svg",
+        picture.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
+    let svg = std::fs::read_to_string(&picture).unwrap();
+    assert_eq!(svg.matches("<circle").count(), 4, "each tag's listed position, projected");
+    for id in [20, 21, 22, 23] {
+        assert!(svg.contains(&format!(">{id}: ")), "tag {id} labelled");
+    }
     let report = text(&o.stdout);
     assert_eq!(report.lines().filter(|l| l.contains(" mm")).count(), 4, "a residual per tag: {report}");
     let truth = camera().robot_from_camera.unwrap();

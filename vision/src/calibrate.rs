@@ -87,7 +87,12 @@ pub fn calibrate(camera: &Camera, sightings: &[Sighting]) -> Result<Calibration,
     }
     let start = homography_pose(&plane, &points, &rays).ok_or(CalibrationError::NoPose)?;
     let camera_from_robot = refine(start, &points, &rays).ok_or(CalibrationError::NoPose)?;
-    let robot_from_camera = camera_from_robot.inverse();
+    let mut robot_from_camera = camera_from_robot.inverse();
+    // q and −q are one rotation; the one with w ≥ 0 is the one people write.
+    if robot_from_camera.rotation.w < 0.0 {
+        let q = robot_from_camera.rotation.into_inner();
+        robot_from_camera.rotation = UnitQuaternion::new_unchecked(-q);
+    }
     let residuals = sightings
         .iter()
         .map(|s| {

@@ -28,6 +28,7 @@ fn check(truth: &nalgebra::Isometry3<f64>, calibration: &[(u32, [f64; 3], f64)],
     let solved = calibrate(&uncalibrated(), &seen).expect("a calibration");
     let moved = (solved.robot_from_camera.translation.vector - truth.translation.vector).norm();
     let turned = solved.robot_from_camera.rotation.angle_to(&truth.rotation);
+    assert!(solved.robot_from_camera.rotation.w >= 0.0, "written with w ≥ 0");
     assert!(moved < 0.005, "the camera is placed {moved} m off");
     assert!(turned < 0.5f64.to_radians(), "the camera is turned {}° off", turned.to_degrees());
     for r in &solved.residuals {
