@@ -31,6 +31,7 @@ mod error;
 pub mod halt;
 pub mod online;
 pub mod phase;
+mod plateau;
 pub mod profile;
 pub mod roots;
 mod state;

@@ -90,11 +90,13 @@ const COARSE: usize = 10;
 const FINE: usize = 80;
 
 /// A profile from `s0` to `target` lasting `duration`: a member of the cruise family, or
-/// failing that (moving targets whose fastest profile never passes zero acceleration) the
-/// fastest profile under a lower jerk limit chosen to last `duration`.
+/// failing that (moving targets whose fastest profile never passes zero acceleration) a
+/// member of the plateau family (`plateau.rs`: stretched by an acceleration plateau below
+/// the limits), or the fastest profile under a lower jerk limit chosen to last `duration`.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
     cruise_family::<COARSE>(s0, target, duration, lim)
         .or_else(|| cruise_family::<FINE>(s0, target, duration, lim))
+        .or_else(|| crate::plateau::fixed_duration(s0, target, duration, lim))
         .or_else(|| reduced_jerk(s0, target, duration, lim))
 }
 

@@ -3,8 +3,8 @@
 //! Tolerances: the final state equals the target to 1e-8 (acceleration 1e-10), every sample
 //! keeps the limits to 1e-9 (from the first sample within them, for starts outside), and the
 //! duration is within 1e-6 relative of the references' wherever they succeed. Every
-//! disagreement and every failure is printed; the few problems no profile is found for (a
-//! moving target whose stretch needs a shape step 2 lacks) are allowed up to 1 in 2,000.
+//! disagreement and every failure is printed; none may fail (32 of these 100,000 did before
+//! step 2's plateau family, `otg/src/plateau.rs`).
 
 mod common;
 
@@ -119,10 +119,5 @@ fn matches_ruckig_on_seeded_random_problems() {
     }
     assert!(total.slower == 0, "{} problems slower than Ruckig (listed above)", total.slower);
     assert!(total.faster == 0, "{} problems faster than Ruckig: a limit broken? (listed above)", total.faster);
-    assert!(
-        total.failed * 2_000 <= total.solved,
-        "{} of {} problems unsolved (listed above)",
-        total.failed,
-        total.solved + total.failed
-    );
+    assert!(total.failed == 0, "{} of {} problems unsolved (listed above)", total.failed, total.solved + total.failed);
 }
