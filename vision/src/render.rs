@@ -128,16 +128,60 @@ pub fn render(camera: &Camera, robot_from_camera: &Isometry3<f64>, table: &Table
         (s > 0.0 && s.is_finite()).then(|| [origin.x + d.x * s, origin.y + d.y * s])
     };
 
+    // Each surface's box in the image: the projected corners of the square around it, a
+    // few pixels wider for the lens's curvature. Pixels in no box see the bare table and
+    // need no rays.
+    let boxes: Vec<[f64; 4]> = surfaces
+        .iter()
+        .map(|(z, surface)| {
+            let (c, r) = match surface {
+                Surface::Patch(p) => (
+                    p.centre,
+                    match p.shape {
+                        PatchShape::Disc { radius } => radius,
+                        PatchShape::Rectangle { half, .. } => half[0].hypot(half[1]),
+                    },
+                ),
+                Surface::Tag(t) => {
+                    let quiet = t.pattern.total_width as f64 / t.pattern.width_at_border as f64;
+                    (t.centre, t.size / 2.0 * quiet * std::f64::consts::SQRT_2)
+                }
+            };
+            let corners = [[-r, -r], [r, -r], [r, r], [-r, r]]
+                .map(|[dx, dy]| camera.project(robot_from_camera, &Point3::new(c[0] + dx, c[1] + dy, *z)));
+            if corners.iter().any(Option::is_none) {
+                return [f64::NEG_INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY];
+            }
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for [u, v] in corners.into_iter().flatten() {
+                lo = [lo[0].min(u), lo[1].min(v)];
+                hi = [hi[0].max(u), hi[1].max(v)];
+            }
+            [lo[0] - 3.0, lo[1] - 3.0, hi[0] + 3.0, hi[1] + 3.0]
+        })
+        .collect();
+    let mut near: Vec<usize> = Vec::with_capacity(surfaces.len());
+
     for (row, line) in acc.chunks_mut(w).enumerate() {
         for (col, out) in line.iter_mut().enumerate() {
+            let (u, v) = (col as f64, row as f64);
+            near.clear();
+            near.extend((0..surfaces.len()).filter(|&k| {
+                let b = boxes[k];
+                u >= b[0] && u <= b[2] && v >= b[1] && v <= b[3]
+            }));
             let mut sum = 0.0;
             for sy in 0..n {
                 for sx in 0..n {
+                    let mut level = table.level as f64;
+                    if near.is_empty() {
+                        sum += level;
+                        continue;
+                    }
                     let px = col as f64 + (sx as f64 + 0.5) / n as f64 - 0.5;
                     let py = row as f64 + (sy as f64 + 0.5) / n as f64 - 0.5;
                     let d = ray(px, py);
-                    let mut level = table.level as f64;
-                    for (z, surface) in &surfaces {
+                    for (z, surface) in near.iter().map(|&k| &surfaces[k]) {
                         let Some([x, y]) = hit(&d, *z) else { continue };
                         match surface {
                             Surface::Patch(p) => {
