@@ -129,3 +129,42 @@ impl CameraPerception {
         Ok((frame, seen, notices))
     }
 }
+
+/// The twin seen through a camera: its ground truth drawn as a camera frame (a light disc
+/// for each object's top, its tag on it, the table around), with sensor noise, for the
+/// camera path to run whole without a camera. The arm is not drawn: it hides no tag.
+pub struct TwinCamera {
+    /// Placed (checked by `new`).
+    camera: Camera,
+    patterns: vision::Detector,
+    tags: Tags,
+    heights: Heights,
+    radius: f64,
+    frames: u64,
+}
+
+impl TwinCamera {
+    pub fn new(camera: Camera, tags: Tags, heights: Heights, radius: f64) -> Result<TwinCamera, String> {
+        camera.placed()?;
+        let patterns = vision::Detector::new(tags.family, DetectorOptions::default()).map_err(|e| e.to_string())?;
+        Ok(TwinCamera { camera, patterns, tags, heights, radius, frames: 0 })
+    }
+
+    /// The frame the camera would take of `truth` (objects' centres, as the twin gives).
+    pub fn render(&mut self, truth: &TagPoses) -> vision::frames::Frame {
+        let captured = std::time::Instant::now();
+        let mut table = vision::render::Table::new(self.heights.table_top_z, 110);
+        for t in truth.tags().iter().filter(|t| t.role != role::WALL) {
+            let height = if t.role == role::TARGET { self.heights.target } else { self.heights.obstacle };
+            // Only ids the family has can be printed.
+            let Ok(pattern) = self.patterns.pattern(t.id) else { continue };
+            table.add_can(pattern, [t.x, t.y], t.yaw, t.z + height / 2.0, self.radius, self.tags.size);
+        }
+        self.frames += 1;
+        // One ray a pixel: the tags are 35 px wide, the corners still sub-pixel.
+        let exposure = vision::render::Exposure { supersample: 1, noise: 2.0, seed: self.frames, ..Default::default() };
+        let pose = self.camera.robot_from_camera.as_ref().expect("placed: checked by TwinCamera::new");
+        let image = vision::render::render(&self.camera, pose, &table, &exposure);
+        vision::frames::Frame { image, name: format!("twin camera #{}", self.frames), captured }
+    }
+}

@@ -10,7 +10,7 @@ use shm_types::TagPoses;
 use std::io::Write;
 use std::path::PathBuf;
 
-use crate::camera::{CameraPerception, Heights};
+use crate::camera::{CameraPerception, Heights, TwinCamera};
 use std::path::Path;
 use std::time::{Duration, Instant};
 use vision::frames::{Files, FrameSource};
@@ -25,9 +25,10 @@ pub struct Args {
     pub prefix: String,
     /// The source: `sim` (the twin's ground truth, on the same prefix), `scene FILE` (a
     /// static world from a scene file), `replay FILE` (a tag log written by --record),
-    /// `camera` (AprilTags from the V4L2 device --device) or `frames DIR` (AprilTags in
-    /// the directory's .png/.jpg images, by name, one per period). The last two need
-    /// --camera and --tags.
+    /// `camera` (AprilTags from the V4L2 device --device), `frames DIR` (AprilTags in
+    /// the directory's .png/.jpg images, by name, one per period) or `twin-camera` (the
+    /// twin's ground truth drawn as the camera would see it, then detected: the camera
+    /// path without a camera). The last three need --camera and --tags.
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
     pub source: Vec<String>,
     /// The camera model (camera.toml: intrinsics, distortion, robot_from_camera; see
@@ -94,13 +95,20 @@ pub struct Args {
     pub time_scale: f64,
 }
 
+/// Where the camera path's frames come from.
+enum Frames {
+    Source(Box<dyn FrameSource>),
+    /// The twin's ground truth drawn as the camera would see it.
+    Twin(Box<TwinCamera>),
+}
+
 enum Source {
     Sim,
     Scene(Box<world::Scene>),
     Replay(Vec<TagPoses>),
-    /// Frames from a camera or files, and what sees their tags.
+    /// Frames from a camera, files or the twin drawn, and what sees their tags.
     Images {
-        frames: Box<dyn FrameSource>,
+        frames: Frames,
         perception: Box<CameraPerception>,
         device: bool,
     },
@@ -124,7 +132,22 @@ impl Source {
                     ),
                     Some(dir) => (Box::new(Files::directory(Path::new(dir)).map_err(|e| e.to_string())?), false),
                 };
-                Ok(Source::Images { frames, perception: Box::new(perception), device })
+                Ok(Source::Images { frames: Frames::Source(frames), perception: Box::new(perception), device })
+            }
+            ("twin-camera", None) => {
+                let perception = camera_perception(args, config)?;
+                let locator = perception.locator();
+                let twin = TwinCamera::new(
+                    locator.camera().clone(),
+                    locator.tags().clone(),
+                    Heights::of(config),
+                    config.objects.radius,
+                )?;
+                Ok(Source::Images {
+                    frames: Frames::Twin(Box::new(twin)),
+                    perception: Box::new(perception),
+                    device: false,
+                })
             }
             ("sim", None) => Ok(Source::Sim),
             ("scene", Some(path)) => Ok(Source::Scene(Box::new(
@@ -134,9 +157,9 @@ impl Source {
                 let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
                 Ok(Source::Replay(log::parse(&text, &path.display().to_string()).map_err(|e| e.to_string())?))
             }
-            (kind, _) => {
-                Err(format!("--source {kind}: expected `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`"))
-            }
+            (kind, _) => Err(format!(
+                "--source {kind}: expected `sim`, `scene FILE`, `replay FILE`, `camera`, `frames DIR` or `twin-camera`"
+            )),
         }
     }
 
@@ -160,9 +183,22 @@ impl Source {
 
     /// The next image's tags, stamped when it arrived (`clock`, the pipeline's); None at
     /// the end of the files, Some(None) for a frame that could not be read (said, skipped).
-    fn image_frame(&mut self, seq: u64, clock: &dyn Fn() -> Duration, timing: &mut Timing) -> Option<Option<TagPoses>> {
+    fn image_frame(
+        &mut self,
+        seq: u64,
+        clock: &dyn Fn() -> Duration,
+        timing: &mut Timing,
+        latest_truth: Option<TagPoses>,
+    ) -> Option<Option<TagPoses>> {
         let Source::Images { frames, perception, .. } = self else { return None };
-        let frame = frames.next_frame()?;
+        let frame = match frames {
+            Frames::Source(source) => source.next_frame()?,
+            Frames::Twin(twin) => match latest_truth {
+                Some(truth) => Ok(twin.render(&truth)),
+                // Nothing to see before the twin's first ground truth.
+                None => return Some(None),
+            },
+        };
         let located = Instant::now();
         // Stamped with the moment it was captured, on the pipeline's clock.
         let now = clock().saturating_sub(frame.as_ref().map_or(Duration::ZERO, |f| f.captured.elapsed()));
@@ -282,7 +318,9 @@ pub fn run(args: &Args) -> Result<(), String> {
     let node = process::node()?;
     let publisher = process::publisher::<TagPoses>(&node, &services.tag_poses)?;
     let truth = match source {
-        Source::Sim => Some(process::control_subscriber::<TagPoses>(&node, &services.ground_truth)?),
+        Source::Sim | Source::Images { frames: Frames::Twin(_), .. } => {
+            Some(process::control_subscriber::<TagPoses>(&node, &services.ground_truth)?)
+        }
         _ => None,
     };
     let mut latest_truth: Option<TagPoses> = None;
@@ -311,7 +349,7 @@ pub fn run(args: &Args) -> Result<(), String> {
             }
         }
         let seen = if matches!(source, Source::Images { .. }) {
-            source.image_frame(seq, &clock, &mut timing)
+            source.image_frame(seq, &clock, &mut timing, latest_truth)
         } else {
             source.frame(tick, seq, now, latest_truth)
         };

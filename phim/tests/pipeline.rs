@@ -263,6 +263,36 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     let _ = std::fs::remove_file(&view);
 }
 
+/// The camera path whole, without a camera: the twin drawn as configs/camera.toml's
+/// camera sees it, the tags detected and located, tracked, published, planned from and
+/// executed on.
+#[test]
+fn the_camera_path_retrieves_the_target_through_the_twin_drawn_as_the_camera_sees_it() {
+    let _pipeline = one_at_a_time();
+    let camera = ["--perception", "twin-camera", "--camera", "configs/camera.toml", "--tags", "configs/tags.toml"];
+    let (o, summary, dir) = phim_run("camera", &[&camera[..], &["--perception-rate", "8"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary["retrieved"], true, "{summary}");
+    let log = std::fs::read_to_string(dir.join("logs/perception.log")).unwrap();
+    assert!(log.contains("frames: tags located in median"), "{log}");
+    // Every published frame holds S2's eight objects, as the camera located them: the
+    // first within 2 mm of the scene the twin starts from.
+    let tags =
+        perception_bridge::log::parse(&std::fs::read_to_string(dir.join("tags.log")).unwrap(), "tags.log").unwrap();
+    assert!(tags.len() > 50, "{} frames", tags.len());
+    assert!(tags.iter().all(|f| f.tags().len() == 8), "a frame without all eight objects");
+    let config = world::Config::default();
+    let scene = world::scene::load(&root().join("scenes/paper/S2.txt"), &config, Default::default()).unwrap().scene;
+    let truth = perception_bridge::tags_of(&scene, 1, 0);
+    for t in truth.tags() {
+        let seen = tags[0].tags().iter().find(|u| u.id == t.id).unwrap();
+        let off = (seen.x - t.x).hypot(seen.y - t.y);
+        assert!(off < 0.002, "object {}: {off} m from the scene", t.id);
+        assert_eq!(seen.role, t.role);
+        assert!((seen.z - t.z).abs() < 1e-6, "object {}: z {} (the centre below its tag)", t.id, seen.z);
+    }
+}
+
 /// The view file, read with the `mcap` Python package (Foxglove's own reader; `.ci/run`
 /// installs it): every topic there, scene updates of the shelf, the objects (as many as
 /// the scene has), the plan and the arm (a line from the base through its 7 joints to the

@@ -161,15 +161,16 @@ pub fn render(camera: &Camera, robot_from_camera: &Isometry3<f64>, table: &Table
         })
         .collect();
     let mut near: Vec<usize> = Vec::with_capacity(surfaces.len());
+    let mut on_row: Vec<usize> = Vec::with_capacity(surfaces.len());
 
     for (row, line) in acc.chunks_mut(w).enumerate() {
+        let v = row as f64;
+        on_row.clear();
+        on_row.extend((0..surfaces.len()).filter(|&k| v >= boxes[k][1] && v <= boxes[k][3]));
         for (col, out) in line.iter_mut().enumerate() {
-            let (u, v) = (col as f64, row as f64);
+            let u = col as f64;
             near.clear();
-            near.extend((0..surfaces.len()).filter(|&k| {
-                let b = boxes[k];
-                u >= b[0] && u <= b[2] && v >= b[1] && v <= b[3]
-            }));
+            near.extend(on_row.iter().copied().filter(|&k| u >= boxes[k][0] && u <= boxes[k][2]));
             let mut sum = 0.0;
             for sy in 0..n {
                 for sx in 0..n {
@@ -218,16 +219,32 @@ pub fn render(camera: &Camera, robot_from_camera: &Isometry3<f64>, table: &Table
     if exposure.blur > 0.0 {
         blur(&mut acc, w, h, exposure.blur);
     }
+    // Noise from a table of normal draws, picked by a seeded hash of the pixel: a draw a
+    // pixel costs a few cycles instead of a logarithm and a cosine.
     let mut rng = exposure.seed.max(1);
+    let table: Vec<f64> =
+        if exposure.noise > 0.0 { (0..NOISE_TABLE).map(|_| gaussian(&mut rng)).collect() } else { Vec::new() };
+    let mut state = exposure.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
     let pixels = acc
         .iter()
         .map(|v| {
-            let noisy = if exposure.noise > 0.0 { v + exposure.noise * gaussian(&mut rng) } else { *v };
+            let noisy = if exposure.noise > 0.0 {
+                // xorshift64
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                v + exposure.noise * table[(state % NOISE_TABLE as u64) as usize]
+            } else {
+                *v
+            };
             noisy.round().clamp(0.0, 255.0) as u8
         })
         .collect();
     GrayImage::new(w, h, pixels).expect("w × h pixels")
 }
+
+/// Normal draws the noise picks from.
+const NOISE_TABLE: usize = 1 << 16;
 
 /// Separable Gaussian blur, edges clamped.
 fn blur(image: &mut [f64], w: usize, h: usize, sigma: f64) {

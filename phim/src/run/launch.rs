@@ -42,10 +42,13 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
         }
         [kind] if kind == "sim" => vec!["--source".into(), "sim".into()],
         [kind, file] if kind == "replay" || kind == "scene" => vec!["--source".into(), kind.clone(), file.clone()],
-        [kind, ..] if kind == "camera" || kind == "frames" => camera_source(args)?,
+        [kind] if kind == "twin-camera" && baxter => {
+            return Err(Failure("--perception twin-camera draws the twin: there is none with --robot baxter".into()))
+        }
+        [kind, ..] if kind == "camera" || kind == "frames" || kind == "twin-camera" => camera_source(args)?,
         other => {
             return Err(Failure(format!(
-                "--perception {}: `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`",
+                "--perception {}: `sim`, `scene FILE`, `replay FILE`, `camera`, `frames DIR` or `twin-camera`",
                 other.join(" ")
             )))
         }
@@ -63,8 +66,14 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     let seed = || pair("--seed", format!("{}", args.seed));
     let joints = shared.joints.iter().map(|q| format!("{q}")).collect::<Vec<_>>().join(",");
 
-    let perception =
-        [perception, pair("--sigma", format!("{}", args.sigma)).to_vec(), seed().to_vec(), scale().to_vec()].concat();
+    let perception = [
+        perception,
+        pair("--sigma", format!("{}", args.sigma)).to_vec(),
+        pair("--rate", format!("{}", args.perception_rate)).to_vec(),
+        seed().to_vec(),
+        scale().to_vec(),
+    ]
+    .concat();
     let planner = [scene(), pair("--method", args.method.clone()), seed()].concat();
     // Joint states older than 0.1 s of real time hold the arm, whatever the time scale.
     let stale = pair("--joints-stale-after", format!("{}", 0.1 * args.time_scale));
@@ -109,8 +118,10 @@ fn camera_source(args: &RunArgs) -> Result<Vec<String>, Failure> {
             return Err(Failure("--perception camera sees the real world: --time-scale must be 1".into()));
         }
         v.extend(["--device".into(), args.device.display().to_string()]);
-    } else if args.perception.len() != 2 {
+    } else if kind == "frames" && args.perception.len() != 2 {
         return Err(Failure("--perception frames DIR: the directory of frames is missing".into()));
+    } else if kind == "twin-camera" && args.perception.len() != 1 {
+        return Err(Failure("--perception twin-camera takes no file".into()));
     }
     v.extend(["--camera".into(), camera.display().to_string(), "--tags".into(), tags.display().to_string()]);
     Ok(v)
@@ -291,7 +302,9 @@ mod tests {
         assert_eq!(perception[source + 1..source + 3], ["replay", "t.log"]);
         let bad = arguments_of(&["--perception", "radar"]).err().unwrap();
         assert!(
-            bad.0.contains("--perception radar: `sim`, `scene FILE`, `replay FILE`, `camera` or `frames DIR`"),
+            bad.0.contains(
+                "--perception radar: `sim`, `scene FILE`, `replay FILE`, `camera`, `frames DIR` or `twin-camera`"
+            ),
             "{}",
             bad.0
         );

@@ -48,8 +48,10 @@ pub struct RunArgs {
     pub mode: String,
     /// Perception: `sim` (the twin's ground truth, with --sigma noise), `scene FILE` (a
     /// static world from a scene file), `replay FILE` (a tag log, e.g. the tags.log of
-    /// an earlier --record), `camera` (AprilTags from the V4L2 --device) or `frames DIR`
-    /// (AprilTags in a directory of camera frames); the last two need --camera and --tags.
+    /// an earlier --record), `camera` (AprilTags from the V4L2 --device), `frames DIR`
+    /// (AprilTags in a directory of camera frames) or `twin-camera` (the twin drawn as the
+    /// camera sees it, its tags detected: the camera path without a camera); the last
+    /// three need --camera and --tags.
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], default_value = "sim")]
     pub perception: Vec<String>,
     /// With --perception camera|frames: the camera model (see configs/camera.toml and
@@ -87,6 +89,9 @@ pub struct RunArgs {
     /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
+    /// Perception frames per second (of the pipeline's clock).
+    #[arg(long, default_value_t = 30.0)]
+    pub perception_rate: f64,
     /// Write tags.log, plans.json, joints.csv, status.csv, summary.json, config.toml, the
     /// processes' logs and a picture of the run (run.svg) into this directory.
     #[arg(long, value_name = "DIR")]
