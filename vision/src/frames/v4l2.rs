@@ -290,27 +290,52 @@ impl Camera {
         })?;
         // SAFETY: the mapping is `length` bytes; the driver filled `bytesused` of them.
         let data = unsafe { std::slice::from_raw_parts(map as *const u8, (buf.bytesused as usize).min(length)) };
-        let (w, h, stride) = (self.width as usize, self.height as usize, self.bytes_per_line as usize);
-        let short = || DeviceError::Call {
-            device: self.device.clone(),
-            call: "VIDIOC_DQBUF",
-            source: std::io::Error::other(format!("a frame of {} bytes, {} expected", data.len(), stride * h)),
+        let layout = Layout {
+            format: self.format,
+            width: self.width as usize,
+            height: self.height as usize,
+            stride: self.bytes_per_line as usize,
         };
-        match self.format {
-            MJPG => Ok(GrayImage::decode(data, &self.device)?),
-            format => {
-                if data.len() < stride * (h - 1) + if format == YUYV { 2 * w } else { w } {
-                    return Err(short().into());
-                }
-                let step = if format == YUYV { 2 } else { 1 };
-                let mut pixels = Vec::with_capacity(w * h);
-                for row in 0..h {
-                    pixels.extend(data[row * stride..].iter().step_by(step).take(w));
-                }
-                Ok(GrayImage::new(w, h, pixels).expect("w × h pixels"))
-            }
-        }
+        gray_of(data, layout, &self.device)
     }
+}
+
+/// How a captured buffer is laid out.
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    format: u32,
+    width: usize,
+    height: usize,
+    /// Bytes from one row to the next (YUYV, GREY).
+    stride: usize,
+}
+
+/// A captured buffer in grey: YUYV's luma bytes, GREY as it is, MJPG decoded; a buffer too
+/// short or a JPEG of another size is an error naming the device.
+fn gray_of(data: &[u8], layout: Layout, device: &Path) -> Result<GrayImage, FrameError> {
+    let Layout { format, width: w, height: h, stride } = layout;
+    let bad = |why: String| DeviceError::Call {
+        device: device.into(),
+        call: "VIDIOC_DQBUF",
+        source: std::io::Error::other(why),
+    };
+    if format == MJPG {
+        let image = GrayImage::decode(data, device)?;
+        if (image.width(), image.height()) != (w, h) {
+            return Err(bad(format!("an MJPG frame of {}×{}, {w}×{h} asked", image.width(), image.height())).into());
+        }
+        return Ok(image);
+    }
+    let step = if format == YUYV { 2 } else { 1 };
+    let needed = stride * h.saturating_sub(1) + step * w;
+    if w == 0 || h == 0 || stride < step * w || data.len() < needed {
+        return Err(bad(format!("a frame of {} bytes, {needed} expected", data.len())).into());
+    }
+    let mut pixels = Vec::with_capacity(w * h);
+    for row in 0..h {
+        pixels.extend(data[row * stride..].iter().step_by(step).take(w));
+    }
+    Ok(GrayImage::new(w, h, pixels).expect("w × h pixels"))
 }
 
 /// The instant of a buffer's timestamp: uvcvideo stamps frames on CLOCK_MONOTONIC, the
@@ -371,6 +396,38 @@ mod tests {
         assert_eq!(STREAMON, 0x4004_5612);
         assert_eq!(STREAMOFF, 0x4004_5613);
         assert_eq!(YUYV, 0x5659_5559);
+    }
+
+    #[test]
+    fn buffers_become_grey_images_and_a_short_one_is_refused() {
+        let device = Path::new("/dev/video9");
+        // 3×2 YUYV with a row padded to 8 bytes: Y U Y V Y U (pad 2).
+        let yuyv = [10, 1, 20, 2, 30, 3, 0, 0, 40, 4, 50, 5, 60, 6, 0, 0];
+        let layout = Layout { format: YUYV, width: 3, height: 2, stride: 8 };
+        let g = gray_of(&yuyv, layout, device).unwrap();
+        assert_eq!(g.pixels(), [10, 20, 30, 40, 50, 60]);
+        let grey = [1, 2, 3, 9, 4, 5, 6, 9];
+        let g = gray_of(&grey, Layout { format: GREY, width: 3, height: 2, stride: 4 }, device).unwrap();
+        assert_eq!(g.pixels(), [1, 2, 3, 4, 5, 6]);
+        let e = gray_of(&yuyv[..10], layout, device).unwrap_err();
+        assert!(e.to_string().contains("/dev/video9: VIDIOC_DQBUF failed: a frame of 10 bytes, 14 expected"), "{e}");
+        // MJPG: decoded, and a frame of another size than asked refused.
+        let image = GrayImage::filled(16, 8, 77);
+        let mut jpeg = Vec::new();
+        image::ImageEncoder::write_image(
+            image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90),
+            image.pixels(),
+            16,
+            8,
+            image::ExtendedColorType::L8,
+        )
+        .unwrap();
+        let g = gray_of(&jpeg, Layout { format: MJPG, width: 16, height: 8, stride: 0 }, device).unwrap();
+        assert!(g.pixels().iter().all(|&p| p.abs_diff(77) <= 2));
+        let e = gray_of(&jpeg, Layout { format: MJPG, width: 32, height: 8, stride: 0 }, device).unwrap_err();
+        assert!(e.to_string().contains("an MJPG frame of 16×8, 32×8 asked"), "{e}");
+        let e = gray_of(b"not a jpeg", Layout { format: MJPG, width: 16, height: 8, stride: 0 }, device).unwrap_err();
+        assert!(e.to_string().starts_with("/dev/video9: not a readable PNG or JPEG image"), "{e}");
     }
 
     #[test]
