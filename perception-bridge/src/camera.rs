@@ -7,7 +7,7 @@
 
 use shm_types::{role, tag_flags, Tag, TagPoses, MAX_TAGS};
 use vision::locator::{FrameTags, Locator, LocatorError, ObjectTops};
-use vision::tracker::{Sighting, Tracker, TrackerOptions};
+use vision::tracker::{Sighting, Track, Tracker, TrackerOptions};
 use vision::{Camera, DetectorOptions, GrayImage, Role, Tags};
 use world::Config;
 
@@ -34,7 +34,8 @@ impl Heights {
 /// Frames in, `TagPoses` out.
 pub struct CameraPerception {
     locator: Locator,
-    tracker: Tracker,
+    /// None: each frame stands alone (what `phim tags` prints of it).
+    tracker: Option<Tracker>,
     heights: Heights,
     /// Unknown ids already reported.
     reported_unknown: Vec<u32>,
@@ -43,18 +44,19 @@ pub struct CameraPerception {
 }
 
 impl CameraPerception {
-    /// `quad_decimate`: None to choose it from the camera and the tags' size.
+    /// `quad_decimate`: None to choose it from the camera and the tags' size. `tracking`:
+    /// None publishes each frame's tags as they are (no smoothing, no memory).
     pub fn new(
         camera: Camera,
         tags: Tags,
         heights: Heights,
         detector: DetectorOptions,
         quad_decimate: Option<f32>,
-        tracking: TrackerOptions,
+        tracking: Option<TrackerOptions>,
     ) -> Result<CameraPerception, LocatorError> {
         Ok(CameraPerception {
             locator: Locator::new(camera, tags, heights.tops(), detector, quad_decimate)?,
-            tracker: Tracker::new(tracking),
+            tracker: tracking.map(Tracker::new),
             heights,
             reported_unknown: Vec::new(),
             target_seen: None,
@@ -89,7 +91,21 @@ impl CameraPerception {
             .filter(|t| t.role != Role::Calibration)
             .map(|t| Sighting { id: t.id, position: t.position, yaw: t.yaw, quality: t.quality })
             .collect();
-        let tracks = self.tracker.update(now, &sightings);
+        let tracks: Vec<Track> = match &mut self.tracker {
+            Some(tracker) => tracker.update(now, &sightings),
+            None => sightings
+                .iter()
+                .map(|s| Track {
+                    id: s.id,
+                    position: s.position,
+                    yaw: s.yaw,
+                    quality: s.quality,
+                    last_seen: now,
+                    stale: false,
+                    held_back: 0,
+                })
+                .collect(),
+        };
         let tags = self.locator.tags();
         let mut frame = TagPoses::empty(seq, stamp_ns);
         for track in tracks.iter().take(MAX_TAGS) {
@@ -120,7 +136,7 @@ impl CameraPerception {
             )),
             (Some(true), false) => notices.push(format!(
                 "{name}: the target (tag {target}) has not been seen for {:.1} s: its last pose is kept, flagged stale; the planner holds",
-                self.tracker.options.stale_after
+                self.tracker.as_ref().map_or(0.0, |t| t.options.stale_after)
             )),
             (Some(false), true) => notices.push(format!("{name}: the target (tag {target}) is seen again")),
             _ => {}

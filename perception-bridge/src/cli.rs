@@ -50,6 +50,12 @@ pub struct Args {
     /// be under 12 px wide decimated (a low-resolution camera, small tags, a far table).
     #[arg(long)]
     pub decimate: Option<f32>,
+    /// Camera tags tracked over frames (smoothing, jumps held back, staleness: the three
+    /// options below) or each frame published as it is, as `phim tags` prints it. `auto`:
+    /// on for `camera` and `twin-camera`, off for `frames` (a directory of frames that
+    /// need not be a sequence).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "on", "off"])]
+    pub tracking: String,
     /// Camera tags: the weight of a new sighting in a tag's smoothed pose, in (0, 1] (1:
     /// no smoothing).
     #[arg(long, default_value_t = TrackerOptions::default().smoothing)]
@@ -270,12 +276,17 @@ pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerceptio
         return Err("--jump and --stale-after must be finite and > 0".into());
     }
     // The tracker's clock is the pipeline's: --stale-after is in its seconds.
-    let tracking = TrackerOptions {
+    let tracked = match args.tracking.as_str() {
+        "on" => true,
+        "off" => false,
+        _ => args.source[0] != "frames",
+    };
+    let tracking = tracked.then_some(TrackerOptions {
         smoothing: args.smoothing,
         jump: args.jump,
         stale_after: args.stale_after,
         ..TrackerOptions::default()
-    };
+    });
     CameraPerception::new(camera, tags, Heights::of(config), detector, args.decimate, tracking).map_err(|e| {
         let path = args.camera.as_deref().map_or(String::new(), |p| format!("{}: ", p.display()));
         format!("{path}{e}")

@@ -30,7 +30,7 @@ fn perception() -> CameraPerception {
     let tags = Tags::load(&root().join("configs/tags.toml")).unwrap();
     let heights = Heights { table_top_z: 0.0, target: 0.235, obstacle: 0.235 };
     let tracking = TrackerOptions { stale_after: 0.5, ..TrackerOptions::default() };
-    CameraPerception::new(camera(), tags, heights, DetectorOptions::default(), None, tracking).unwrap()
+    CameraPerception::new(camera(), tags, heights, DetectorOptions::default(), None, Some(tracking)).unwrap()
 }
 
 #[test]

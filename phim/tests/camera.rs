@@ -202,41 +202,19 @@ fn calibrate_recovers_the_camera_that_then_locates_the_tags() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-#[test]
-fn perception_on_a_frames_directory_publishes_what_tags_prints() {
-    let d = workdir("perception");
-    let frames = d.join("frames");
-    std::fs::create_dir_all(&frames).unwrap();
-    // The scene stands still over four frames (each its own noise), then the cans move.
-    for k in 0..4 {
-        let exposure = Exposure { noise: 2.0, seed: k + 1, ..Exposure::default() };
-        frame(FIRST, &[], &exposure, &frames.join(format!("{k:02}.png")));
-    }
-    frame(SECOND, &[], &Exposure::default(), &frames.join("04.png"));
-
-    let o = phim(&[
-        "tags",
-        frames.join("00.png").to_str().unwrap(),
-        "--camera",
-        "configs/camera.toml",
-        "--tags",
-        "configs/tags.toml",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let printed = printed["frames"][0]["tags"].as_array().unwrap().clone();
-
+/// `phim perception --source frames DIR` (with `extra`), a subscriber over iceoryx2 and
+/// `--record`: what it published, checked to be what was logged, every frame once.
+fn perception_on(frames: &Path, extra: &[&str], record: &Path) -> Vec<TagPoses> {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let prefix = format!("phim-test-camera-{}-{nanos}", std::process::id());
     let node = shm_types::process::node().unwrap();
     let service = shm_types::process::service::<TagPoses>(&node, &Services::with_prefix(&prefix).tag_poses).unwrap();
     let subscriber = service.subscriber_builder().buffer_size(shm_types::process::BUFFER).create().unwrap();
-    let record = d.join("published.log");
     let mut child = Command::new(env!("CARGO_BIN_EXE_phim"))
         .args(["perception", "--prefix", &prefix, "--source", "frames", frames.to_str().unwrap()])
         .args(["--camera", "configs/camera.toml", "--tags", "configs/tags.toml", "--rate", "5"])
         .args(["--record", record.to_str().unwrap()])
+        .args(extra)
         .current_dir(root())
         .env("IOX2_LOG_LEVEL", "Error")
         .stderr(std::process::Stdio::piped())
@@ -258,42 +236,64 @@ fn perception_on_a_frames_directory_publishes_what_tags_prints() {
     }
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
-
-    // Every frame was published once, in order, and the log holds what was sent.
-    let logged = perception_bridge::log::parse(&std::fs::read_to_string(&record).unwrap(), "published.log").unwrap();
+    let logged = perception_bridge::log::parse(&std::fs::read_to_string(record).unwrap(), "published.log").unwrap();
     assert_eq!(logged.iter().map(|f| f.seq).collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
     assert!(!received.is_empty(), "frames reached a subscriber over iceoryx2");
     for r in &received {
         assert_eq!(Some(r), logged.iter().find(|f| f.seq == r.seq), "what was sent is what was logged");
     }
-    // The first frame is what `phim tags` printed: x, y, yaw; the objects'
-    // centres half their 0.235 m height below the tags.
-    let first = &logged[0];
-    assert_eq!(first.tags().len(), printed.len());
-    for t in first.tags() {
-        let p = find(&printed, t.id);
-        let pos: Vec<f64> = p["position"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-        // Equal but for serde_json's parsing, which may be an ulp off without its
-        // float_roundtrip feature.
-        let same = |a: f64, b: f64| (a - b).abs() <= 1e-12;
-        assert!(
-            same(t.x, pos[0]) && same(t.y, pos[1]) && same(t.yaw, p["yaw"].as_f64().unwrap()),
-            "tag {}: {t:?}, {p}",
-            t.id
-        );
-        assert!((t.z - (pos[2] - 0.1175)).abs() < 1e-12);
-        assert_eq!(t.role, if t.id == 0 { shm_types::role::TARGET } else { shm_types::role::OBSTACLE });
-        assert_eq!(t.flags, 0);
+    logged
+}
+
+#[test]
+fn perception_on_a_frames_directory_publishes_what_tags_prints() {
+    let d = workdir("perception");
+    let frames = d.join("frames");
+    std::fs::create_dir_all(&frames).unwrap();
+    // The scene stands still over four frames (each its own noise), then the cans move.
+    for k in 0..4 {
+        let exposure = Exposure { noise: 2.0, seed: k + 1, ..Exposure::default() };
+        frame(FIRST, &[], &exposure, &frames.join(format!("{k:02}.png")));
     }
-    // Smoothed over the still frames, the poses stay within a millimetre; after the push,
-    // the moved cans are held back (a 5+ cm jump is not confirmed by one frame).
-    for f in &logged[1..4] {
+    frame(SECOND, &[], &Exposure::default(), &frames.join("04.png"));
+    let files: Vec<String> = (0..5).map(|k| frames.join(format!("{k:02}.png")).display().to_string()).collect();
+    let base = ["tags", "--camera", "configs/camera.toml", "--tags", "configs/tags.toml", "--json"];
+    let o = phim(&base.iter().copied().chain(files.iter().map(String::as_str)).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+
+    // By default a frames directory is published frame by frame as `phim tags` prints
+    // it: x, y, yaw; the objects' centres half their 0.235 m height below the tags.
+    let logged = perception_on(&frames, &[], &d.join("published.log"));
+    for (f, p) in logged.iter().zip(printed["frames"].as_array().unwrap()) {
+        let tags = p["tags"].as_array().unwrap();
+        assert_eq!(f.tags().len(), tags.len(), "frame {}", f.seq);
         for t in f.tags() {
-            let p = first.tags().iter().find(|u| u.id == t.id).unwrap();
+            let p = find(tags, t.id);
+            let pos: Vec<f64> = p["position"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            // Equal but for serde_json's parsing, which may be an ulp off without its
+            // float_roundtrip feature.
+            let same = |a: f64, b: f64| (a - b).abs() <= 1e-12;
+            let yaw = p["yaw"].as_f64().unwrap();
+            assert!(same(t.x, pos[0]) && same(t.y, pos[1]) && same(t.yaw, yaw), "frame {}: {t:?}, {p}", f.seq);
+            assert!((t.z - (pos[2] - 0.1175)).abs() < 1e-12);
+            assert_eq!(t.role, if t.id == 0 { shm_types::role::TARGET } else { shm_types::role::OBSTACLE });
+            assert_eq!(t.flags, 0);
+        }
+    }
+
+    // Tracked (`--tracking on`, as a live camera is): smoothed over the still frames, the
+    // poses stay within a millimetre of the first; after the push the moved cans are held
+    // back (a 5+ cm jump is not confirmed by one frame).
+    let tracked = perception_on(&frames, &["--tracking", "on"], &d.join("tracked.log"));
+    assert_eq!(tracked[0].tags(), logged[0].tags(), "the first sighting is taken as it is");
+    for f in &tracked[1..4] {
+        for t in f.tags() {
+            let p = tracked[0].tags().iter().find(|u| u.id == t.id).unwrap();
             assert!((t.x - p.x).hypot(t.y - p.y) < 0.001, "frame {}: tag {} moved", f.seq, t.id);
         }
     }
-    let last = &logged[4];
+    let last = &tracked[4];
     let tag = |id: u32| last.tags().iter().find(|t| t.id == id).unwrap();
     assert!((tag(2).x - 0.70).abs() < 0.005 && (tag(2).y + 0.12).abs() < 0.005, "held back: {:?}", tag(2));
     // Tag 1 moved 5.4 cm: beyond --jump 3 cm too.
