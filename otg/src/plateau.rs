@@ -34,7 +34,15 @@ fn velocity_change(v: f64, a: f64, v_to: f64, a_to: f64, lim: &Limits) -> Option
 
 /// The member of plateau level `a_p` lasting `duration`, plateau first (`late` false) or
 /// last; None where no hold makes it last `duration`.
-fn member(s0: State, target: State, a_p: f64, duration: f64, late: bool, lim: &Limits) -> Option<Segments> {
+fn member(
+    s0: State,
+    target: State,
+    a_p: f64,
+    duration: f64,
+    late: bool,
+    grid: usize,
+    lim: &Limits,
+) -> Option<Segments> {
     let j = lim.j_max;
     // The segments and their total duration for a hold `h`.
     let build = |h: f64| -> Option<Segments> {
@@ -62,10 +70,9 @@ fn member(s0: State, target: State, a_p: f64, duration: f64, late: bool, lim: &L
     };
     let excess = |h: f64| build(h).map(|seg| seg.duration() - duration);
     // The hold: the duration grows with it past some point; bracket on a grid, bisect.
-    const GRID: usize = 24;
     let mut previous: Option<(f64, f64)> = None;
-    for k in 0..=GRID {
-        let h = duration * k as f64 / GRID as f64;
+    for k in 0..=grid {
+        let h = duration * k as f64 / grid as f64;
         let Some(f) = excess(h) else {
             previous = None;
             continue;
@@ -104,14 +111,23 @@ fn error(s0: State, seg: &Segments) -> f64 {
     s.p
 }
 
+/// (plateau levels, hold grid) of the coarse pass, then of the fine one: most problems
+/// are solved on the coarse grid, a few only on the fine (measured on the 100,000
+/// problems of `tests/compare_ruckig.rs`).
+const PASSES: [(usize, usize); 2] = [(12, 8), (48, 24)];
+
 /// A profile of the plateau family lasting `duration`, within the limits, or None.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
-    const LEVELS: usize = 48;
+    PASSES.iter().find_map(|&(levels, grid)| search(s0, target, duration, levels, grid, lim))
+}
+
+fn search(s0: State, target: State, duration: f64, levels: usize, grid: usize, lim: &Limits) -> Option<Segments> {
     for late in [false, true] {
-        let at = |a_p: f64| member(s0, target, a_p, duration, late, lim).map(|seg| (error(s0, &seg) - target.p, seg));
+        let at =
+            |a_p: f64| member(s0, target, a_p, duration, late, grid, lim).map(|seg| (error(s0, &seg) - target.p, seg));
         let mut previous: Option<(f64, f64)> = None;
-        for k in 0..=LEVELS {
-            let a_p = lim.a_min + (lim.a_max - lim.a_min) * k as f64 / LEVELS as f64;
+        for k in 0..=levels {
+            let a_p = lim.a_min + (lim.a_max - lim.a_min) * k as f64 / levels as f64;
             let Some((f, seg)) = at(a_p) else {
                 previous = None;
                 continue;
