@@ -1,6 +1,6 @@
-//! Step 2's last family: profiles stretched by an acceleration plateau below the limits,
-//! for the moving targets whose stretched profile never passes zero acceleration (so no
-//! cruise can stretch it) and which a lower jerk limit cannot reach.
+//! Step 2's plateau family: profiles stretched by an acceleration plateau below the
+//! limits, for the moving targets whose stretched profile never passes zero acceleration
+//! (so no cruise can stretch it). Tried after the cruise family, before the reduced jerk.
 //!
 //! The family: a ramp from the start's acceleration to a plateau level `a_p`, the plateau
 //! held for `t_h`, then the time-optimal change of (velocity, acceleration) to the
@@ -102,8 +102,8 @@ fn member(
     None
 }
 
-/// The position error of a member: where it ends minus the target's position.
-fn error(s0: State, seg: &Segments) -> f64 {
+/// Where a member ends (its position).
+fn end_position(s0: State, seg: &Segments) -> f64 {
     let mut s = s0;
     for k in 0..7 {
         s = s.integrate(seg.t[k], seg.j[k]);
@@ -123,8 +123,9 @@ pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> 
 
 fn search(s0: State, target: State, duration: f64, levels: usize, grid: usize, lim: &Limits) -> Option<Segments> {
     for late in [false, true] {
-        let at =
-            |a_p: f64| member(s0, target, a_p, duration, late, grid, lim).map(|seg| (error(s0, &seg) - target.p, seg));
+        let at = |a_p: f64| {
+            member(s0, target, a_p, duration, late, grid, lim).map(|seg| (end_position(s0, &seg) - target.p, seg))
+        };
         let mut previous: Option<(f64, f64)> = None;
         for k in 0..=levels {
             let a_p = lim.a_min + (lim.a_max - lim.a_min) * k as f64 / levels as f64;

@@ -93,18 +93,7 @@ impl CameraPerception {
             .collect();
         let tracks: Vec<Track> = match &mut self.tracker {
             Some(tracker) => tracker.update(now, &sightings),
-            None => sightings
-                .iter()
-                .map(|s| Track {
-                    id: s.id,
-                    position: s.position,
-                    yaw: s.yaw,
-                    quality: s.quality,
-                    last_seen: now,
-                    stale: false,
-                    held_back: 0,
-                })
-                .collect(),
+            None => sightings.iter().map(|s| Track::first(s, now)).collect(),
         };
         let tags = self.locator.tags();
         let mut frame = TagPoses::empty(seq, stamp_ns);

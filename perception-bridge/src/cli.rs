@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long, num_args = 1..=2, value_names = ["KIND", "FILE"], required = true)]
     pub source: Vec<String>,
     /// The camera model (camera.toml: intrinsics, distortion, robot_from_camera; see
-    /// `phim calibrate`), for `--source camera` and `--source frames`.
+    /// `phim calibrate`), for `--source camera`, `frames` and `twin-camera`.
     #[arg(long, value_name = "FILE")]
     pub camera: Option<PathBuf>,
     /// The tags file (tags.toml: family, size, plane, target, obstacles, calibration).
@@ -218,7 +218,9 @@ impl Source {
                     eprintln!("phim-perception: {n}");
                 }
                 timing.arrived = Some(captured);
-                timing.detection.push(located.elapsed().as_secs_f64());
+                if timing.detection.len() < Timing::KEPT {
+                    timing.detection.push(located.elapsed().as_secs_f64());
+                }
                 Some(Some(poses))
             }
             // A frame that cannot be read is skipped, said; the next may be fine.
@@ -234,12 +236,15 @@ impl Source {
 #[derive(Default)]
 struct Timing {
     arrived: Option<Instant>,
-    /// Per frame (s).
+    /// Per frame (s), of the first `Timing::KEPT` frames.
     detection: Vec<f64>,
     published: Vec<f64>,
 }
 
 impl Timing {
+    /// Frames whose costs are kept: 9 hours at 30 Hz, 8 MB a series at most.
+    const KEPT: usize = 1_000_000;
+
     fn summary(&self) -> Option<String> {
         let stats = |v: &[f64]| {
             let mut s = v.to_vec();
@@ -258,7 +263,8 @@ impl Timing {
     }
 }
 
-/// The camera and tags files of `--source camera` or `frames`, read and checked.
+/// The camera and tags files of `--source camera`, `frames` or `twin-camera`, read and
+/// checked, and the tracking asked for.
 pub fn camera_perception(args: &Args, config: &Config) -> Result<CameraPerception, String> {
     let need = |p: &Option<PathBuf>, what: &str| {
         p.clone().ok_or_else(|| format!("--source {} needs --{what} FILE", args.source[0]))
@@ -368,7 +374,7 @@ pub fn run(args: &Args) -> Result<(), String> {
         seq += seen.is_some() as u64;
         for frame in seen.iter().flat_map(|t| degrade.step(t, now.as_secs_f64())) {
             process::send(&publisher, frame)?;
-            if let Some(arrived) = timing.arrived.take() {
+            if let Some(arrived) = timing.arrived.take().filter(|_| timing.published.len() < Timing::KEPT) {
                 timing.published.push(arrived.elapsed().as_secs_f64());
             }
             if let Some(f) = record.as_mut() {

@@ -67,7 +67,7 @@ pub fn locate_on_plane(
         *c = on_plane(*pixel)?;
     }
     let centre = on_plane(detection.center)?;
-    let edges: Vec<f64> = (0..4).map(|k| (corners[(k + 1) % 4] - corners[k]).norm()).collect();
+    let edges: [f64; 4] = std::array::from_fn(|k| (corners[(k + 1) % 4] - corners[k]).norm());
     let (min, max) = edges.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| (lo.min(e), hi.max(e)));
     // The diagonals of a square are equal; a parallelogram's are not.
     let diagonals = [(corners[2] - corners[0]).norm(), (corners[3] - corners[1]).norm()];

@@ -97,7 +97,8 @@ impl Locator {
         quad_decimate: Option<f32>,
     ) -> Result<Locator, LocatorError> {
         let robot_from_camera = camera.placed().map_err(LocatorError::Camera)?;
-        let top = tags.plane_z.unwrap_or(tops.target.max(tops.obstacle));
+        // The lower top is the farther from the camera: its tags are the smaller.
+        let top = tags.plane_z.unwrap_or(tops.target.min(tops.obstacle));
         let quad_decimate = quad_decimate
             .unwrap_or_else(|| decimation_for(smallest_tag_pixels(&camera, &robot_from_camera, top, tags.size)));
         let detector = Detector::new(tags.family, DetectorOptions { quad_decimate, ..options })?;

@@ -31,6 +31,21 @@ pub struct Track {
     pub held_back: usize,
 }
 
+impl Track {
+    /// A tag as first seen, at `now`: the sighting as it is.
+    pub fn first(s: &Sighting, now: f64) -> Track {
+        Track {
+            id: s.id,
+            position: s.position,
+            yaw: s.yaw,
+            quality: s.quality,
+            last_seen: now,
+            stale: false,
+            held_back: 0,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackerOptions {
     /// The weight of a new sighting in the estimate, in (0, 1] (1: no smoothing).
@@ -86,16 +101,7 @@ impl Tracker {
         let o = self.options;
         for s in sightings {
             let Some(state) = self.states.iter_mut().find(|st| st.track.id == s.id) else {
-                let track = Track {
-                    id: s.id,
-                    position: s.position,
-                    yaw: s.yaw,
-                    quality: s.quality,
-                    last_seen: now,
-                    stale: false,
-                    held_back: 0,
-                };
-                self.states.push(State { track, candidate: None });
+                self.states.push(State { track: Track::first(s, now), candidate: None });
                 continue;
             };
             let t = &mut state.track;

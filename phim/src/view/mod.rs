@@ -11,7 +11,7 @@
 
 pub mod live;
 pub mod mcap;
-mod sha1;
+pub mod sha1;
 
 use live::LiveView;
 use mcap::McapWriter;

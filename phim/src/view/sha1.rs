@@ -1,5 +1,6 @@
-//! SHA-1 (RFC 3174) and base64, for the WebSocket handshake only (RFC 6455's
-//! Sec-WebSocket-Accept is base64(SHA-1(key + GUID))): not used for security.
+//! SHA-1 (RFC 3174) and base64 (RFC 4648): for the WebSocket handshake (RFC 6455's
+//! Sec-WebSocket-Accept is base64(SHA-1(key + GUID))), not for security; base64 also
+//! embeds the camera frames of `phim tags --svg`.
 
 pub fn sha1(data: &[u8]) -> [u8; 20] {
     let mut h: [u32; 5] = [0x67452301, 0xEFCDAB89, 0x98BADCFE, 0x10325476, 0xC3D2E1F0];
@@ -80,6 +81,17 @@ mod tests {
         assert_eq!(base64(b"Ma"), "TWE=");
         assert_eq!(base64(b"M"), "TQ==");
         assert_eq!(base64(b""), "");
+        // RFC 4648's own test vectors.
+        for (plain, coded) in [
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(plain.as_bytes()), coded);
+        }
     }
 
     /// RFC 6455's own example of the handshake.
