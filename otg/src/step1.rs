@@ -15,7 +15,7 @@
 //! integration (`profile::check`).
 
 use crate::profile::{check, Segments};
-use crate::roots::roots_in;
+use crate::roots::{quartic_roots_in, roots_in};
 use crate::state::{Limits, State};
 
 /// Most valid profiles a problem can have (both directions, every shape).
@@ -177,7 +177,7 @@ fn no_plateau(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = -12.0 * a0_2 * j2 - 12.0 * af_2 * j2 + 24.0 * j3 * v0 + 24.0 * j3 * vf;
     let lo = ((a0 - af) / j).max(0.0);
     let hi = (a_max - a_min) / j;
-    for &x in roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
+    for &x in quartic_roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
         if x <= 0.0 {
             continue;
         }
@@ -230,7 +230,7 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = 12.0 * am * j5;
     let lo = ((am - af) / j).max(0.0);
     let hi = (am - a_min) / j;
-    for &x in roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
+    for &x in quartic_roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
         let trough = am - j * x;
         let t1 = (vf - v0 - (2.0 * am2 - a0_2 - 2.0 * trough * trough + af_2) / (2.0 * j)) / am;
         emit([(am - a0) / j, t1, x, 0.0, 0.0, 0.0, (af - trough) / j]);
@@ -283,7 +283,7 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = -12.0 * an * j5;
     let lo = ((an - a0) / j).max(0.0);
     let hi = (a_max - a0) / j;
-    for &x in roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
+    for &x in quartic_roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
         let peak = a0 + j * x;
         let t5 = (vf - v0 - (2.0 * peak * peak - a0_2 - 2.0 * an2 + af_2) / (2.0 * j)) / an;
         emit([x, 0.0, (peak - an) / j, 0.0, 0.0, t5, (af - an) / j]);
