@@ -80,6 +80,51 @@ fn main() {
         println!("{}", r.line("rsruckig 3.0.1"));
         println!("\nlargest relative duration difference, ours vs Ruckig: {max_difference:.2e}");
     }
+    waypoints();
+}
+
+/// Through waypoints (`otg::Passage`): the time to compute one, and its duration beside the
+/// rest-to-rest chain through the same waypoints and, on a line, the line's own trajectory
+/// (which ignores the waypoints). Ruckig's waypoints are in its closed-source Pro edition:
+/// no peer in this run.
+fn waypoints() {
+    const CHAINS: usize = 400;
+    let mut rng = Rng::new(77);
+    let mut times = Stats::new();
+    let (mut on_line, mut anywhere, mut straight) = (Vec::new(), Vec::new(), Vec::new());
+    let mut count = 0;
+    for i in 0..CHAINS {
+        let (current, waypoints, target, limits) = waypoint_chain(&mut rng, i);
+        count += waypoints.len();
+        let start = Instant::now();
+        let passage = black_box(otg::Passage::calculate(current, &waypoints, target, limits));
+        times.times.push(start.elapsed().as_secs_f64() * 1e3);
+        let (Ok(passage), Ok(chain)) = (passage, otg::Passage::rest_to_rest(current, &waypoints, target, limits))
+        else {
+            times.failed += 1;
+            continue;
+        };
+        let ratio = passage.duration / chain.duration;
+        if i % 2 == 0 {
+            on_line.push(ratio);
+            let direct = otg::Trajectory::calculate(&otg::Problem::new(current, target, limits)).unwrap();
+            straight.push(passage.duration / direct.duration);
+        } else {
+            anywhere.push(ratio);
+        }
+    }
+    let summary = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+        format!("{mean:.3} | {:.3} | {:.3} | {:.3}", v[0], v[v.len() / 2], v[v.len() - 1])
+    };
+    println!("\nthrough waypoints: {CHAINS} chains, 7 DoF, {count} waypoints (1–6 per chain)\n");
+    println!("| ms per passage | mean | median | p99 | worst | failed |\n|---|---|---|---|---|---|");
+    println!("{}", times.line("otg::Passage::calculate"));
+    println!("\n| duration ratio | mean | best | median | worst |\n|---|---|---|---|---|");
+    println!("| on a line, to the rest-to-rest chain | {} |", summary(&mut on_line));
+    println!("| anywhere, to the rest-to-rest chain | {} |", summary(&mut anywhere));
+    println!("| on a line, to the line's own trajectory | {} |", summary(&mut straight));
 }
 
 fn ours_duration(p: &otg::Problem<DOF>) -> Option<f64> {

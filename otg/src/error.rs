@@ -15,6 +15,10 @@ pub enum OtgError {
     NoProfile { dof: usize, from: crate::State, to: crate::State },
     #[error("dof {dof}: no profile of the synchronised duration {duration} s found")]
     NoSynchronisedProfile { dof: usize, duration: f64 },
+    #[error("waypoint {index}, dof {dof}: position is {value}, not a finite number")]
+    Waypoint { index: usize, dof: usize, value: f64 },
+    #[error("piece {piece} of the passage through waypoints (0 ends at the first waypoint): {error}")]
+    Piece { piece: usize, error: Box<OtgError> },
     #[error("the cycle time dt is {0}; it must be a finite number > 0")]
     CycleTime(f64),
 }

@@ -11,6 +11,8 @@
 //! durations they leave blocked ([`step1`], [`block`]), a profile of the synchronised
 //! duration ([`step2`], [`phase`]). Nothing allocates.
 //!
+//! [`Passage`] goes through a sequence of waypoints without stopping at them ([`waypoints`]).
+//!
 //! ```
 //! use otg::{Limits, Problem, State, Trajectory};
 //!
@@ -39,6 +41,7 @@ pub mod step1;
 pub mod step2;
 mod stop;
 mod trajectory;
+pub mod waypoints;
 
 pub use error::OtgError;
 pub use halt::Halt;
@@ -47,3 +50,4 @@ pub use profile::Profile;
 pub use state::{Limits, State};
 pub use stop::stopping_position;
 pub use trajectory::{Problem, Synchronization, Trajectory};
+pub use waypoints::Passage;

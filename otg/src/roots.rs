@@ -314,7 +314,7 @@ fn monic_quartic(a: f64, b: f64, c: f64, d: f64, out: &mut [f64; 4]) -> usize {
     // (y² + p/2 + m)² = 2m y² − q y + m² + m p + p²/4 − r, a square in y when
     // 8m³ + 8p m² + (2p² − 8r) m − q² = 0: the resolvent's largest root, positive.
     let m = resolvent_largest(p, 0.25 * p * p - r, -0.125 * q * q);
-    if !(m > 0.0) {
+    if m.is_nan() || m <= 0.0 {
         return 0;
     }
     let s = (2.0 * m).sqrt();
@@ -441,7 +441,7 @@ mod tests {
             let lead = 10f64.powf(next() * 8.0 - 4.0);
             let c: [f64; 5] = std::array::from_fn(|k| c[k] * lead);
             // Half the problems on an interval that cuts the roots.
-            let (lo, hi) = if i % 2 == 0 { (-6.0 * scale, 6.0 * scale) } else { (-1.0 * scale, 2.0 * scale) };
+            let (lo, hi) = if i % 2 == 0 { (-6.0 * scale, 6.0 * scale) } else { (-scale, 2.0 * scale) };
             let found = quartic_roots_in(&c, lo, hi);
             let tol = if i % 4 == 1 || i % 4 == 2 { 3e-5 * scale } else { 1e-9 * scale };
             let inside = |x: f64| x >= lo + tol && x <= hi - tol;

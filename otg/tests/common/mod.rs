@@ -147,6 +147,33 @@ pub fn problem_with(rng: &mut Rng, kind: Kind, asymmetric: bool) -> Problem<DOF>
     Problem::new(current, target, lims)
 }
 
+/// A seeded chain: start and target (moving in one of three), 1–6 waypoints, on a line
+/// between them in every other chain, anywhere otherwise.
+pub fn waypoint_chain(rng: &mut Rng, i: usize) -> ([State; DOF], Vec<[f64; DOF]>, [State; DOF], [Limits; DOF]) {
+    let asymmetric = i % 4 == 3;
+    let limits: [Limits; DOF] = std::array::from_fn(|_| limits(rng, Kind::StateToState, asymmetric));
+    let a: [f64; DOF] = std::array::from_fn(|_| rng.uniform(-2.0, 2.0));
+    let b: [f64; DOF] = std::array::from_fn(|_| rng.uniform(-2.0, 2.0));
+    let count = 1 + (rng.next_u64() % 6) as usize;
+    let waypoints = (1..=count)
+        .map(|w| {
+            if i.is_multiple_of(2) {
+                let t = w as f64 / (count + 1) as f64;
+                std::array::from_fn(|d| a[d] + t * (b[d] - a[d]))
+            } else {
+                std::array::from_fn(|_| rng.uniform(-2.0, 2.0))
+            }
+        })
+        .collect();
+    let moving = i.is_multiple_of(3);
+    let current = std::array::from_fn(|d| {
+        let v = if moving { 0.3 * limits[d].v_max } else { 0.0 };
+        State::new(a[d], v, 0.0)
+    });
+    let target = b.map(|p| State::new(p, 0.0, 0.0));
+    (current, waypoints, target, limits)
+}
+
 /// Ruckig, the official C++ library through its cxx wrapper (which has no asymmetric
 /// limits: such problems return `None`).
 pub struct CppRuckig {
