@@ -2,7 +2,7 @@
 
 use crate::Failure;
 use clap::{Args, ValueEnum};
-use otg::{Limits, Problem, State, Synchronization, Trajectory};
+use otg::{Limits, Passage, Problem, State, Synchronization, Trajectory};
 use std::path::PathBuf;
 use world::Config;
 
@@ -21,10 +21,14 @@ pub enum Sync {
     out: zero). Limits are `v,a,j` per degree of freedom, or one triple for all; asymmetric limits \
     as `v_max,a_max,j,v_min,a_min`. With --baxter SIDE the limits are Baxter's for the 7 joints: \
     velocity from the URDF, acceleration and jerk from the config's [executor] section.\n\n\
+    With --via (repeated: one per waypoint, positions only, \"p;p;...\") the trajectory passes \
+    every waypoint in order without stopping where the path goes on, and the rest-to-rest chain \
+    through the same waypoints is printed beside it.\n\n\
     The first line printed is `duration: SECONDS`.\n\n\
     Examples:\n  phim otg --from \"0;0\" --to \"1;-0.5,0.2\" --limits \"1,2,10\"\n  \
     phim otg --from \"0,0.5,0\" --to \"1\" --limits \"1,2,10\" --csv --dt 0.01\n  \
-    phim otg --baxter right --from \"0;0;0;0;0;0;0\" --to \"0.5;-0.3;0;0.7;0;0.4;0\" --svg otg.svg")]
+    phim otg --baxter right --from \"0;0;0;0;0;0;0\" --to \"0.5;-0.3;0;0.7;0;0.4;0\" --svg otg.svg\n  \
+    phim otg --from \"0;0\" --via \"0.5;0.25\" --via \"1;0.5\" --to \"1.5;0.75\" --limits \"1,2,10\" --svg via.svg")]
 pub struct OtgArgs {
     /// Current state of each degree of freedom: "p,v,a;p,v,a;...".
     #[arg(long, value_name = "STATES", allow_hyphen_values = true)]
@@ -32,6 +36,9 @@ pub struct OtgArgs {
     /// Target state of each degree of freedom, same form.
     #[arg(long, value_name = "STATES", allow_hyphen_values = true)]
     pub to: String,
+    /// A waypoint to pass on the way, positions "p;p;..." (repeat for more, in order).
+    #[arg(long, value_name = "POSITIONS", allow_hyphen_values = true)]
+    pub via: Vec<String>,
     /// Limits "v,a,j;v,a,j;..." (one triple: the same for all).
     #[arg(long, value_name = "LIMITS", required_unless_present = "baxter")]
     pub limits: Option<String>,
@@ -128,6 +135,25 @@ pub fn run(args: &OtgArgs, config: &Config) -> Result<(), Failure> {
     if !(args.dt.is_finite() && args.dt > 0.0) {
         return Err(Failure(format!("--dt {} must be a positive number of seconds", args.dt)));
     }
+    let mut via = Vec::with_capacity(args.via.len());
+    for (i, text) in args.via.iter().enumerate() {
+        let what = format!("--via {}", i + 1);
+        let positions: Vec<f64> = text
+            .split(';')
+            .enumerate()
+            .map(|(dof, part)| numbers(part, &what, dof).map(|x| x[0]))
+            .collect::<Result<_, _>>()?;
+        if positions.len() != from.len() || text.split(';').any(|part| part.contains(',')) {
+            return Err(Failure(format!(
+                "{what}: {text:?} is not {} positions separated by `;` (a waypoint has no velocity)",
+                from.len()
+            )));
+        }
+        via.push(positions);
+    }
+    if !via.is_empty() && !matches!(args.sync, Sync::Time) {
+        return Err(Failure("--via passes the waypoints time-synchronised: leave --sync at time".into()));
+    }
     let sync = match args.sync {
         Sync::Time => Synchronization::Time,
         Sync::Phase => Synchronization::Phase,
@@ -136,7 +162,7 @@ pub fn run(args: &OtgArgs, config: &Config) -> Result<(), Failure> {
     macro_rules! dispatch {
         ($($n:literal)*) => {
             match from.len() {
-                $($n => solve::<$n>(args, &from, &to, &lims, sync),)*
+                $($n => solve::<$n>(args, &from, &to, &via, &lims, sync),)*
                 n => Err(Failure(format!("{n} degrees of freedom; 1 to 8 are supported"))),
             }
         };
@@ -144,37 +170,87 @@ pub fn run(args: &OtgArgs, config: &Config) -> Result<(), Failure> {
     dispatch!(1 2 3 4 5 6 7 8)
 }
 
+/// What `--csv` and `--svg` sample: one trajectory, or one through waypoints.
+enum Motion<const N: usize> {
+    Direct(Trajectory<N>),
+    Through(Passage<N>),
+}
+
+impl<const N: usize> Motion<N> {
+    fn duration(&self) -> f64 {
+        match self {
+            Motion::Direct(t) => t.duration,
+            Motion::Through(p) => p.duration,
+        }
+    }
+
+    fn waypoint_times(&self) -> Vec<f64> {
+        match self {
+            Motion::Direct(_) => Vec::new(),
+            Motion::Through(p) => (0..p.pieces.len() - 1).filter_map(|i| p.waypoint_time(i)).collect(),
+        }
+    }
+
+    fn at_time(&self, t: f64) -> [State; N] {
+        match self {
+            Motion::Direct(trajectory) => trajectory.at_time(t),
+            Motion::Through(passage) => passage.at_time(t),
+        }
+    }
+}
+
 fn solve<const N: usize>(
     args: &OtgArgs,
     from: &[State],
     to: &[State],
+    via: &[Vec<f64>],
     lims: &[Limits],
     sync: Synchronization,
 ) -> Result<(), Failure> {
-    let mut problem = Problem::<N>::new(
-        std::array::from_fn(|k| from[k]),
-        std::array::from_fn(|k| to[k]),
-        std::array::from_fn(|k| lims[k]),
-    );
-    problem.synchronization = sync;
-    let trajectory = Trajectory::calculate(&problem)?;
-    println!("duration: {}", trajectory.duration);
-    if !args.csv {
-        for k in 0..N {
-            let (lo, hi) = trajectory.profiles[k].position_extremes();
-            println!("dof {k}: {:.6} → {:.6}, position range [{lo:.6}, {hi:.6}]", from[k].p, to[k].p);
+    let current: [State; N] = std::array::from_fn(|k| from[k]);
+    let target: [State; N] = std::array::from_fn(|k| to[k]);
+    let limits: [Limits; N] = std::array::from_fn(|k| lims[k]);
+    let motion = if via.is_empty() {
+        let mut problem = Problem::<N>::new(current, target, limits);
+        problem.synchronization = sync;
+        let trajectory = Trajectory::calculate(&problem)?;
+        println!("duration: {}", trajectory.duration);
+        if !args.csv {
+            for k in 0..N {
+                let (lo, hi) = trajectory.profiles[k].position_extremes();
+                println!("dof {k}: {:.6} → {:.6}, position range [{lo:.6}, {hi:.6}]", from[k].p, to[k].p);
+            }
         }
-    }
+        Motion::Direct(trajectory)
+    } else {
+        let waypoints: Vec<[f64; N]> = via.iter().map(|w| std::array::from_fn(|k| w[k])).collect();
+        let passage = Passage::calculate(current, &waypoints, target, limits)?;
+        let chain = Passage::rest_to_rest(current, &waypoints, target, limits)?;
+        println!("duration: {}", passage.duration);
+        if !args.csv {
+            println!(
+                "rest to rest through the same waypoints: {} s (this passage takes {:.1} % of it)",
+                chain.duration,
+                100.0 * passage.duration / chain.duration
+            );
+            for i in 0..waypoints.len() {
+                let t = passage.waypoint_time(i).unwrap_or(passage.duration);
+                let velocity: Vec<String> = passage.at_time(t).iter().map(|s| format!("{:.4}", s.v)).collect();
+                println!("waypoint {}: at {t:.4} s, velocity {}", i + 1, velocity.join(", "));
+            }
+        }
+        Motion::Through(passage)
+    };
     if !args.csv && args.svg.is_none() {
         return Ok(());
     }
-    let samples = (trajectory.duration / args.dt).ceil() as usize;
+    let samples = (motion.duration() / args.dt).ceil() as usize;
     if samples > 10_000_000 {
         return Err(Failure(format!("{samples} samples at --dt {}: use a larger --dt", args.dt)));
     }
     // Sampled once, for the CSV and the picture alike.
-    let times: Vec<f64> = (0..=samples).map(|i| (i as f64 * args.dt).min(trajectory.duration)).collect();
-    let states: Vec<[State; N]> = times.iter().map(|&t| trajectory.at_time(t)).collect();
+    let times: Vec<f64> = (0..=samples).map(|i| (i as f64 * args.dt).min(motion.duration())).collect();
+    let states: Vec<[State; N]> = times.iter().map(|&t| motion.at_time(t)).collect();
     if args.csv {
         let header: Vec<String> = (0..N).map(|k| format!("p{k},v{k},a{k}")).collect();
         println!("t,{}", header.join(","));
@@ -186,7 +262,7 @@ fn solve<const N: usize>(
     if let Some(path) = &args.svg {
         let series: Vec<[Vec<f64>; 3]> =
             (0..N).map(|k| [0, 1, 2].map(|q| states.iter().map(|s| [s[k].p, s[k].v, s[k].a][q]).collect())).collect();
-        let svg = crate::svg::lines::kinematics(&times, &series, lims, trajectory.duration);
+        let svg = crate::svg::lines::kinematics(&times, &series, lims, motion.duration(), &motion.waypoint_times());
         crate::write_file(path, &svg)?;
     }
     Ok(())

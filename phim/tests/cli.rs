@@ -391,6 +391,48 @@ fn otg_prints_the_duration_first_and_samples_as_csv() {
 }
 
 #[test]
+fn otg_through_waypoints_passes_them_moving_and_beats_the_rest_to_rest_chain() {
+    let via = ["--via", "0.5;0.25", "--via", "1;0.5"];
+    let out = phim(&[&["otg", "--from", "0;0", "--to", "1.5;0.75", "--limits", "1,2,10"][..], &via[..]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let duration: f64 = lines.next().unwrap().strip_prefix("duration: ").unwrap().parse().unwrap();
+    let chain: f64 = lines.next().unwrap().split(": ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    // On a line at v_max the waypoints are passed cruising: as fast as without them (2.2 s).
+    assert!((duration - 2.2).abs() < 1e-6 && chain > 3.5, "{duration} s, chain {chain} s");
+    for (i, line) in lines.enumerate() {
+        assert!(
+            line.starts_with(&format!("waypoint {}: at ", i + 1)) && line.ends_with("velocity 1.0000, 0.5000"),
+            "{line}"
+        );
+    }
+    let csv = phim(
+        &[&["otg", "--from", "0;0", "--to", "1.5;0.75", "--limits", "1,2,10", "--csv", "--dt", "0.01"][..], &via[..]]
+            .concat(),
+    );
+    let text = String::from_utf8(csv.stdout).unwrap();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(2).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let last = rows.last().unwrap();
+    assert!(
+        (last[0] - duration).abs() < 1e-12 && (last[1] - 1.5).abs() < 1e-8 && (last[4] - 0.75).abs() < 1e-8,
+        "{last:?}"
+    );
+    for (args, message) in [
+        (vec!["--via", "0.5"], "--via 1: \"0.5\" is not 2 positions"),
+        (vec!["--via", "0.5;0.2,1"], "a waypoint has no velocity"),
+        (vec!["--via", "0.5;0.2", "--via", "1;inf"], "--via 2: degree of freedom 1: \"inf\" is not a finite number"),
+        (vec!["--via", "0.5;0.2", "--sync", "phase"], "leave --sync at time"),
+    ] {
+        let out = phim(&[&["otg", "--from", "0;0", "--to", "1.5;0.75", "--limits", "1,2,10"][..], &args[..]].concat());
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{args:?}: {err}");
+    }
+}
+
+#[test]
 fn otg_with_baxter_limits_and_bad_input() {
     let out = phim(&["otg", "--baxter", "right", "--from", "0;0;0;0;0;0;0", "--to", "0.5;-0.3;0;0.7;0;0.4;0"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -13,7 +13,14 @@ struct Frame {
 
 /// `series[dof] = [positions, velocities, accelerations]` at `times`; the velocity and
 /// acceleration limits dashed.
-pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits], duration: f64) -> String {
+/// `waypoints` are the times waypoints are passed, drawn as numbered dotted lines.
+pub fn kinematics(
+    times: &[f64],
+    series: &[[Vec<f64>; 3]],
+    limits: &[otg::Limits],
+    duration: f64,
+    waypoints: &[f64],
+) -> String {
     let f = Frame { left: 70.0, width: 640.0, panel_h: 170.0, gap: 40.0, t_max: duration.max(1e-9) };
     let (left, width) = (f.left, f.width);
     let total_h = 40.0 + 3.0 * (f.panel_h + f.gap) + 30.0;
@@ -26,6 +33,15 @@ pub fn kinematics(times: &[f64], series: &[[Vec<f64>; 3]], limits: &[otg::Limits
         out += &draw_panel(&f, panel, name, times, series, limits);
     }
     let bottom = 40.0 + 3.0 * (f.panel_h + f.gap) - f.gap + 16.0;
+    for (i, &t) in waypoints.iter().enumerate() {
+        let x = left + t / f.t_max * width;
+        out += &format!(
+            "<line x1=\"{x:.1}\" y1=\"40\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#555\" stroke-dasharray=\"1 3\"/>\n\
+             <text x=\"{x:.1}\" y=\"37\" text-anchor=\"middle\" font-size=\"10\" fill=\"#555\">{}</text>\n",
+            bottom - 16.0,
+            i + 1
+        );
+    }
     for i in 0..=4 {
         let t = f.t_max * i as f64 / 4.0;
         out += &format!(
