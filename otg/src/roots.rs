@@ -324,7 +324,7 @@ fn monic_quartic(a: f64, b: f64, c: f64, d: f64, out: &mut [f64; 4]) -> usize {
     n
 }
 
-/// The largest real root of m³ + A m² + B m + C, polished by Newton.
+/// The largest real root of m³ + A m² + B m + C.
 fn resolvent_largest(a: f64, b: f64, c: f64) -> f64 {
     // Depressed: m = t − A/3, t³ + P t + Q.
     let shift = -a / 3.0;
@@ -349,20 +349,8 @@ fn resolvent_largest(a: f64, b: f64, c: f64) -> f64 {
     } else {
         0.0
     };
-    let mut m = t + shift;
-    for _ in 0..2 {
-        let f = ((m + a) * m + b) * m + c;
-        let df = (3.0 * m + 2.0 * a) * m + b;
-        if df == 0.0 {
-            break;
-        }
-        let next = m - f / df;
-        if !next.is_finite() {
-            break;
-        }
-        m = next;
-    }
-    m
+    // Not polished: the quartic's roots are, on the quartic itself.
+    t + shift
 }
 
 #[cfg(test)]
