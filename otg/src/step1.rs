@@ -177,6 +177,9 @@ fn no_plateau(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = -12.0 * a0_2 * j2 - 12.0 * af_2 * j2 + 24.0 * j3 * v0 + 24.0 * j3 * vf;
     let lo = ((a0 - af) / j).max(0.0);
     let hi = (a_max - a_min) / j;
+    // The peak (k/2 + j²x²)/2jx ≤ a_max and the trough, j·x below it, ≥ a_min hold only
+    // between the roots of two quadratics in x: where they leave nothing, skip the quartic.
+    let Some((lo, hi)) = within_acceleration_limits(j, k_vel, a_max, a_min, lo, hi) else { return };
     for &x in quartic_roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
         if x <= 0.0 {
             continue;
@@ -230,6 +233,13 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = 12.0 * am * j5;
     let lo = ((am - af) / j).max(0.0);
     let hi = (am - a_min) / j;
+    // The hold at a_max is t1 ≥ 0 only where trough² ≥ (2a_max² − a0² + af² − 2j(vf − v0))/2,
+    // and the trough am − j·x lies in [a_min, am − j·lo].
+    let needed = (2.0 * am2 - a0_2 + af_2 - 2.0 * j * (vf - v0)) / 2.0;
+    let largest = a_min.powi(2).max((am - j * lo).powi(2));
+    if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
     for &x in quartic_roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
         let trough = am - j * x;
         let t1 = (vf - v0 - (2.0 * am2 - a0_2 - 2.0 * trough * trough + af_2) / (2.0 * j)) / am;
@@ -283,6 +293,13 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c4 = -12.0 * an * j5;
     let lo = ((an - a0) / j).max(0.0);
     let hi = (a_max - a0) / j;
+    // The hold at a_min is t5 ≥ 0 only where peak² ≥ (2j(vf − v0) + a0² + 2a_min² − af²)/2,
+    // and the peak a0 + j·x lies between a0 + j·lo and a0 + j·hi.
+    let needed = (2.0 * j * (vf - v0) + a0_2 + 2.0 * an2 - af_2) / 2.0;
+    let largest = (a0 + j * lo).powi(2).max((a0 + j * hi).powi(2));
+    if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
     for &x in quartic_roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
         let peak = a0 + j * x;
         let t5 = (vf - v0 - (2.0 * peak * peak - a0_2 - 2.0 * an2 + af_2) / (2.0 * j)) / an;
@@ -323,6 +340,24 @@ fn both_plateaus(t: &Terms, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
     for &x in roots_in(&[c0, c1, c2], 0.0, hi).as_slice() {
         emit([(am - a0) / j, (cv - an * x) / am, (am - an) / j, 0.0, 0.0, x, (af - an) / j]);
     }
+}
+
+/// The part of `[lo, hi]` where the no-plateau shape keeps its peak (k/2 + j²x²)/2jx ≤
+/// a_max and its trough (k/2 − j²x²)/2jx ≥ a_min (x > 0), widened by rounding; `None` if
+/// empty. A necessary condition of the check, so it loses no profile.
+fn within_acceleration_limits(j: f64, k: f64, a_max: f64, a_min: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
+    // Peak: j²x² − 2j·a_max·x + k/2 ≤ 0; trough: j²x² + 2j·a_min·x − k/2 ≤ 0.
+    let peak_disc = a_max * a_max - k / 2.0;
+    let trough_disc = a_min * a_min + k / 2.0;
+    let slack = 1e-9 * (a_max * a_max + a_min * a_min + k.abs()) + 1e-12;
+    if peak_disc < -slack || trough_disc < -slack {
+        return None;
+    }
+    let (rp, rt) = (peak_disc.max(0.0).sqrt(), trough_disc.max(0.0).sqrt());
+    let margin = 1e-9 * (a_max - a_min) / j;
+    let l = lo.max((a_max - rp) / j - margin).max((-a_min - rt) / j - margin);
+    let h = hi.min((a_max + rp) / j + margin).min((-a_min + rt) / j + margin);
+    (l <= h).then_some((l, h))
 }
 
 /// The problem's terms and their powers, shared by the shapes' polynomials.
