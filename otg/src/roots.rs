@@ -324,6 +324,23 @@ fn monic_quartic(a: f64, b: f64, c: f64, d: f64, out: &mut [f64; 4]) -> usize {
     n
 }
 
+/// x^(1/3) to about 1e-13 relative: an exponent-thirding first guess (within 4 %) and two
+/// Halley steps. Enough for the resolvent, whose root the quartic's polish does not need
+/// exact, at a third of the cost of the correctly rounded one.
+#[inline]
+fn cube_root(x: f64) -> f64 {
+    let magnitude = x.abs();
+    if !magnitude.is_normal() {
+        return x.cbrt();
+    }
+    let mut y = f64::from_bits(magnitude.to_bits() / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * magnitude) / (2.0 * y3 + magnitude);
+    }
+    y.copysign(x)
+}
+
 /// The largest real root of m³ + A m² + B m + C.
 fn resolvent_largest(a: f64, b: f64, c: f64) -> f64 {
     // Depressed: m = t − A/3, t³ + P t + Q.
@@ -335,7 +352,7 @@ fn resolvent_largest(a: f64, b: f64, c: f64) -> f64 {
     let disc = half * half + third * third * third;
     let t = if disc > 0.0 {
         // One real root, Cardano in its cancellation-free form.
-        let u = (-half - disc.sqrt().copysign(half)).cbrt();
+        let u = cube_root(-half - disc.sqrt().copysign(half));
         if u != 0.0 {
             u - third / u
         } else {
@@ -445,6 +462,24 @@ mod tests {
                 assert!(r.iter().any(|x| (x - got).abs() <= tol), "#{i} {r:?}: {got} is no root");
             }
         }
+    }
+
+    #[test]
+    fn the_cube_root_is_within_1e13_over_the_whole_range() {
+        let mut worst = 0.0f64;
+        for e in -300..300 {
+            for m in [1.0, 1.1, 1.37, 1.5, 1.83, 1.99] {
+                let x = m * 10f64.powi(e);
+                for x in [x, -x] {
+                    let (got, want) = (cube_root(x), x.cbrt());
+                    worst = worst.max(((got - want) / want).abs());
+                }
+            }
+        }
+        assert!(worst < 1e-13, "worst relative error {worst:e}");
+        assert_eq!(cube_root(0.0), 0.0);
+        assert!(cube_root(f64::NAN).is_nan());
+        assert_eq!(cube_root(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 
     #[test]

@@ -96,6 +96,13 @@ fn up(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
 /// target.
 fn one_ramp(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
     let d = target.a - s0.a;
+    // Only a state on the switching curve has it: its velocity after the ramp, v0 + (a0 +
+    // af)·t/2, is the target's. Most are not (the check would integrate in vain).
+    let t = d.abs() / lim.j_max;
+    let v_end = s0.v + 0.5 * (s0.a + target.a) * t;
+    if (v_end - target.v).abs() > 1e3 * crate::profile::STATE_TOLERANCE {
+        return;
+    }
     if d > 0.0 {
         emit([d / lim.j_max, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     } else if d < 0.0 {
@@ -165,6 +172,11 @@ fn no_plateau(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
         a_min,
         ..
     } = *t;
+    let lo = ((a0 - af) / j).max(0.0);
+    let hi = (a_max - a_min) / j;
+    // The peak (k/2 + j²x²)/2jx ≤ a_max and the trough, j·x below it, ≥ a_min hold only
+    // between the roots of two quadratics in x: where they leave nothing, skip the quartic.
+    let Some((lo, hi)) = within_acceleration_limits(j, k_vel, a_max, a_min, lo, hi) else { return };
     let c2 = -3.0 * a0_4 / 2.0 + 3.0 * a0_2 * af_2 + 6.0 * a0_2 * j * v0
         - 6.0 * a0_2 * j * vf
         - 3.0 * af_4 / 2.0
@@ -175,11 +187,6 @@ fn no_plateau(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
         - 6.0 * j2 * vf_2;
     let c3 = 8.0 * a0_3 * j - 24.0 * a0 * j2 * v0 - 8.0 * af_3 * j + 24.0 * af * j2 * vf - 24.0 * j3 * pd;
     let c4 = -12.0 * a0_2 * j2 - 12.0 * af_2 * j2 + 24.0 * j3 * v0 + 24.0 * j3 * vf;
-    let lo = ((a0 - af) / j).max(0.0);
-    let hi = (a_max - a_min) / j;
-    // The peak (k/2 + j²x²)/2jx ≤ a_max and the trough, j·x below it, ≥ a_min hold only
-    // between the roots of two quadratics in x: where they leave nothing, skip the quartic.
-    let Some((lo, hi)) = within_acceleration_limits(j, k_vel, a_max, a_min, lo, hi) else { return };
     for &x in quartic_roots_in(&[c2, c3, c4, 0.0, 6.0 * j4], lo, hi).as_slice() {
         if x <= 0.0 {
             continue;
@@ -216,6 +223,15 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     } = *t;
     let am = a_max;
     let (am2, am3) = (am * am, am * am * am);
+    let lo = ((am - af) / j).max(0.0);
+    let hi = (am - a_min) / j;
+    // The hold at a_max is t1 ≥ 0 only where trough² ≥ (2a_max² − a0² + af² − 2j(vf − v0))/2,
+    // and the trough am − j·x lies in [a_min, am − j·lo].
+    let needed = (2.0 * am2 - a0_2 + af_2 - 2.0 * j * (vf - v0)) / 2.0;
+    let largest = a_min.powi(2).max((am - j * lo).powi(2));
+    if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
     let c0 = -3.0 * a0_4 * am * j + 8.0 * a0_3 * am2 * j - 6.0 * a0_2 * am3 * j + 12.0 * a0_2 * am * j2 * v0
         - 24.0 * a0 * am2 * j2 * v0
         + 6.0 * am3 * af_2 * j
@@ -231,15 +247,6 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c2 = 12.0 * am3 * j3 - 12.0 * am * af_2 * j3 + 24.0 * am * j4 * vf;
     let c3 = -24.0 * am2 * j4;
     let c4 = 12.0 * am * j5;
-    let lo = ((am - af) / j).max(0.0);
-    let hi = (am - a_min) / j;
-    // The hold at a_max is t1 ≥ 0 only where trough² ≥ (2a_max² − a0² + af² − 2j(vf − v0))/2,
-    // and the trough am − j·x lies in [a_min, am − j·lo].
-    let needed = (2.0 * am2 - a0_2 + af_2 - 2.0 * j * (vf - v0)) / 2.0;
-    let largest = a_min.powi(2).max((am - j * lo).powi(2));
-    if needed > largest * (1.0 + 1e-9) + 1e-12 {
-        return;
-    }
     for &x in quartic_roots_in(&[c0, 0.0, c2, c3, c4], lo, hi).as_slice() {
         let trough = am - j * x;
         let t1 = (vf - v0 - (2.0 * am2 - a0_2 - 2.0 * trough * trough + af_2) / (2.0 * j)) / am;
@@ -274,6 +281,15 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     } = *t;
     let an = a_min;
     let (an2, an3) = (an * an, an * an * an);
+    let lo = ((an - a0) / j).max(0.0);
+    let hi = (a_max - a0) / j;
+    // The hold at a_min is t5 ≥ 0 only where peak² ≥ (2j(vf − v0) + a0² + 2a_min² − af²)/2,
+    // and the peak a0 + j·x lies between a0 + j·lo and a0 + j·hi.
+    let needed = (2.0 * j * (vf - v0) + a0_2 + 2.0 * an2 - af_2) / 2.0;
+    let largest = (a0 + j * lo).powi(2).max((a0 + j * hi).powi(2));
+    if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
     let c0 = -3.0 * a0_4 * an * j + 8.0 * a0_3 * an2 * j - 6.0 * a0_2 * an3 * j - 12.0 * a0_2 * an * j2 * v0
         + 24.0 * a0 * an2 * j2 * v0
         + 6.0 * an3 * af_2 * j
@@ -291,15 +307,6 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let c2 = -60.0 * a0_2 * an * j3 + 72.0 * a0 * an2 * j3 - 12.0 * an3 * j3 - 24.0 * an * j4 * v0;
     let c3 = -48.0 * a0 * an * j4 + 24.0 * an2 * j4;
     let c4 = -12.0 * an * j5;
-    let lo = ((an - a0) / j).max(0.0);
-    let hi = (a_max - a0) / j;
-    // The hold at a_min is t5 ≥ 0 only where peak² ≥ (2j(vf − v0) + a0² + 2a_min² − af²)/2,
-    // and the peak a0 + j·x lies between a0 + j·lo and a0 + j·hi.
-    let needed = (2.0 * j * (vf - v0) + a0_2 + 2.0 * an2 - af_2) / 2.0;
-    let largest = (a0 + j * lo).powi(2).max((a0 + j * hi).powi(2));
-    if needed > largest * (1.0 + 1e-9) + 1e-12 {
-        return;
-    }
     for &x in quartic_roots_in(&[c0, c1, c2, c3, c4], lo, hi).as_slice() {
         let peak = a0 + j * x;
         let t5 = (vf - v0 - (2.0 * peak * peak - a0_2 - 2.0 * an2 + af_2) / (2.0 * j)) / an;
