@@ -219,6 +219,7 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
         pd,
         a_max,
         a_min,
+        v_max,
         ..
     } = *t;
     let am = a_max;
@@ -230,6 +231,14 @@ fn plateau_at_max(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let needed = (2.0 * am2 - a0_2 + af_2 - 2.0 * j * (vf - v0)) / 2.0;
     let largest = a_min.powi(2).max((am - j * lo).powi(2));
     if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
+    // The velocity rises until the hold at a_max begins, v0 + (a_max² − a0²)/2j, and on
+    // through it: no higher than v_max, nor, where every trough is below zero, the peak
+    // a_max²/2j past it (at low jerk most problems fail one of them).
+    let at_hold = v0 + (am2 - a0_2) / (2.0 * j);
+    let v_bound = v_max * (1.0 + 1e-9) + 1e-12;
+    if at_hold > v_bound || (am - j * lo < 0.0 && at_hold + am2 / (2.0 * j) > v_bound) {
         return;
     }
     let c0 = -3.0 * a0_4 * am * j + 8.0 * a0_3 * am2 * j - 6.0 * a0_2 * am3 * j + 12.0 * a0_2 * am * j2 * v0
@@ -277,6 +286,7 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
         pd,
         a_max,
         a_min,
+        v_max,
         ..
     } = *t;
     let an = a_min;
@@ -288,6 +298,14 @@ fn plateau_at_min(t: &Terms, emit: &mut dyn FnMut([f64; 7])) {
     let needed = (2.0 * j * (vf - v0) + a0_2 + 2.0 * an2 - af_2) / 2.0;
     let largest = (a0 + j * lo).powi(2).max((a0 + j * hi).powi(2));
     if needed > largest * (1.0 + 1e-9) + 1e-12 {
+        return;
+    }
+    // Back from the target: the hold at a_min begins at vf − (af² − a_min²)/2j or higher,
+    // and where the peak is above zero, the velocity was a_min²/2j higher still where it
+    // turned: neither above v_max.
+    let at_hold = vf - (af_2 - an2) / (2.0 * j);
+    let v_bound = v_max * (1.0 + 1e-9) + 1e-12;
+    if at_hold > v_bound || (a0 + j * lo > 0.0 && at_hold + an2 / (2.0 * j) > v_bound) {
         return;
     }
     let c0 = -3.0 * a0_4 * an * j + 8.0 * a0_3 * an2 * j - 6.0 * a0_2 * an3 * j - 12.0 * a0_2 * an * j2 * v0
@@ -393,6 +411,7 @@ struct Terms {
     k_vel: f64,
     a_max: f64,
     a_min: f64,
+    v_max: f64,
 }
 
 impl Terms {
@@ -423,6 +442,7 @@ impl Terms {
             k_vel: 2.0 * j * (vf - v0) + a0_2 - af_2,
             a_max: lim.a_max,
             a_min: lim.a_min,
+            v_max: lim.v_max,
         }
     }
 }
