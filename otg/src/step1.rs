@@ -337,6 +337,12 @@ fn both_plateaus(t: &Terms, lim: &Limits, emit: &mut dyn FnMut([f64; 7])) {
     let Terms { j, j2, a0, a0_2, a0_3, a0_4, af, af_2, af_3, af_4, v0, vf, v0_2, vf_2, pd, a_max, a_min, .. } = *t;
     let (am, an) = (a_max, a_min);
     let (am2, an2, an3, an4) = (am * am, an * an, an * an * an, an * an * an * an);
+    // Both holds are in it: the velocity where each begins no higher than v_max (as in the
+    // shapes with one of them).
+    let v_bound = lim.v_max * (1.0 + 1e-9) + 1e-12;
+    if v0 + (am2 - a0_2) / (2.0 * j) > v_bound || vf - (af_2 - an2) / (2.0 * j) > v_bound {
+        return;
+    }
     let c0 = -3.0 * a0_4 + 8.0 * a0_3 * am - 6.0 * a0_2 * am2 + 12.0 * a0_2 * j * v0 - 24.0 * a0 * am * j * v0
         + 12.0 * am2 * an2
         - 6.0 * am2 * af_2
