@@ -74,21 +74,27 @@ impl Profile {
 
     /// Joins a braking prefix and checked main segments.
     pub fn assemble(initial: State, brake: &Brake, main: &Segments, target: State) -> Self {
-        let mut profile = Self { target, ..Self::default() };
-        profile.t[..2].copy_from_slice(&brake.t);
-        profile.j[..2].copy_from_slice(&brake.j);
-        profile.t[2..].copy_from_slice(&main.t);
-        profile.j[2..].copy_from_slice(&main.j);
+        let mut profile = Self::default();
+        profile.assemble_from(initial, brake, main, target);
+        profile
+    }
+
+    /// As [`Profile::assemble`], in place.
+    pub fn assemble_from(&mut self, initial: State, brake: &Brake, main: &Segments, target: State) {
+        self.target = target;
+        self.t[..2].copy_from_slice(&brake.t);
+        self.j[..2].copy_from_slice(&brake.j);
+        self.t[2..].copy_from_slice(&main.t);
+        self.j[2..].copy_from_slice(&main.j);
         let mut state = initial;
         let mut time = 0.0;
         for k in 0..SEGMENTS {
-            profile.start[k] = state;
-            state = state.integrate(profile.t[k], profile.j[k]);
-            time += profile.t[k];
-            profile.t_end[k] = time;
+            self.start[k] = state;
+            state = state.integrate(self.t[k], self.j[k]);
+            time += self.t[k];
+            self.t_end[k] = time;
         }
-        profile.start[SEGMENTS] = state;
-        profile
+        self.start[SEGMENTS] = state;
     }
 
     /// Largest and smallest position over the profile (for position bounds).

@@ -156,7 +156,8 @@ impl<const N: usize> Trajectory<N> {
                 return Ok(trajectory);
             }
         }
-        let mut profiles = [Profile::default(); N];
+        // Filled in place: a trajectory is a few kilobytes, and copying it shows.
+        let mut trajectory = Self { profiles: [Profile::default(); N], duration };
         for dof in 0..N {
             let (lim, target) = (&problem.limits[dof], problem.target[dof]);
             let stretch = duration - brakes[dof].duration();
@@ -165,9 +166,8 @@ impl<const N: usize> Trajectory<N> {
                 None => step2::fixed_duration(starts[dof], target, stretch, lim)
                     .ok_or(OtgError::NoSynchronisedProfile { dof, duration })?,
             };
-            profiles[dof] = Profile::assemble(problem.current[dof], &brakes[dof], &main, target);
+            trajectory.profiles[dof].assemble_from(problem.current[dof], &brakes[dof], &main, target);
         }
-        let trajectory = Self { profiles, duration };
         trajectory.within_position_bounds(problem)?;
         Ok(trajectory)
     }
