@@ -4,7 +4,7 @@
 use crate::cluster::{self, Rect};
 use crate::path_region::PathRegion;
 use crate::persistence::{gripper_radii, persistent_radii, Persistence};
-use crate::sweep::{sweep, Direction};
+use crate::sweep::{sweep, sweep_yaw, Direction};
 use serde::Serialize;
 use world::config::Config;
 use world::footprint::{Footprint, Vec2};
@@ -56,7 +56,8 @@ pub struct Action {
     /// The tip's start, then the end of each straight segment, base frame (a sweep has
     /// three segments, a straight-line push one).
     pub waypoints: Vec<Vec2>,
-    /// The stick's heading (rad): Π's direction.
+    /// The pusher's heading (rad): Π's direction, or for the arm a smaller turn where Π's
+    /// would run its forearm into a side wall (`sweep::sweep_yaw`).
     pub yaw: f64,
 }
 
@@ -149,8 +150,8 @@ impl View {
                 direction,
                 rectangle: rect,
                 cluster: ids.clone(),
+                yaw: sweep_yaw(&self.region, &waypoints, &scene.shelf, config),
                 waypoints: waypoints.to_vec(),
-                yaw: self.region.angle,
             });
         }
     }

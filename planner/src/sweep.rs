@@ -78,6 +78,40 @@ pub fn pusher_half_width_inside(config: &Config, tip_x: f64, front_x: f64) -> f6
     }
 }
 
+/// The arm behind the tool, at push height: the forearm's half width with its bend, and
+/// how far in front of the shelf's front its parts still reach a side wall's front end (m).
+const ARM_TRAIL_HALF_WIDTH: f64 = 0.07;
+const ARM_TRAIL_FRONT: f64 = 0.06;
+/// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
+const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
+
+/// The heading of the tool along a sweep: Π's direction where the arm allows it. A turned
+/// Π (a target by a side wall) turns the arm's wrist and forearm too, and they trail
+/// behind the tool toward the other wall: swept near that wall they run into its front
+/// end (planning with them did: every sweep of such scenes moved a wall). So the arm
+/// sweeps at the largest turn, from Π's toward straight in (0), at which the line behind
+/// the tool at every waypoint stays clear of the side walls up to just in front of the
+/// shelf; straight in, the sweep's own wall margins hold. The stick keeps Π's direction
+/// (the paper's).
+pub fn sweep_yaw(region: &PathRegion, waypoints: &[Vec2], shelf: &Shelf, config: &Config) -> f64 {
+    if config.pusher.model == world::config::PusherModel::Stick || region.angle == 0.0 {
+        return region.angle;
+    }
+    let front = shelf.interior_x[0] - ARM_TRAIL_FRONT;
+    let [right, left] = shelf.interior_y;
+    let margin = ARM_TRAIL_HALF_WIDTH + config.planner.wall_clearance;
+    let clear = |yaw: f64| {
+        let (cos, sin) = (yaw.cos(), yaw.sin());
+        waypoints.iter().filter(|w| w[0] > front).all(|w| {
+            // Where the line back from the tool crosses the plane just in front of the shelf.
+            let back = (w[0] - front) / cos;
+            let y = w[1] - back * sin;
+            y <= left - margin && y >= right + margin
+        })
+    };
+    YAW_FRACTIONS.iter().map(|f| f * region.angle).find(|&yaw| clear(yaw)).unwrap_or(0.0)
+}
+
 /// The shortest sweep across Π worth simulating (m).
 const MIN_SWEEP: f64 = 0.01;
 

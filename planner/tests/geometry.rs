@@ -87,7 +87,14 @@ fn near_wall_sweeps_run_in_the_turned_frame_and_stay_in_the_shelf() {
     let acts = v.actions(&s, s.pusher.tip, &c);
     assert!(!acts.is_empty());
     for a in &acts {
-        assert_eq!(a.yaw, v.region.angle);
+        // The arm turns no more than Π, the same way (less where its forearm would meet
+        // the other wall: tests/near_wall.rs).
+        assert!(
+            a.yaw * v.region.angle >= 0.0 && a.yaw.abs() <= v.region.angle.abs(),
+            "{} vs {}",
+            a.yaw,
+            v.region.angle
+        );
         for w in &a.waypoints[1..] {
             assert!(w[1] > -0.555 + 0.0125 && w[1] < 0.025 - 0.0125 && w[0] < 1.21, "{:?}", a.waypoints);
         }

@@ -36,8 +36,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
                 direction,
                 rectangle: rect,
                 cluster: vec![id],
+                yaw: crate::sweep::sweep_yaw(&r.view.region, &waypoints, &scene.shelf, config),
                 waypoints,
-                yaw: r.view.region.angle,
             };
             let trial = r.try_action(&action)?;
             if trial.feasible() {

@@ -1,0 +1,56 @@
+//! Targets by a side wall: the arm's sweeps in a turned Π, simulated in physics.
+
+use planner::actions::{self, Action};
+use planner::pusher::{planning_scene, SimWorld};
+use world::config::Config;
+use world::physics::Infeasibility;
+use world::scene::{generate, GeneratorOptions};
+
+/// Whether a push moved a wall.
+fn moved_a_wall(world: &mut SimWorld, start: &planner::pusher::SimSnapshot, action: &Action, config: &Config) -> bool {
+    let (outcome, _) = world.try_action(start, action, config.pusher.speed).unwrap();
+    matches!(outcome.infeasibility, Some(Infeasibility::WallMoved { .. }))
+}
+
+/// Turned with Π, the arm's forearm trails toward the other wall and its sweeps run into
+/// that wall's front end; turned less where the line behind the tool would, they do not.
+/// Measured on the first sweeps of generated near-wall scenes.
+#[test]
+fn turned_sweeps_turn_the_arm_only_as_far_as_its_forearm_clears_the_other_wall() {
+    let config = Config::default();
+    let (mut with_region_yaw, mut with_sweep_yaw, mut sweeps, mut turned_less) = (0, 0, 0, 0);
+    for seed in 0..4 {
+        let options = GeneratorOptions { seed, near_wall: true, ..GeneratorOptions::default() };
+        let scene = planning_scene(&generate(&options, &config).unwrap(), &config).into_owned();
+        let mut world = SimWorld::new(&scene, &config).unwrap();
+        let start = world.snapshot();
+        let tip = scene.pusher.tip;
+        let view = actions::view(&scene, &actions::scene_poses(&scene), tip, &config);
+        assert!(view.region.rotated, "seed {seed}: a near-wall target turns Π");
+        for action in view.actions(&scene, tip, &config) {
+            sweeps += 1;
+            turned_less += (action.yaw.abs() < view.region.angle.abs()) as usize;
+            with_sweep_yaw += moved_a_wall(&mut world, &start, &action, &config) as usize;
+            let turned = Action { yaw: view.region.angle, ..action };
+            with_region_yaw += moved_a_wall(&mut world, &start, &turned, &config) as usize;
+        }
+    }
+    assert!(sweeps >= 12, "only {sweeps} sweeps");
+    assert!(turned_less > 0, "no sweep turned less than Π");
+    // Before: (nearly) every sweep moved a wall, and no near-wall scene was planned.
+    assert!(with_region_yaw * 4 >= sweeps * 3, "Π's turn moved a wall in {with_region_yaw} of {sweeps}");
+    assert!(with_sweep_yaw * 4 <= sweeps, "the chosen turn moved a wall in {with_sweep_yaw} of {sweeps}");
+}
+
+/// The stick keeps the paper's heading: Π's direction.
+#[test]
+fn the_stick_sweeps_along_the_turned_region() {
+    let config = Config::paper();
+    let options = GeneratorOptions { seed: 1, near_wall: true, ..GeneratorOptions::default() };
+    let scene = generate(&options, &config).unwrap();
+    let view = actions::view(&scene, &actions::scene_poses(&scene), scene.pusher.tip, &config);
+    assert!(view.region.rotated);
+    let acts = view.actions(&scene, scene.pusher.tip, &config);
+    assert!(!acts.is_empty());
+    assert!(acts.iter().all(|a| a.yaw == view.region.angle));
+}
