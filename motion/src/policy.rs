@@ -283,7 +283,8 @@ impl Policy {
     }
 
     /// Out of the shelf from `from` (nothing when the tool is outside): straight up above
-    /// the objects, then back out to the waiting line above them.
+    /// the objects, then back out to the waiting line above them; where the arm cannot
+    /// rise, straight back out at its height.
     pub fn retreat(&self, from: &Joints, open: bool, out: &mut Vec<Segment>) -> Result<Joints, MotionError> {
         let p = self.position(from);
         if !self.inside(p.x) {
@@ -293,7 +294,20 @@ impl Policy {
         let up = Vector3::new(p.x, p.y, high);
         let speed = self.options.transit_speed;
         let q = if p.z < high - 1e-3 {
-            self.tool_path(from, &[p, up], speed, (open, false), "rising above the objects", out)?
+            let mut rise = Vec::new();
+            match self.tool_path(from, &[p, up], speed, (open, false), "rising above the objects", &mut rise) {
+                Ok(q) => {
+                    out.extend(rise);
+                    q
+                }
+                // A gripper turned toward a side wall near the shelf's front can meet the
+                // edge of its reach on the way up: it backs out at push height instead
+                // (what it brushes on the way, the planner's physics sees).
+                Err(e) => {
+                    let back = Vector3::new(self.options.front_x - 0.01, p.y, p.z);
+                    return self.tool_path(from, &[p, back], speed, (open, false), "backing out", out).map_err(|_| e);
+                }
+            }
         } else {
             *from
         };

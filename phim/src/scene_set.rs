@@ -17,12 +17,15 @@ pub struct RandomArgs {
     /// Obstacles per random scene.
     #[arg(long, default_value_t = 7, value_name = "K")]
     pub obstacles: usize,
+    /// Random scenes: put each target within 3 cm of a side wall (either, from the seed).
+    #[arg(long)]
+    pub near_wall: bool,
 }
 
 impl RandomArgs {
     /// The scenes of `sources` and these random ones, drawn from `seed`.
     pub fn with<'a>(&self, sources: &'a [PathBuf], seed: u64, shapes: ShapesArg) -> SceneSet<'a> {
-        SceneSet { sources, random: self.random, obstacles: self.obstacles, seed, shapes }
+        SceneSet { sources, random: self.random, obstacles: self.obstacles, near_wall: self.near_wall, seed, shapes }
     }
 }
 
@@ -33,6 +36,8 @@ pub struct SceneSet<'a> {
     /// Also generate this many random scenes, of `obstacles` obstacles, from `seed`.
     pub random: Option<usize>,
     pub obstacles: usize,
+    /// Their targets by a side wall.
+    pub near_wall: bool,
     pub seed: u64,
     /// Shapes of original-format scenes' obstacles.
     pub shapes: ShapesArg,
@@ -57,10 +62,12 @@ impl SceneSet<'_> {
                     seed: experiment::mix(&[self.seed, 0x5ce9e, i as u64]),
                     obstacles: self.obstacles,
                     min_in_path: 2.min(self.obstacles),
+                    near_wall: self.near_wall,
                     ..Default::default()
                 };
                 let mut s = scene::generate(&o, config)?;
-                s.name = format!("random{}-{i:03}", self.obstacles);
+                let wall = if self.near_wall { "-wall" } else { "" };
+                s.name = format!("random{}{wall}-{i:03}", self.obstacles);
                 scenes.push(s);
             }
         }
@@ -102,4 +109,31 @@ fn natural_key(name: &str) -> (String, u64, String) {
         p => format!("2{p}"),
     };
     (rank, digits.parse().unwrap_or(0), name.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn near_wall_random_scenes_put_every_target_by_a_side_wall_and_say_so_in_their_names() {
+        let config = Config::default();
+        let set = |near_wall| SceneSet {
+            sources: &[],
+            random: Some(6),
+            obstacles: 5,
+            near_wall,
+            seed: 3,
+            shapes: ShapesArg::Cylinders,
+        };
+        let gap = |s: &Scene| {
+            let (y, r) = (s.target.position[1], s.target.shape.grip_radius());
+            (y - r - s.shelf.interior_y[0]).min(s.shelf.interior_y[1] - (y + r))
+        };
+        let by_walls = set(true).collect(&config).unwrap();
+        assert!(by_walls.iter().all(|s| s.name.starts_with("random5-wall-") && gap(s) <= 0.03 + 1e-9));
+        let anywhere = set(false).collect(&config).unwrap();
+        assert!(anywhere.iter().all(|s| s.name.starts_with("random5-0")));
+        assert!(anywhere.iter().all(|s| gap(s) > 0.05), "without --near-wall targets keep off the walls");
+    }
 }
