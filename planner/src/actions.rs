@@ -4,7 +4,7 @@
 use crate::cluster::{self, Rect};
 use crate::path_region::PathRegion;
 use crate::persistence::{gripper_radii, persistent_radii, Persistence};
-use crate::sweep::{sweep, sweep_yaw, Direction};
+use crate::sweep::{sweep, Direction};
 use serde::Serialize;
 use world::config::Config;
 use world::footprint::{Footprint, Vec2};
@@ -57,7 +57,7 @@ pub struct Action {
     /// three segments, a straight-line push one).
     pub waypoints: Vec<Vec2>,
     /// The pusher's heading (rad): Π's direction, or for the arm a smaller turn where Π's
-    /// would run its forearm into a side wall (`sweep::sweep_yaw`).
+    /// would run its forearm into a side wall (`sweep::sweep`).
     pub yaw: f64,
 }
 
@@ -141,8 +141,8 @@ impl View {
         let rect = cluster::rectangle(&clusters[k], &self.points);
         let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
         for direction in Direction::BOTH {
-            let Some(waypoints) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
-            if actions.iter().any(|a| a.waypoints[..] == waypoints[..]) {
+            let Some(swept) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
+            if actions.iter().any(|a| a.waypoints[..] == swept.waypoints[..]) {
                 continue;
             }
             actions.push(Action {
@@ -150,8 +150,8 @@ impl View {
                 direction,
                 rectangle: rect,
                 cluster: ids.clone(),
-                yaw: sweep_yaw(&self.region, &waypoints, &scene.shelf, config),
-                waypoints: waypoints.to_vec(),
+                waypoints: swept.waypoints,
+                yaw: swept.yaw,
             });
         }
     }

@@ -18,6 +18,7 @@
 //! into the shelf at the sweep's depth (the 6 cm back cylinder, once the tip is 18 cm
 //! deep), and the sweep stops one obstacle diameter short of the wall it sweeps toward,
 //! so a can is not crushed into it, and within the arm's reach (`planner.reach_x`).
+//! The arm sweeps a turned Π at a turn its forearm allows ([`sweep`]).
 //! These are the original's choices (scenes/paper/plans: with its settings S2's
 //! first sweep comes out to 0.1 mm).
 
@@ -70,48 +71,6 @@ pub fn arm_half_width_inside(tip_x: f64, front_x: f64) -> f64 {
     }
 }
 
-/// Half the width of the pusher's widest part inside the shelf at tip depth `tip_x`.
-pub fn pusher_half_width_inside(config: &Config, tip_x: f64, front_x: f64) -> f64 {
-    match config.pusher.model {
-        world::config::PusherModel::Stick => stick_half_width_inside(&config.pusher, tip_x, front_x),
-        world::config::PusherModel::Arm => arm_half_width_inside(tip_x, front_x),
-    }
-}
-
-/// The arm behind the tool, at push height: the forearm's half width with its bend, and
-/// how far in front of the shelf's front its parts still reach a side wall's front end (m).
-const ARM_TRAIL_HALF_WIDTH: f64 = 0.07;
-const ARM_TRAIL_FRONT: f64 = 0.06;
-/// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
-const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
-
-/// The heading of the tool along a sweep: Π's direction where the arm allows it. A turned
-/// Π (a target by a side wall) turns the arm's wrist and forearm too, and they trail
-/// behind the tool toward the other wall: swept near that wall they run into its front
-/// end (planning with them did: every sweep of such scenes moved a wall). So the arm
-/// sweeps at the largest turn, from Π's toward straight in (0), at which the line behind
-/// the tool at every waypoint stays clear of the side walls up to just in front of the
-/// shelf; straight in, the sweep's own wall margins hold. The stick keeps Π's direction
-/// (the paper's).
-pub fn sweep_yaw(region: &PathRegion, waypoints: &[Vec2], shelf: &Shelf, config: &Config) -> f64 {
-    if config.pusher.model == world::config::PusherModel::Stick || region.angle == 0.0 {
-        return region.angle;
-    }
-    let front = shelf.interior_x[0] - ARM_TRAIL_FRONT;
-    let [right, left] = shelf.interior_y;
-    let margin = ARM_TRAIL_HALF_WIDTH + config.planner.wall_clearance;
-    let clear = |yaw: f64| {
-        let (cos, sin) = (yaw.cos(), yaw.sin());
-        waypoints.iter().filter(|w| w[0] > front).all(|w| {
-            // Where the line back from the tool crosses the plane just in front of the shelf.
-            let back = (w[0] - front) / cos;
-            let y = w[1] - back * sin;
-            y <= left - margin && y >= right + margin
-        })
-    };
-    YAW_FRACTIONS.iter().map(|f| f * region.angle).find(|&yaw| clear(yaw)).unwrap_or(0.0)
-}
-
 /// The shortest sweep across Π worth simulating (m).
 const MIN_SWEEP: f64 = 0.01;
 
@@ -119,9 +78,60 @@ const MIN_SWEEP: f64 = 0.01;
 /// retreat out of the shelf first when the sideways move runs outside it).
 pub type Waypoints = Vec<Vec2>;
 
+/// A sweep: where the tip goes, and the pusher's heading (rad) along the way.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    pub waypoints: Waypoints,
+    pub yaw: f64,
+}
+
+/// The arm behind the tool, at push height: the forearm's half width with its bend, and
+/// how far in front of the shelf's front its parts still reach a side wall's front end (m).
+const ARM_TRAIL_HALF_WIDTH: f64 = 0.07;
+const ARM_TRAIL_FRONT: f64 = 0.06;
+/// The arm's parts from the tool back: (distance behind the tip where a part begins, its
+/// half width), as [`arm_half_width_inside`] has them.
+const ARM_PARTS: [(f64, f64); 3] = [(0.0, 0.012), (0.08, 0.045), (0.158, 0.06)];
+/// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
+const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
+
 /// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
-/// frame), or None when the cluster is not ahead of the tip.
+/// frame), or None when the cluster is not ahead of the tip or the walls leave no room.
+///
+/// The heading is Π's direction for the stick (the paper's). A turned Π (a target by a
+/// side wall) turns the arm's wrist and forearm too, and they trail behind the tool
+/// toward the other wall: swept near that wall at Π's turn they run into its front end
+/// (planning with them did, on 16 of 19 first sweeps of generated near-wall scenes). So
+/// the arm sweeps at the largest turn, from Π's toward straight in, at which the line back
+/// from the tool at every waypoint stays clear of the side walls to just in front of the
+/// shelf. Toward the wall it heads to, its wider parts trail away from that wall, so the
+/// tip may come as close to it as the fingers allow: between a can and that wall.
 pub fn sweep(
+    region: &PathRegion,
+    rect: Rect,
+    direction: Direction,
+    tip: Vec2,
+    shelf: &Shelf,
+    config: &Config,
+) -> Option<Sweep> {
+    let unclamped = unclamped(region, rect, direction, tip, shelf, config)?;
+    let arm = config.pusher.model == world::config::PusherModel::Arm;
+    if !arm || region.angle == 0.0 {
+        let waypoints = within_walls(region, unclamped, direction, region.angle, shelf, config)?;
+        return Some(Sweep { waypoints, yaw: region.angle });
+    }
+    for yaw in YAW_FRACTIONS.map(|f| f * region.angle) {
+        let Some(waypoints) = within_walls(region, unclamped.clone(), direction, yaw, shelf, config) else { continue };
+        // Straight in, the arm trails straight back: the wall margins are its own.
+        if yaw == 0.0 || trail_clear(&waypoints, yaw, shelf, config) {
+            return Some(Sweep { waypoints, yaw });
+        }
+    }
+    None
+}
+
+/// The three segments in the base frame, before the walls are heeded.
+fn unclamped(
     region: &PathRegion,
     rect: Rect,
     direction: Direction,
@@ -155,26 +165,72 @@ pub fn sweep(
         local.push([depth, start[1]]);
     }
     local.extend([[depth, side], [reach, side], [reach, end]]);
-    let mut world: Vec<Vec2> = local.iter().map(|&q| region.to_world(q)).collect();
-    let (last, before) = (world.len() - 1, world.len() - 2);
+    Some(local.iter().map(|&q| region.to_world(q)).collect())
+}
 
-    // Keep the stick off the walls: its widest part inside the shelf at the sweep's depth,
-    // plus the clearance. The sweep itself stops a can's diameter before the wall it
-    // sweeps toward, so a can ahead of the finger is not crushed into it.
+/// The pusher's widest part inside the shelf, when its deepest point is at `deepest`
+/// heading `yaw`, measured from the right wall and from the left (half widths, m). For
+/// the arm heading toward a wall, a part `d` behind the tip stands `d·|sin yaw|` further
+/// from that wall than the tip.
+fn half_widths(config: &Config, deepest: f64, front_x: f64, yaw: f64) -> (f64, f64) {
+    match config.pusher.model {
+        world::config::PusherModel::Stick => {
+            let w = stick_half_width_inside(&config.pusher, deepest, front_x);
+            (w, w)
+        }
+        world::config::PusherModel::Arm => {
+            let straight = arm_half_width_inside(deepest, front_x);
+            let (sin, cos) = yaw.sin_cos();
+            let toward = ARM_PARTS
+                .iter()
+                .filter(|(d, _)| deepest - d * cos > front_x)
+                .map(|(d, w)| w - d * sin.abs())
+                .fold(ARM_PARTS[0].1, f64::max);
+            if sin > 0.0 {
+                (straight, toward)
+            } else if sin < 0.0 {
+                (toward, straight)
+            } else {
+                (straight, straight)
+            }
+        }
+    }
+}
+
+/// The waypoints held inside the shelf for the pusher heading `yaw` (see the module).
+fn within_walls(
+    region: &PathRegion,
+    mut world: Waypoints,
+    direction: Direction,
+    yaw: f64,
+    shelf: &Shelf,
+    config: &Config,
+) -> Option<Waypoints> {
+    let p = &config.planner;
+    let r = config.objects.radius;
+    let (last, before) = (world.len() - 1, world.len() - 2);
+    // Keep the pusher off the walls: its widest part inside the shelf at the sweep's
+    // depth, plus the clearance. The sweep itself stops a can's diameter before the wall
+    // it sweeps toward, so a can ahead of the finger is not crushed into it.
     let deepest = world.iter().map(|w| w[0]).fold(f64::NEG_INFINITY, f64::max);
-    let margin = pusher_half_width_inside(config, deepest, shelf.interior_x[0]) + p.wall_clearance;
+    let (w_right, w_left) = half_widths(config, deepest, shelf.interior_x[0], yaw);
+    let (m_right, m_left) = (w_right + p.wall_clearance, w_left + p.wall_clearance);
     let finger = config.pusher.finger_width / 2.0;
-    let room = (2.0 * r + finger + p.wall_clearance).max(margin);
+    let stop = 2.0 * r + finger + p.wall_clearance;
     let [right, left] = shelf.interior_y;
-    if left - right <= 2.0 * room {
+    if left - right <= stop.max(m_right) + stop.max(m_left) {
         return None;
     }
     for w in &mut world[1..] {
-        w[1] = w[1].clamp(right + margin, left - margin);
+        w[1] = w[1].clamp(right + m_right, left - m_left);
         w[0] = w[0].min(shelf.interior_x[1] - finger - p.wall_clearance).min(p.reach_at(w[1]));
     }
     let toward_left = world[last][1] > world[before][1];
-    world[last][1] = if toward_left { world[last][1].min(left - room) } else { world[last][1].max(right + room) };
+    world[last][1] = if toward_left {
+        world[last][1].min(left - stop.max(m_left))
+    } else {
+        world[last][1].max(right + stop.max(m_right))
+    };
     // The walls may leave no room for the sweep (or turn it around): no action then.
     let across = region.to_local(world[last])[1] - region.to_local(world[before])[1];
     let wanted = if direction == Direction::Up { across } else { -across };
@@ -182,4 +238,18 @@ pub fn sweep(
         return None;
     }
     Some(world)
+}
+
+/// Whether the arm heading `yaw`, its tool at each of `waypoints`, keeps the line behind
+/// the tool clear of the side walls up to just in front of the shelf.
+fn trail_clear(waypoints: &[Vec2], yaw: f64, shelf: &Shelf, config: &Config) -> bool {
+    let front = shelf.interior_x[0] - ARM_TRAIL_FRONT;
+    let [right, left] = shelf.interior_y;
+    let margin = ARM_TRAIL_HALF_WIDTH + config.planner.wall_clearance;
+    let (sin, cos) = yaw.sin_cos();
+    waypoints.iter().filter(|w| w[0] > front).all(|w| {
+        // Where the line back from the tool crosses the plane just in front of the shelf.
+        let y = w[1] - (w[0] - front) / cos * sin;
+        y <= left - margin && y >= right + margin
+    })
 }

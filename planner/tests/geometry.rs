@@ -124,7 +124,7 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
         assert!(d < 1e-3, "waypoint {k}: {ours:?} vs {theirs:?} ({:.2} mm)", d * 1e3);
     }
     // And the sweep alone, from a rectangle and region, reproduces the same numbers.
-    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap();
+    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap().waypoints;
     assert_eq!(again, up.waypoints);
 }
 
@@ -154,9 +154,9 @@ fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer
     let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
     let rect = v.actions(&s, tip, &c)[0].rectangle;
     for direction in Direction::BOTH {
-        let plain = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap();
+        let plain = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.02;
-        let long = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap();
+        let long = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.0;
         let (n, m) = (plain.len() - 1, long.len() - 1);
         // Only the last segment's end moves, across Π, by the overshoot or up to the

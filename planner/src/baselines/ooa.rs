@@ -30,14 +30,14 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
         let mut done = false;
         for direction in order {
-            let Some(waypoints) = sweep(&r.view.region, rect, direction, r.tip, &scene.shelf, config) else { continue };
+            let Some(swept) = sweep(&r.view.region, rect, direction, r.tip, &scene.shelf, config) else { continue };
             let action = Action {
                 radius: 0.0,
                 direction,
                 rectangle: rect,
                 cluster: vec![id],
-                yaw: crate::sweep::sweep_yaw(&r.view.region, &waypoints, &scene.shelf, config),
-                waypoints,
+                waypoints: swept.waypoints,
+                yaw: swept.yaw,
             };
             let trial = r.try_action(&action)?;
             if trial.feasible() {
