@@ -46,6 +46,11 @@ pub struct MotionOptions {
     /// target's centre when closing (m); the lift (m); the gripper's open/close time (s).
     pub grasp_standoff: f64,
     pub grasp_depth: f64,
+    /// The tool's height above the table top when it grasps (m): the push height where
+    /// the fingers, level with it, hold the target's centre, else the target's centre
+    /// (YCB scenes push at 5 cm, below the shortest object's top, and a 23.5 cm can's
+    /// centre is 6.8 cm above that: the fingers closed under it).
+    pub grasp_height: f64,
     pub lift: f64,
     pub gripper_time: f64,
     /// The ready pose: this far in front of the waiting line (m).
@@ -68,6 +73,7 @@ impl Default for MotionOptions {
             path: PathOptions::default(),
             grasp_standoff: 0.05,
             grasp_depth: 0.03,
+            grasp_height: 0.117,
             lift: 0.06,
             gripper_time: 0.4,
             retract: 0.1,
@@ -87,6 +93,7 @@ impl MotionOptions {
             push_speed: config.pusher.speed,
             // Above the tallest object by the fingers' half height and 4 cm.
             transit_height: defaults.transit_height.max(tallest + 0.08),
+            grasp_height: grasp_height(scene.pusher.height, scene.target.shape.height()),
             ..defaults
         }
     }
@@ -96,6 +103,22 @@ impl MotionOptions {
         self.front_x - self.front_clearance
     }
 }
+
+/// Where the fingers close on a target `target_height` tall (above the table): at the
+/// push height while the target's centre is within 3 cm of it (the fingers, 8 cm long
+/// across the tool's level, hold it there), else at the target's centre.
+fn grasp_height(push_height: f64, target_height: f64) -> f64 {
+    let centre = target_height / 2.0;
+    if (centre - push_height).abs() <= GRASP_LEVEL_SLACK {
+        push_height
+    } else {
+        centre
+    }
+}
+
+/// How far the grasp height may stand from the target's centre (m): within the fingers'
+/// half height (4 cm), with a centimetre to spare.
+const GRASP_LEVEL_SLACK: f64 = 0.03;
 
 /// Why a move cannot be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -398,7 +421,7 @@ impl Policy {
         let distance = dx.hypot(dy).max(1e-9);
         let (ux, uy) = (dx / distance, dy / distance);
         let yaw = uy.atan2(ux);
-        let z = self.push_z();
+        let z = self.options.table_top_z + o.grasp_height;
         let at = |d: f64| Vector3::new(target[0] + ux * d, target[1] + uy * d, z);
         let start = Vector3::new(home[0], home[1], z);
         let before = at(-(radius + o.grasp_standoff));

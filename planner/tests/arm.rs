@@ -51,3 +51,37 @@ fn arm_plans_enter_from_outside_and_the_executor_can_follow_them() {
         policy.grasp(&q, policy.home(scene.pusher.tip[1]), target, scene.target.shape.grip_radius()).unwrap();
     }
 }
+
+/// The M scenes with their YCB-like shapes push at 5 cm, below the shortest object's top;
+/// the target, a 23.5 cm can, is grasped at its centre, not at the push height (there the
+/// fingers closed under it and no plan of those scenes was a plan). Checked by the
+/// planning world's own grasp, in physics, with the obstacles out of the way.
+#[test]
+fn a_target_taller_than_the_push_height_is_grasped_at_its_centre() {
+    let config = arm();
+    let path = format!("{}/../scenes/paper/M1.txt", env!("CARGO_MANIFEST_DIR"));
+    let options = world::scene::LoadOptions { original_shapes: world::scene::OriginalShapes::Ycb };
+    let ycb = world::scene::load(std::path::Path::new(&path), &config, options).unwrap().scene;
+    assert!(ycb.pusher.height < 0.06, "YCB scenes push low: {}", ycb.pusher.height);
+    let mut alone = Scene::with_cylinders(&config, "M1's target alone", ycb.target.position, &[[0.75, -0.05]]);
+    alone.pusher = ycb.pusher.clone();
+    alone.target = ycb.target.clone();
+    let scene = planner::pusher::planning_scene(&alone, &config).into_owned();
+    let policy = motion::Policy::configured(&scene, &config).unwrap();
+    let centre = ycb.target.shape.height() / 2.0;
+    assert!((policy.options.grasp_height - centre).abs() < 1e-12, "{}", policy.options.grasp_height);
+    let mut world = planner::pusher::SimWorld::new(&scene, &config).unwrap();
+    let start = world.snapshot();
+    let failure = world.grasp_fails(&start, scene.target.position, scene.target.shape.grip_radius());
+    assert!(failure.is_none(), "{failure:?}");
+    // The S scenes' push height holds their cans' centres: they are grasped there, as before.
+    let s2 = world::scene::load(
+        std::path::Path::new(&format!("{}/../scenes/paper/S2.txt", env!("CARGO_MANIFEST_DIR"))),
+        &config,
+        Default::default(),
+    )
+    .unwrap()
+    .scene;
+    let s2_policy = motion::Policy::configured(&s2, &config).unwrap();
+    assert_eq!(s2_policy.options.grasp_height, s2.pusher.height);
+}
