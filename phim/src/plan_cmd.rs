@@ -96,6 +96,39 @@ fn write_view(
     Ok(view.finish()?)
 }
 
+/// Why there is no plan: what each first push did.
+fn explain(scene: &world::Scene, config: &Config, plan: &planner::plan::Plan) -> Result<(), Failure> {
+    use planner::plan::Stop;
+    match plan.stop {
+        Stop::Iterations => println!(
+            "why: the search spent its {} simulated pushes without clearing the path region \
+             (--iterations gives it more)",
+            plan.iterations
+        ),
+        Stop::TimeLimit => println!("why: the search reached its time limit (--time-limit)"),
+        Stop::Exhausted => println!("why: every branch ended in infeasible pushes or the depth limit"),
+        _ => {}
+    }
+    let pushes = planner::explain::first_pushes(scene, config)?;
+    if pushes.is_empty() {
+        println!("  no sweep of the closest cluster fits between the walls from the start");
+        return Ok(());
+    }
+    println!("  the first pushes from the start, each simulated alone:");
+    for p in &pushes {
+        let a = &p.action;
+        let what = match &p.infeasible {
+            Some(why) => format!("infeasible: {why}"),
+            None => format!("feasible, {} obstacle(s) left in the path region", p.in_region),
+        };
+        println!(
+            "    r = {:.4} m, sweep {:?}, cluster {:?}, heading {:.2} rad: {what}",
+            a.radius, a.direction, a.cluster, a.yaw
+        );
+    }
+    Ok(())
+}
+
 /// Ok(true) when a plan was found.
 pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
     let mut config = config.clone();
@@ -149,6 +182,9 @@ pub fn run(args: &PlanArgs, config: &Config) -> Result<bool, Failure> {
                 .collect::<Vec<_>>()
                 .join(" -> ");
             println!("  {}. {}; tip {tip_path}", k + 1, a.summary());
+        }
+        if !plan.success {
+            explain(&scene, &config, &plan)?;
         }
     }
     Ok(plan.success)

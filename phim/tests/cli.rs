@@ -702,3 +702,24 @@ print(json.dumps({"topics": topics, "status": status, "end": end}))
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn plan_says_why_there_is_no_plan() {
+    // One simulated push of budget: the search stops before any plan; what each first push
+    // did is listed.
+    let out = phim(&["plan", "scenes/paper/S2.txt", "--iterations", "1"]);
+    assert_eq!(out.status.code(), Some(1), "no plan: exit 1");
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("no plan found"), "{text}");
+    assert!(text.contains("why: the search spent its"), "{text}");
+    let pushes: Vec<&str> = text.lines().filter(|l| l.starts_with("    r = ")).collect();
+    assert!(pushes.len() >= 4, "{text}");
+    for line in pushes {
+        let told = line.contains(": infeasible: ") || line.contains("obstacle(s) left in the path region");
+        assert!(told && line.contains("sweep "), "{line}");
+    }
+    // A plan found says nothing of the kind.
+    let out = phim(&["plan", "scenes/paper/S4.txt"]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8(out.stdout).unwrap().contains("why:"));
+}

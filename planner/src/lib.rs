@@ -8,7 +8,8 @@
 //!   circumscribed rectangle.
 //! - [`sweep`]: the three-segment sweep that pushes a cluster out of Π.
 //! - [`pusher`]: the planning world with the stick or the arm, one way to simulate an action.
-//! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns.
+//! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns; [`explain`]: the first
+//!   pushes of a scene and what each did, for when there is no plan.
 //! - [`execute`] and [`closed_loop`]: a plan run in a world that is not as planned, open
 //!   loop or replanning on what it observes; [`experiment`]: the paper's experiment.
 
@@ -19,6 +20,7 @@ pub mod cluster;
 pub mod emst;
 pub mod execute;
 pub mod experiment;
+pub mod explain;
 pub mod mcts;
 pub mod particles;
 pub mod persistence;

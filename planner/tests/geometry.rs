@@ -88,7 +88,7 @@ fn near_wall_sweeps_run_in_the_turned_frame_and_stay_in_the_shelf() {
     assert!(!acts.is_empty());
     for a in &acts {
         // The arm turns no more than Π, the same way (less where its forearm would meet
-        // the other wall: tests/near_wall.rs).
+        // the other wall: tests/walls.rs).
         assert!(
             a.yaw * v.region.angle >= 0.0 && a.yaw.abs() <= v.region.angle.abs(),
             "{} vs {}",

@@ -1,4 +1,5 @@
-//! Targets by a side wall: the arm's sweeps in a turned Π, simulated in physics.
+//! Sweeps and the shelf's walls: targets by a side wall (the arm's turn in a turned Π), and
+//! what the first pushes of a scene did (walls moved among them).
 
 use planner::actions::{self, Action};
 use planner::pusher::{planning_scene, SimWorld};
@@ -53,4 +54,21 @@ fn the_stick_sweeps_along_the_turned_region() {
     let acts = view.actions(&scene, scene.pusher.tip, &config);
     assert!(!acts.is_empty());
     assert!(acts.iter().all(|a| a.yaw == view.region.angle));
+}
+
+/// What the first pushes of a scene did, for `phim plan` to say why there is no plan: on
+/// the M4 scene with its shapes, the sweeps toward the left wall press the wider shapes
+/// into it; the others are feasible and leave obstacles in Π.
+#[test]
+fn the_first_pushes_say_what_each_did() {
+    let config = Config::default();
+    let path = format!("{}/../scenes/paper/M4.txt", env!("CARGO_MANIFEST_DIR"));
+    let options = world::scene::LoadOptions { original_shapes: world::scene::OriginalShapes::Ycb };
+    let scene = world::scene::load(std::path::Path::new(&path), &config, options).unwrap().scene;
+    let pushes = planner::explain::first_pushes(&scene, &config).unwrap();
+    assert!(pushes.len() >= 4, "{}", pushes.len());
+    let walls = pushes.iter().filter(|p| p.infeasible.as_deref().is_some_and(|w| w.contains("wall moved"))).count();
+    let feasible: Vec<_> = pushes.iter().filter(|p| p.infeasible.is_none()).collect();
+    assert!(walls >= 1 && !feasible.is_empty(), "{pushes:?}");
+    assert!(feasible.iter().all(|p| p.in_region > 0 && p.in_region < 8), "{feasible:?}");
 }
