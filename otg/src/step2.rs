@@ -211,7 +211,7 @@ fn reduced_jerk(s0: State, target: State, duration: f64, lim: &Limits) -> Option
 /// Between `inside` (cruise time ≥ 0) and `outside` (< 0): the edge of the family, where the
 /// cruise time is zero, then a root between `inside` and it.
 fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64), outside: f64) -> Option<Segments> {
-    // The cruise time is continuous in the velocity: Illinois regula falsi on it, keeping
+    // The cruise time is continuous in the velocity: regula falsi on it, keeping
     // `lo` on the side where it is ≥ 0 (bisection would take 60 evaluations).
     let (mut lo, mut hi) = (inside.0, outside);
     let mut g_lo = cruise(s0, target, lo, duration, lim).0;
@@ -227,19 +227,28 @@ fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64
             break;
         }
         let g = cruise(s0, target, x, duration, lim).0;
+        // Anderson–Björck, as in `bracket`.
+        let scale = |replaced: f64| {
+            let m = 1.0 - g / replaced;
+            if m > 0.0 {
+                m
+            } else {
+                0.5
+            }
+        };
         if g >= 0.0 {
+            if side == -1 {
+                g_hi *= scale(g_lo);
+            }
             lo = x;
             g_lo = g;
-            if side == -1 {
-                g_hi /= 2.0;
-            }
             side = -1;
         } else {
+            if side == 1 {
+                g_lo *= scale(g_hi);
+            }
             hi = x;
             g_hi = g;
-            if side == 1 {
-                g_lo /= 2.0;
-            }
             side = 1;
         }
     }
@@ -275,19 +284,30 @@ fn bracket(
         if f.abs() < 1e-12 || (x1 - x0).abs() < 1e-15 * x.abs().max(1.0) {
             return check(s0, seg, target, lim);
         }
+        // Anderson–Björck: where the same end is replaced twice running, the other end's
+        // value is scaled by how much the replaced one shrank (halved, as Illinois does,
+        // when it did not).
+        let scale = |replaced: f64| {
+            let m = 1.0 - f / replaced;
+            if m > 0.0 {
+                m
+            } else {
+                0.5
+            }
+        };
         if (f < 0.0) == (f0 < 0.0) {
+            if side == -1 {
+                f1 *= scale(f0);
+            }
             x0 = x;
             f0 = f;
-            if side == -1 {
-                f1 /= 2.0;
-            }
             side = -1;
         } else {
+            if side == 1 {
+                f0 *= scale(f1);
+            }
             x1 = x;
             f1 = f;
-            if side == 1 {
-                f0 /= 2.0;
-            }
             side = 1;
         }
     }
