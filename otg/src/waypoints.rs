@@ -14,19 +14,19 @@
 //!   stands still: a waypoint is passed, not overshot, in each coordinate.
 //! - Speed: a scale of that tangent, up to the largest the velocity limits allow, chosen by
 //!   golden-section search on the duration of the two pieces it joins, waypoint after
-//!   waypoint, sweeping until no sweep gains. A scale is only taken when it shortens the
-//!   trajectory, and the search starts from rest: the result is never slower than the
-//!   rest-to-rest chain.
+//!   waypoint, sweeping until a sweep gains nothing (three at most). A scale is only
+//!   taken when it shortens the trajectory, and the search starts from rest: the result
+//!   is never slower than the rest-to-rest chain.
 //!
-//! Computing one allocates its pieces (one `Vec`): it is done when a motion is planned, not
-//! in the control loop; sampling ([`Passage::at_time`]) allocates nothing.
+//! Computing one allocates (the waypoints' states, the pieces): it is done when a motion is
+//! planned, not in the control loop; sampling ([`Passage::at_time`]) allocates nothing.
 
 use crate::error::OtgError;
 use crate::state::{Limits, State};
 use crate::trajectory::{Problem, Trajectory};
 
 /// Golden-section steps per waypoint and sweep: the scale to 0.618^n of its range (12 and
-/// 20 steps give the same durations to 1e-4 on the benchmark's chains).
+/// 20 steps gave mean durations within 1e-4 of each other on 200 seeded chains).
 const GOLDEN_STEPS: usize = 12;
 /// Sweeps over the waypoints at most; the next waypoint's scale changes the best of this one.
 const SWEEPS: usize = 3;
