@@ -25,8 +25,7 @@ use crate::error::OtgError;
 use crate::state::{Limits, State};
 use crate::trajectory::{Problem, Trajectory};
 
-/// Golden-section steps per waypoint and sweep: the scale to 0.618^n of its range (12 and
-/// 20 steps gave mean durations within 1e-4 of each other on 200 seeded chains).
+/// Golden-section steps per waypoint and sweep: the scale to 0.618^n of its range.
 const GOLDEN_STEPS: usize = 12;
 /// Sweeps over the waypoints at most; the next waypoint's scale changes the best of this one.
 const SWEEPS: usize = 3;

@@ -30,10 +30,11 @@ pub fn first_pushes(scene: &Scene, config: &Config) -> Result<Vec<FirstPush>, Pl
     let mut candidates = view.actions(&scene, tip, config);
     candidates.extend(view.single_obstacle_actions(&candidates, &scene, tip, config));
     let mut out = Vec::with_capacity(candidates.len());
-    for (step, action) in candidates.into_iter().enumerate() {
+    for action in candidates {
+        // Each is the plan's first action.
         let (outcome, _) = world
             .try_action(&start, &action, config.pusher.speed)
-            .map_err(|source| PlanError::Search { step, source })?;
+            .map_err(|source| PlanError::Search { step: 0, source })?;
         let in_region = if outcome.feasible {
             actions::view(&scene, &actions::outcome_poses(&outcome), tip, config).in_region.len()
         } else {

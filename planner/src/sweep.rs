@@ -62,14 +62,12 @@ pub fn stick_half_width_inside(pusher: &world::config::PusherConfig, tip_x: f64,
 /// `robot::body::ArmBody::baxter` has them.
 pub fn arm_half_width_inside(tip_x: f64, front_x: f64) -> f64 {
     let depth = tip_x - front_x;
-    if depth > 0.158 {
-        0.06
-    } else if depth > 0.08 {
-        0.045
-    } else {
-        0.012
-    }
+    ARM_PARTS.iter().filter(|(d, _)| depth > *d).map(|&(_, w)| w).fold(ARM_PARTS[0].1, f64::max)
 }
+
+/// The arm's parts from the tool back: (distance behind the tip where a part begins, its
+/// half width), as [`arm_half_width_inside`] describes them.
+const ARM_PARTS: [(f64, f64); 3] = [(0.0, 0.012), (0.08, 0.045), (0.158, 0.06)];
 
 /// The shortest sweep across Π worth simulating (m).
 const MIN_SWEEP: f64 = 0.01;
@@ -89,9 +87,6 @@ pub struct Sweep {
 /// how far in front of the shelf's front its parts still reach a side wall's front end (m).
 const ARM_TRAIL_HALF_WIDTH: f64 = 0.07;
 const ARM_TRAIL_FRONT: f64 = 0.06;
-/// The arm's parts from the tool back: (distance behind the tip where a part begins, its
-/// half width), as [`arm_half_width_inside`] has them.
-const ARM_PARTS: [(f64, f64); 3] = [(0.0, 0.012), (0.08, 0.045), (0.158, 0.06)];
 /// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
 const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
 
@@ -186,12 +181,11 @@ fn half_widths(config: &Config, deepest: f64, front_x: f64, yaw: f64) -> (f64, f
                 .filter(|(d, _)| deepest - d * cos > front_x)
                 .map(|(d, w)| w - d * sin.abs())
                 .fold(ARM_PARTS[0].1, f64::max);
-            if sin > 0.0 {
+            // Straight in (sin 0) both are the same.
+            if sin >= 0.0 {
                 (straight, toward)
-            } else if sin < 0.0 {
-                (toward, straight)
             } else {
-                (straight, straight)
+                (toward, straight)
             }
         }
     }

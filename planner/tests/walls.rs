@@ -36,6 +36,8 @@ fn turned_sweeps_turn_the_arm_only_as_far_as_its_forearm_clears_the_other_wall()
             with_region_yaw += moved_a_wall(&mut world, &start, &turned, &config) as usize;
         }
     }
+    // `-- --nocapture` shows the counts docs/BENCHMARKS.md quotes.
+    eprintln!("{sweeps} first sweeps, {turned_less} turned less than Π; a wall moved: {with_region_yaw} at Π's turn, {with_sweep_yaw} at the chosen one");
     assert!(sweeps >= 12, "only {sweeps} sweeps");
     assert!(turned_less > 0, "no sweep turned less than Π");
     // Before: (nearly) every sweep moved a wall, and no near-wall scene was planned.
