@@ -1,105 +1,140 @@
 //! Step 2's plateau family: profiles stretched by an acceleration plateau below the
 //! limits, for the moving targets whose stretched profile never passes zero acceleration
-//! (so no cruise can stretch it). Tried after the cruise family, before the reduced jerk.
+//! (so no cruise can stretch it). Tried right after the cruise family's first pass.
 //!
 //! The family: a ramp from the start's acceleration to a plateau level `a_p`, the plateau
-//! held for `t_h`, then the time-optimal change of (velocity, acceleration) to the
-//! target's — or its time reversal (that change first, the plateau last). For each `a_p`
-//! the hold `t_h` is the root of the duration equation; the position error is then one
-//! function of `a_p`, whose roots are bracketed on a grid and refined by bisection.
+//! held for `h`, then a change of (velocity, acceleration) to the target's — ramps at full
+//! jerk up to a peak and back (or down to a trough and back), the peak held where it
+//! reaches the limit — or its time reversal (that change first, the plateau last). For
+//! each `a_p` the duration equation is a quadratic in the peak (linear in `h` where the
+//! peak is held), so the holds are closed-form; the position error of the k-th shortest
+//! hold is then one function of `a_p`, whose roots are bracketed on a grid of levels and
+//! refined by Anderson–Björck. The peak may be below zero where both ends are: a slower
+//! change than the time-optimal one, but one that keeps the family continuous where
+//! the time-optimal change turns from up to down (three of 1,000,000 seeded problems
+//! had their profile only there).
 
 use crate::profile::{check, Segments};
+use crate::roots::sign_change_root;
 use crate::state::{Limits, State};
 
-/// The time-optimal change from (v, a) to (v_to, a_to), position free: a ramp to a peak
-/// (or trough), held at the limit if it would pass it, and a ramp to `a_to`. As
-/// (durations, jerks), or None when the limits leave none.
-fn velocity_change(v: f64, a: f64, v_to: f64, a_to: f64, lim: &Limits) -> Option<([f64; 3], [f64; 3])> {
-    let j = lim.j_max;
-    // A single ramp from a to a_to changes the velocity by this much.
-    let direct = (a_to * a_to - a * a) / (2.0 * j) * (a_to - a).signum();
-    let up = v_to - v >= direct;
-    let (sign, a, a_to, dv, limit) =
-        if up { (1.0, a, a_to, v_to - v, lim.a_max) } else { (-1.0, -a, -a_to, v - v_to, -lim.a_min) };
-    // Up: +j to the peak, −j to a_to: Δv = (2 peak² − a² − a_to²) / 2j.
-    let mut peak = ((a * a + a_to * a_to) / 2.0 + j * dv).max(0.0).sqrt();
-    let mut hold = 0.0;
-    if peak > limit {
-        peak = limit;
-        hold = (dv - (2.0 * peak * peak - a * a - a_to * a_to) / (2.0 * j)) / peak;
-    }
-    let t = [(peak - a) / j, hold, (peak - a_to) / j];
-    (t.iter().all(|t| *t >= -1e-12) && hold.is_finite()).then(|| (t.map(|t| t.max(0.0)), [sign * j, 0.0, -sign * j]))
+/// The branches of the hold equation: the change of velocity up or down, each with its
+/// peak (trough) below the limit — the two roots of a quadratic — or held at the limit.
+const BRANCHES: usize = 6;
+
+/// One solution of the hold equation: the hold at the level, and the change of velocity
+/// that follows (or precedes) it — ramps at `sign`·J to `peak` and back, `held` at the peak.
+#[derive(Clone, Copy, Debug)]
+struct Hold {
+    h: f64,
+    sign: f64,
+    peak: f64,
+    held: f64,
 }
 
-/// The member of plateau level `a_p` lasting `duration`, plateau first (`late` false) or
-/// last; None where no hold makes it last `duration`.
-fn member(
+/// The holds `h` that make `fixed + h + T = duration`, where T is a change of velocity by
+/// `dv0 − a_p·h` from acceleration `a_from` to `a_to` — up (ramps +J, −J) or down, its peak
+/// below the limit (the two roots of a quadratic, of either sign) or held at it. One per
+/// branch, None where a branch has none.
+fn holds(
+    fixed: f64,
+    dv0: f64,
+    a_from: f64,
+    a_to: f64,
+    a_p: f64,
+    duration: f64,
+    lim: &Limits,
+) -> [Option<Hold>; BRANCHES] {
+    let mut out = [None; BRANCHES];
+    let j = lim.j_max;
+    let left = duration - fixed;
+    // Down is up mirrored: accelerations, velocities and the limit change sign.
+    for (m, sign, limit) in [(0, 1.0, lim.a_max), (3, -1.0, -lim.a_min)] {
+        let (a_from, a_to, a_p, dv0) = (sign * a_from, sign * a_to, sign * a_p, sign * dv0);
+        let lowest = a_from.max(a_to) - 1e-12;
+        let q = 0.5 * (a_from * a_from + a_to * a_to);
+        // Peak P below the limit: P² = q + J·(dv0 − a_p·h), h = left − (2P − a_from − a_to)/J,
+        // so P² − 2·a_p·P − c = 0.
+        let c = q + j * dv0 - j * a_p * left - a_p * (a_from + a_to);
+        let disc = a_p * a_p + c;
+        if disc >= 0.0 {
+            let root = disc.sqrt();
+            for (k, peak) in [a_p + root, a_p - root].into_iter().enumerate() {
+                let h = left - (2.0 * peak - a_from - a_to) / j;
+                if peak >= lowest && peak <= limit + 1e-12 && h >= -1e-12 {
+                    out[m + k] = Some(Hold { h: h.max(0.0), sign, peak: peak.max(a_from).max(a_to), held: 0.0 });
+                }
+            }
+        }
+        // Held at the limit for `held`: T = (2L − a_from − a_to)/J + held, with
+        // held = (dv − (2L² − a_from² − a_to²)/2J)/L — linear in h.
+        let slope = 1.0 - a_p / limit;
+        if slope.abs() > 1e-12 && limit >= lowest {
+            let rest = left
+                - (2.0 * limit - a_from - a_to) / j
+                - (dv0 - (2.0 * limit * limit - a_from * a_from - a_to * a_to) / (2.0 * j)) / limit;
+            let h = rest / slope;
+            let held = left - h - (2.0 * limit - a_from - a_to) / j;
+            if h >= -1e-12 && held >= -1e-12 {
+                out[m + 2] = Some(Hold { h: h.max(0.0), sign, peak: limit, held: held.max(0.0) });
+            }
+        }
+    }
+    out
+}
+
+/// The members of plateau level `a_p` lasting `duration`, by the length of their hold
+/// (shortest first), as (position error, segments); None past the last.
+fn members(
     s0: State,
     target: State,
     a_p: f64,
     duration: f64,
     late: bool,
-    grid: usize,
     lim: &Limits,
-) -> Option<Segments> {
+) -> [Option<(f64, Segments)>; BRANCHES] {
     let j = lim.j_max;
-    // The segments and their total duration for a hold `h`.
-    let build = |h: f64| -> Option<Segments> {
-        if !late {
-            let ramp = (a_p - s0.a).abs() / j;
-            let s1 = s0.integrate(ramp, (a_p - s0.a).signum() * j);
-            let s2 = s1.integrate(h, 0.0);
-            let (t, jerk) = velocity_change(s2.v, s2.a, target.v, target.a, lim)?;
-            Some(Segments {
-                t: [ramp, h, t[0], t[1], t[2], 0.0, 0.0],
-                j: [(a_p - s0.a).signum() * j, 0.0, jerk[0], jerk[1], jerk[2], 0.0, 0.0],
-            })
-        } else {
-            // The ramp into the target from the plateau, and the velocities it implies.
-            let ramp = (target.a - a_p).abs() / j;
-            let jr = (target.a - a_p).signum() * j;
-            let v_end = target.v - a_p * ramp - jr * ramp * ramp / 2.0;
-            let v_start = v_end - a_p * h;
-            let (t, jerk) = velocity_change(s0.v, s0.a, v_start, a_p, lim)?;
-            Some(Segments {
-                t: [t[0], t[1], t[2], h, ramp, 0.0, 0.0],
-                j: [jerk[0], jerk[1], jerk[2], 0.0, jr, 0.0, 0.0],
-            })
-        }
+    let (ramp, jr, mut found) = if !late {
+        let ramp = (a_p - s0.a).abs() / j;
+        let jr = (a_p - s0.a).signum() * j;
+        let v1 = s0.integrate(ramp, jr).v;
+        (ramp, jr, holds(ramp, target.v - v1, a_p, target.a, a_p, duration, lim))
+    } else {
+        let ramp = (target.a - a_p).abs() / j;
+        let jr = (target.a - a_p).signum() * j;
+        let v_end = target.v - a_p * ramp - jr * ramp * ramp / 2.0;
+        (ramp, jr, holds(ramp, v_end - s0.v, s0.a, a_p, a_p, duration, lim))
     };
-    let excess = |h: f64| build(h).map(|seg| seg.duration() - duration);
-    // The hold: the duration grows with it past some point; bracket on a grid, bisect.
-    let mut previous: Option<(f64, f64)> = None;
-    for k in 0..=grid {
-        let h = duration * k as f64 / grid as f64;
-        let Some(f) = excess(h) else {
-            previous = None;
+    // By hold, shortest first, each member once (two branches meet where a peak reaches
+    // its limit or a ramp vanishes): the k-th shortest hold is continuous in the level
+    // across the branches' junctions, where a branch alone is not.
+    found.sort_by(|a, b| match (a, b) {
+        (Some(a), Some(b)) => a.h.total_cmp(&b.h),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    });
+    let mut out = [None; BRANCHES];
+    let mut n = 0;
+    let mut last_h = f64::NAN;
+    for hold in found.into_iter().flatten() {
+        if (hold.h - last_h).abs() <= 1e-9 * duration.max(1.0) {
             continue;
+        }
+        last_h = hold.h;
+        let (a_from, a_to) = if late { (s0.a, a_p) } else { (a_p, target.a) };
+        let up = (hold.peak - hold.sign * a_from) / j;
+        let down = (hold.peak - hold.sign * a_to) / j;
+        let (js, h) = (hold.sign * j, hold.h);
+        let seg = if !late {
+            Segments { t: [ramp, h, up, hold.held, down, 0.0, 0.0], j: [jr, 0.0, js, 0.0, -js, 0.0, 0.0] }
+        } else {
+            Segments { t: [up, hold.held, down, h, ramp, 0.0, 0.0], j: [js, 0.0, -js, 0.0, jr, 0.0, 0.0] }
         };
-        if f == 0.0 {
-            return build(h);
-        }
-        if let Some((h0, f0)) = previous {
-            if (f0 < 0.0) != (f < 0.0) {
-                let (mut lo, mut hi, mut f_lo) = (h0, h, f0);
-                for _ in 0..56 {
-                    let mid = 0.5 * (lo + hi);
-                    match excess(mid) {
-                        Some(fm) if (fm < 0.0) == (f_lo < 0.0) => {
-                            lo = mid;
-                            f_lo = fm;
-                        }
-                        Some(_) => hi = mid,
-                        None => break,
-                    }
-                }
-                return build(0.5 * (lo + hi));
-            }
-        }
-        previous = Some((h, f));
+        out[n] = Some((end_position(s0, &seg) - target.p, seg));
+        n += 1;
     }
-    None
+    out
 }
 
 /// Where a member ends (its position).
@@ -111,58 +146,68 @@ fn end_position(s0: State, seg: &Segments) -> f64 {
     s.p
 }
 
-/// (plateau levels, hold grid) of the coarse pass, then of the fine one: most problems
-/// are solved on the coarse grid, a few only on the fine (measured on the 100,000
-/// problems of `tests/compare_ruckig.rs`).
-const PASSES: [(usize, usize); 2] = [(12, 8), (48, 24)];
+/// Plateau levels sampled on the first pass, then on the second should the first find no
+/// root (measured on the 100,000 problems of `tests/compare_ruckig.rs`).
+const PASSES: [usize; 2] = [12, 48];
 
 /// A profile of the plateau family lasting `duration`, within the limits, or None.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
-    PASSES.iter().find_map(|&(levels, grid)| search(s0, target, duration, levels, grid, lim))
+    PASSES.iter().find_map(|&levels| search(s0, target, duration, levels, lim))
 }
 
-fn search(s0: State, target: State, duration: f64, levels: usize, grid: usize, lim: &Limits) -> Option<Segments> {
+/// Over a grid of plateau levels, a sign change of one branch's position error between
+/// neighbours, refined by Anderson–Björck on the level.
+fn search(s0: State, target: State, duration: f64, levels: usize, lim: &Limits) -> Option<Segments> {
+    // The acceleration goes from the start's to the level and on to the target's, at most
+    // at full jerk: only levels with |a_p − a0| + |a_p − a_f| ≤ J·duration have members.
+    let reach = 0.5 * lim.j_max * duration;
+    let middle = 0.5 * (s0.a + target.a);
+    let (lo, hi) = (lim.a_min.max(middle - reach), lim.a_max.min(middle + reach));
+    if lo > hi {
+        return None;
+    }
     for late in [false, true] {
-        let at = |a_p: f64| {
-            member(s0, target, a_p, duration, late, grid, lim).map(|seg| (end_position(s0, &seg) - target.p, seg))
-        };
-        let mut previous: Option<(f64, f64)> = None;
+        let mut previous: [Option<(f64, f64)>; BRANCHES] = [None; BRANCHES];
         for k in 0..=levels {
-            let a_p = lim.a_min + (lim.a_max - lim.a_min) * k as f64 / levels as f64;
-            let Some((f, seg)) = at(a_p) else {
-                previous = None;
-                continue;
-            };
-            if f == 0.0 {
-                if let Some(seg) = check(s0, seg, target, lim) {
-                    return Some(seg);
-                }
-            }
-            if let Some((a0, f0)) = previous {
-                if (f0 < 0.0) != (f < 0.0) {
-                    let (mut lo, mut hi, mut f_lo) = (a0, a_p, f0);
-                    let mut best = None;
-                    for _ in 0..64 {
-                        let mid = 0.5 * (lo + hi);
-                        let Some((fm, seg)) = at(mid) else { break };
-                        best = Some(seg);
-                        if fm.abs() < 1e-13 {
-                            break;
-                        }
-                        if (fm < 0.0) == (f_lo < 0.0) {
-                            lo = mid;
-                            f_lo = fm;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    if let Some(seg) = best.and_then(|seg| check(s0, seg, target, lim)) {
+            let a_p = lo + (hi - lo) * k as f64 / levels as f64;
+            let here = members(s0, target, a_p, duration, late, lim);
+            for rank in 0..BRANCHES {
+                let Some((f, seg)) = here[rank] else {
+                    previous[rank] = None;
+                    continue;
+                };
+                if f == 0.0 {
+                    if let Some(seg) = check(s0, seg, target, lim) {
                         return Some(seg);
                     }
                 }
+                if let Some((a0, f0)) = previous[rank] {
+                    if (f0 < 0.0) != (f < 0.0) {
+                        if let Some(seg) = refine(s0, target, duration, late, rank, (a0, f0), (a_p, f), lim) {
+                            return Some(seg);
+                        }
+                    }
+                }
+                previous[rank] = Some((a_p, f));
             }
-            previous = Some((a_p, f));
         }
     }
     None
+}
+
+/// The root of the `rank`-th member's position error between two levels where it changes
+/// sign.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    s0: State,
+    target: State,
+    duration: f64,
+    late: bool,
+    rank: usize,
+    a: (f64, f64),
+    b: (f64, f64),
+    lim: &Limits,
+) -> Option<Segments> {
+    let seg = sign_change_root(a, b, 1e-13, |a_p| members(s0, target, a_p, duration, late, lim)[rank])?;
+    check(s0, seg, target, lim)
 }

@@ -11,6 +11,66 @@
 //!   a quadratic factor negative by rounding only still gives its double root, and where
 //!   the count cannot be right — the quartic changes sign over the interval an even number
 //!   of times by the closed form — the isolation answers instead.
+//!
+//! Step 2's families are not polynomials in their parameter: [`sign_change_root`] refines a root of
+//! any continuous function between two points where it changes sign.
+
+/// A root of a continuous function between `a` and `b`, given as (x, value) with values of
+/// opposite signs, by Anderson–Björck's regula falsi: where the same end is replaced twice
+/// running, the other end's value is scaled by how much the replaced one shrank (halved, as
+/// Illinois does, when it did not), so neither end sticks. `f` gives the value at x and
+/// what it computed there, or None where it is undefined (the bracket's middle is tried
+/// once instead). Returns what `f` computed at the first point within `tolerance` of zero
+/// or where the bracket has shrunk to rounding; None otherwise, after 100 steps at most.
+pub fn sign_change_root<T>(
+    (mut x0, mut f0): (f64, f64),
+    (mut x1, mut f1): (f64, f64),
+    tolerance: f64,
+    mut f: impl FnMut(f64) -> Option<(f64, T)>,
+) -> Option<T> {
+    if (f0 < 0.0) == (f1 < 0.0) {
+        return None;
+    }
+    let mut side = 0;
+    for _ in 0..100 {
+        let x = (x0 * f1 - x1 * f0) / (f1 - f0);
+        let mut x = if x.is_finite() && x > x0.min(x1) && x < x0.max(x1) { x } else { 0.5 * (x0 + x1) };
+        let (fx, computed) = match f(x) {
+            Some(value) => value,
+            None => {
+                x = 0.5 * (x0 + x1);
+                f(x)?
+            }
+        };
+        if fx.abs() < tolerance || (x1 - x0).abs() < 1e-15 * x.abs().max(1.0) {
+            return Some(computed);
+        }
+        let scale = |replaced: f64| {
+            let m = 1.0 - fx / replaced;
+            if m > 0.0 {
+                m
+            } else {
+                0.5
+            }
+        };
+        if (fx < 0.0) == (f0 < 0.0) {
+            if side == -1 {
+                f1 *= scale(f0);
+            }
+            x0 = x;
+            f0 = fx;
+            side = -1;
+        } else {
+            if side == 1 {
+                f0 *= scale(f1);
+            }
+            x1 = x;
+            f1 = fx;
+            side = 1;
+        }
+    }
+    None
+}
 
 /// Up to four roots, ascending.
 #[derive(Clone, Copy, Debug, Default)]
@@ -373,6 +433,36 @@ fn resolvent_largest(a: f64, b: f64, c: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// exp(x) = k for 1,000 values of k from 1e-3 to 1e3, in brackets of every width: the
+    /// root to 1e-12, in fewer than 40 evaluations; and a function undefined left of its root
+    /// (a member that stops existing) still gives it, from the bracket's middle.
+    #[test]
+    fn a_sign_change_is_refined_to_the_root() {
+        for i in 0..1_000 {
+            let k = 10f64.powf(-3.0 + 6.0 * i as f64 / 999.0);
+            let (lo, hi) = (k.ln() - 1.0 - (i % 7) as f64, k.ln() + 0.1 + (i % 5) as f64);
+            let mut evaluations = 0;
+            let f = |x: f64| {
+                evaluations += 1;
+                Some((x.exp() - k, x))
+            };
+            let x = sign_change_root((lo, lo.exp() - k), (hi, hi.exp() - k), 1e-12 * k, f).unwrap();
+            assert!((x - k.ln()).abs() < 1e-12, "k {k}: {x} vs {}", k.ln());
+            assert!(evaluations < 40, "k {k}: {evaluations} evaluations");
+        }
+        // Regula falsi's first point, 0.125, is in the hole.
+        let mut tried = Vec::new();
+        let hole = |x: f64| {
+            tried.push(x);
+            (x > 0.3).then_some((x * x * x - 0.125, x))
+        };
+        let x = sign_change_root((0.0, -0.125), (1.0, 0.875), 1e-14, hole).unwrap();
+        assert_eq!(tried[..2], [0.125, 0.5]);
+        assert!((x - 0.5).abs() < 1e-14, "{x}");
+        // Same signs: no bracket.
+        assert!(sign_change_root((0.0, 1.0), (1.0, 2.0), 1e-14, |x| Some((x, x))).is_none());
+    }
 
     fn from_roots(r: &[f64]) -> Vec<f64> {
         let mut c = vec![1.0];

@@ -119,7 +119,11 @@ fn with_cruise(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64
     let second = af * af / 2.0 + j * (v_max - vf);
     if first >= 0.0 && second >= 0.0 {
         let mut t = [0.0; 7];
-        let peak = first.sqrt();
+        // A start that reaches v_max by the ramp down alone (on a brake's end, say) has its
+        // first ramp vanish: the peak is then a0 itself, not the square root's rounding of
+        // it, whose difference held over a long cruise carries the velocity past v_max. A
+        // peak below a0 by more than rounding fails the check on the velocity it reaches.
+        let peak = first.sqrt().max(a0);
         if peak > a_max {
             t[0] = (a_max - a0) / j;
             t[1] = (v_max - v0 - (2.0 * a_max * a_max - a0 * a0) / (2.0 * j)) / a_max;
@@ -128,7 +132,7 @@ fn with_cruise(s0: State, target: State, lim: &Limits, emit: &mut dyn FnMut([f64
             t[0] = (peak - a0) / j;
             t[2] = peak / j;
         }
-        let trough = -second.sqrt();
+        let trough = (-second.sqrt()).min(af);
         if trough < a_min {
             t[4] = -a_min / j;
             t[5] = (vf - v_max - (af * af - 2.0 * a_min * a_min) / (2.0 * j)) / a_min;

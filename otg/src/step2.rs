@@ -6,11 +6,12 @@
 //! limit if reached), so for each v_c the cruise time is what the duration leaves over, and
 //! the position reached is one continuous function of v_c. Its root is bracketed by scanning
 //! v_c — first at the ends of [v_min, v_max] and where the family changes, then over a grid —
-//! and refined by the Illinois variant of regula falsi, as is the edge of the velocities
+//! and refined by the Anderson–Björck variant of regula falsi, as is the edge of the velocities
 //! that leave a cruise time ≥ 0. Stretching a
 //! profile this way lowers its peak velocity as classical trapezoidal profiles do.
 
 use crate::profile::{check, Segments};
+use crate::roots::sign_change_root;
 use crate::state::{Limits, State};
 
 /// A time-optimal change of velocity in three segments: ramp, hold, ramp.
@@ -87,22 +88,25 @@ fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f6
     (tc, s.p - target.p, seg)
 }
 
-/// Velocities sampled over the range on the second pass and on the third, should the one
-/// before find no root. The first samples only the ends of the range and the velocities
+/// Velocities sampled over the range on the cruise family's later passes, tried after the
+/// plateau family. The first pass samples only the ends of the range and the velocities
 /// where the family changes (see `cruise_family`): it finds the root of all but 1 in 10,000
-/// step-2 calls of state-to-state problems, 15 in 10,000 of low-jerk ones.
+/// step-2 calls of state-to-state problems, 15 in 10,000 of low-jerk ones, and the plateau
+/// family the rest — on the 1,000,000 problems of `tests/compare_ruckig.rs` at 200,000 per
+/// kind, the later passes and the reduced jerk are never reached. They stay as a net.
 const COARSE: usize = 10;
 const FINE: usize = 80;
 
 /// A profile from `s0` to `target` lasting `duration`: a member of the cruise family, or
 /// failing that (moving targets whose fastest profile never passes zero acceleration) a
 /// member of the plateau family (`plateau.rs`: stretched by an acceleration plateau below
-/// the limits), or the fastest profile under a lower jerk limit chosen to last `duration`.
+/// the limits), or the cruise family searched on a grid, or the fastest profile under a
+/// lower jerk limit chosen to last `duration`.
 pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> Option<Segments> {
     cruise_family::<1>(s0, target, duration, lim)
+        .or_else(|| crate::plateau::fixed_duration(s0, target, duration, lim))
         .or_else(|| cruise_family::<COARSE>(s0, target, duration, lim))
         .or_else(|| cruise_family::<FINE>(s0, target, duration, lim))
-        .or_else(|| crate::plateau::fixed_duration(s0, target, duration, lim))
         .or_else(|| reduced_jerk(s0, target, duration, lim))
 }
 
@@ -211,105 +215,24 @@ fn reduced_jerk(s0: State, target: State, duration: f64, lim: &Limits) -> Option
 /// Between `inside` (cruise time ≥ 0) and `outside` (< 0): the edge of the family, where the
 /// cruise time is zero, then a root between `inside` and it.
 fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64), outside: f64) -> Option<Segments> {
-    // The cruise time is continuous in the velocity: regula falsi on it, keeping
-    // `lo` on the side where it is ≥ 0 (bisection would take 60 evaluations).
-    let (mut lo, mut hi) = (inside.0, outside);
-    let mut g_lo = cruise(s0, target, lo, duration, lim).0;
-    let mut g_hi = cruise(s0, target, hi, duration, lim).0;
-    let mut side = 0;
-    for _ in 0..100 {
-        if (hi - lo).abs() <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(1e-300) || g_lo == 0.0 {
-            break;
-        }
-        let x = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
-        let x = if x.is_finite() && x > lo.min(hi) && x < lo.max(hi) { x } else { 0.5 * (lo + hi) };
-        if x == lo || x == hi {
-            break;
-        }
-        let g = cruise(s0, target, x, duration, lim).0;
-        // Anderson–Björck, as in `bracket`.
-        let scale = |replaced: f64| {
-            let m = 1.0 - g / replaced;
-            if m > 0.0 {
-                m
-            } else {
-                0.5
-            }
-        };
-        if g >= 0.0 {
-            if side == -1 {
-                g_hi *= scale(g_lo);
-            }
-            lo = x;
-            g_lo = g;
-            side = -1;
-        } else {
-            if side == 1 {
-                g_lo *= scale(g_hi);
-            }
-            hi = x;
-            g_hi = g;
-            side = 1;
-        }
-    }
-    let (_, err, seg) = cruise(s0, target, lo, duration, lim);
+    // The cruise time is continuous in the velocity (bisection would take 60 evaluations).
+    let cruise_time = |vc: f64| cruise(s0, target, vc, duration, lim).0;
+    let ends = ((inside.0, cruise_time(inside.0)), (outside, cruise_time(outside)));
+    let at_edge = sign_change_root(ends.0, ends.1, 1e-15 * duration.max(1.0), |vc| Some((cruise_time(vc), vc)))?;
+    let (_, err, seg) = cruise(s0, target, at_edge, duration, lim);
     if err.abs() < 1e-12 {
         if let Some(seg) = check(s0, seg, target, lim) {
             return Some(seg);
         }
     }
-    bracket(s0, target, duration, lim, inside, (lo, err))
+    bracket(s0, target, duration, lim, inside, (at_edge, err))
 }
 
 /// A root of the position error between two members whose errors differ in sign.
-fn bracket(
-    s0: State,
-    target: State,
-    duration: f64,
-    lim: &Limits,
-    (mut x0, mut f0): (f64, f64),
-    (mut x1, mut f1): (f64, f64),
-) -> Option<Segments> {
-    if (f0 < 0.0) == (f1 < 0.0) {
-        return None;
-    }
-    let mut side = 0;
-    for _ in 0..100 {
-        let x = (x0 * f1 - x1 * f0) / (f1 - f0);
-        let x = if x.is_finite() && x > x0.min(x1) && x < x0.max(x1) { x } else { 0.5 * (x0 + x1) };
-        let (tc, f, seg) = cruise(s0, target, x, duration, lim);
-        if tc < 0.0 {
-            return None;
-        }
-        if f.abs() < 1e-12 || (x1 - x0).abs() < 1e-15 * x.abs().max(1.0) {
-            return check(s0, seg, target, lim);
-        }
-        // Anderson–Björck: where the same end is replaced twice running, the other end's
-        // value is scaled by how much the replaced one shrank (halved, as Illinois does,
-        // when it did not).
-        let scale = |replaced: f64| {
-            let m = 1.0 - f / replaced;
-            if m > 0.0 {
-                m
-            } else {
-                0.5
-            }
-        };
-        if (f < 0.0) == (f0 < 0.0) {
-            if side == -1 {
-                f1 *= scale(f0);
-            }
-            x0 = x;
-            f0 = f;
-            side = -1;
-        } else {
-            if side == 1 {
-                f0 *= scale(f1);
-            }
-            x1 = x;
-            f1 = f;
-            side = 1;
-        }
-    }
-    None
+fn bracket(s0: State, target: State, duration: f64, lim: &Limits, a: (f64, f64), b: (f64, f64)) -> Option<Segments> {
+    let seg = sign_change_root(a, b, 1e-12, |vc| {
+        let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
+        (tc >= 0.0).then_some((err, seg))
+    })?;
+    check(s0, seg, target, lim)
 }

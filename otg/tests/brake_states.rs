@@ -29,7 +29,7 @@ fn the_state_a_ctrl_c_met_has_its_one_ramp_profile() {
 #[test]
 fn every_state_of_a_brake_reaches_its_rest_in_what_is_left_of_the_brake() {
     let limits = Limits::symmetric(1.5, 2.0, 10.0);
-    let mut seed = 0x6b72_616b_65_u64;
+    let mut seed = 0x006b_7261_6b65_u64;
     let mut solved = 0;
     let mut worst: f64 = 0.0;
     for _ in 0..2_000 {

@@ -4,7 +4,9 @@
 //! keeps the limits to 1e-9 (from the first sample within them, for starts outside), and the
 //! duration is within 1e-6 relative of the references' wherever they succeed. Every
 //! disagreement and every failure is printed; none may fail (32 of these 100,000 did before
-//! step 2's plateau family, `otg/src/plateau.rs`).
+//! step 2's plateau family, `otg/src/plateau.rs`). At `PER_KIND = 200_000` (1,000,000
+//! problems, run by hand) none fails either; the four that did before stop 28 are tested
+//! by name below.
 
 mod common;
 
@@ -120,4 +122,44 @@ fn matches_ruckig_on_seeded_random_problems() {
     assert!(total.slower == 0, "{} problems slower than Ruckig (listed above)", total.slower);
     assert!(total.faster == 0, "{} problems faster than Ruckig: a limit broken? (listed above)", total.faster);
     assert!(total.failed == 0, "{} of {} problems unsolved (listed above)", total.failed, total.solved + total.failed);
+}
+
+/// The problem `index` of `kind`'s seeded stream in the test above.
+fn seeded_problem(kind: Kind, index: usize) -> Problem<DOF> {
+    let k = KINDS.iter().position(|&x| x == kind).unwrap();
+    let mut rng = Rng::new(0xC0FFEE + k as u64);
+    for _ in 0..index {
+        problem(&mut rng, kind);
+    }
+    problem(&mut rng, kind)
+}
+
+/// The four of the 1,000,000 problems that had no profile until stop 28, each solved in the
+/// duration the references find:
+/// - three low-jerk ones whose synchronised duration only the plateau family's slower
+///   changes of velocity reach (a peak below zero between two negative accelerations);
+/// - one whose start is braked onto the curve that reaches v_max by the ramp down alone,
+///   then cruises for 316 s: the first ramp's rounding (−2e-15 s, read as zero) left an
+///   acceleration of 4e-15 that carried the cruise 1.4e-12 past v_max.
+#[test]
+fn the_four_problems_once_unsolved_are_solved_as_the_references_solve_them() {
+    let mut cpp = CppRuckig::new();
+    let mut rs = RsRuckig::new();
+    for (kind, index) in
+        [(Kind::LowJerk, 74_792), (Kind::LowJerk, 76_155), (Kind::LowJerk, 115_349), (Kind::OutsideLimits, 64_432)]
+    {
+        let p = seeded_problem(kind, index);
+        let ours = Trajectory::calculate(&p).unwrap_or_else(|e| panic!("{kind:?} #{index}: {e}"));
+        verify(&p, &ours).unwrap_or_else(|why| panic!("{kind:?} #{index}: {why}"));
+        let mut compared = 0;
+        for reference in [cpp.duration(&p), rs.duration(&p)].into_iter().flatten() {
+            assert!(
+                (ours.duration - reference).abs() <= 1e-9 * reference,
+                "{kind:?} #{index}: {} vs {reference}",
+                ours.duration
+            );
+            compared += 1;
+        }
+        assert!(compared > 0, "{kind:?} #{index}: no reference solved it");
+    }
 }
