@@ -19,7 +19,7 @@ impl State {
     #[inline]
     pub fn integrate(self, t: f64, j: f64) -> Self {
         Self {
-            p: self.p + t * (self.v + t * (self.a / 2.0 + t * j / 6.0)),
+            p: self.p + t * (self.v + t * (self.a / 2.0 + t * j * (1.0 / 6.0))),
             v: self.v + t * (self.a + t * j / 2.0),
             a: self.a + t * j,
         }

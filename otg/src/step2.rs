@@ -4,21 +4,25 @@
 //! The family searched is "change the velocity to a cruise velocity v_c, cruise, change it to
 //! the target's": both changes are time-optimal (full jerk, the acceleration held at its
 //! limit if reached), so for each v_c the cruise time is what the duration leaves over, and
-//! the position reached is one continuous function of v_c. Its root is bracketed by scanning
-//! v_c — first at the ends of [v_min, v_max] and where the family changes, then over a grid —
-//! and refined by the Anderson–Björck variant of regula falsi, as is the edge of the velocities
-//! that leave a cruise time ≥ 0. Stretching a
-//! profile this way lowers its peak velocity as classical trapezoidal profiles do.
+//! the position reached is one continuous function of v_c, increasing wherever the cruise
+//! time is ≥ 0 (its derivative is derived at `cruise`). Its root is bracketed by walking
+//! samples of v_c — the ends of [v_min, v_max] and where the family changes, from the one
+//! nearest the average velocity toward the side the error's sign points to — and refined by
+//! Newton inside the bracket; the edge of the velocities that leave a cruise time ≥ 0 by
+//! Anderson–Björck (`roots::sign_change_root`). Stretching a profile this way lowers its
+//! peak velocity as classical trapezoidal profiles do.
 
 use crate::profile::{check, Segments};
 use crate::roots::sign_change_root;
 use crate::state::{Limits, State};
 
-/// A time-optimal change of velocity in three segments: ramp, hold, ramp.
+/// A time-optimal change of velocity in three segments: ramp, hold, ramp; `peak` is the
+/// magnitude of the acceleration it reaches.
 #[derive(Clone, Copy, Debug, Default)]
 struct Pulse {
     t: [f64; 3],
     j: [f64; 3],
+    peak: f64,
 }
 
 impl Pulse {
@@ -27,55 +31,65 @@ impl Pulse {
     }
 }
 
-/// From (v, a) to (v_to, 0) as fast as the limits allow.
-fn pulse_to_zero_acceleration(v: f64, a: f64, v_to: f64, lim: &Limits) -> Pulse {
+/// From (v, a) to (v_to, 0) as fast as the limits allow; `inv_j` is 1/j_max (a division
+/// less per member: the family is evaluated some ten times per call).
+fn pulse_to_zero_acceleration(v: f64, a: f64, v_to: f64, lim: &Limits, inv_j: f64) -> Pulse {
     let j = lim.j_max;
     // Ramping straight to zero acceleration changes the velocity by a|a|/2j.
-    if v_to >= v + a * a.abs() / (2.0 * j) {
+    if v_to >= v + 0.5 * a * a.abs() * inv_j {
         let mut peak = (a * a / 2.0 + j * (v_to - v)).max(0.0).sqrt();
         let mut hold = 0.0;
         if peak > lim.a_max {
             peak = lim.a_max;
-            hold = (v_to - v - (2.0 * peak * peak - a * a) / (2.0 * j)) / peak;
+            hold = (v_to - v - 0.5 * (2.0 * peak * peak - a * a) * inv_j) / peak;
         }
-        Pulse { t: [(peak - a) / j, hold, peak / j], j: [j, 0.0, -j] }
+        Pulse { t: [(peak - a) * inv_j, hold, peak * inv_j], j: [j, 0.0, -j], peak }
     } else {
         let mut trough = -(a * a / 2.0 + j * (v - v_to)).max(0.0).sqrt();
         let mut hold = 0.0;
         if trough < lim.a_min {
             trough = lim.a_min;
-            hold = (v_to - v - (a * a - 2.0 * trough * trough) / (2.0 * j)) / trough;
+            hold = (v_to - v - 0.5 * (a * a - 2.0 * trough * trough) * inv_j) / trough;
         }
-        Pulse { t: [(a - trough) / j, hold, -trough / j], j: [-j, 0.0, j] }
+        Pulse { t: [(a - trough) * inv_j, hold, -trough * inv_j], j: [-j, 0.0, j], peak: -trough }
     }
 }
 
 /// From (v_from, 0) to (v_to, a_to) as fast as the limits allow.
-fn pulse_from_zero_acceleration(v_from: f64, v_to: f64, a_to: f64, lim: &Limits) -> Pulse {
+fn pulse_from_zero_acceleration(v_from: f64, v_to: f64, a_to: f64, lim: &Limits, inv_j: f64) -> Pulse {
     let j = lim.j_max;
-    if v_to - v_from >= a_to * a_to.abs() / (2.0 * j) {
+    if v_to - v_from >= 0.5 * a_to * a_to.abs() * inv_j {
         let mut peak = (a_to * a_to / 2.0 + j * (v_to - v_from)).max(0.0).sqrt();
         let mut hold = 0.0;
         if peak > lim.a_max {
             peak = lim.a_max;
-            hold = (v_to - v_from - (2.0 * peak * peak - a_to * a_to) / (2.0 * j)) / peak;
+            hold = (v_to - v_from - 0.5 * (2.0 * peak * peak - a_to * a_to) * inv_j) / peak;
         }
-        Pulse { t: [peak / j, hold, (peak - a_to) / j], j: [j, 0.0, -j] }
+        Pulse { t: [peak * inv_j, hold, (peak - a_to) * inv_j], j: [j, 0.0, -j], peak }
     } else {
         let mut trough = -(a_to * a_to / 2.0 + j * (v_from - v_to)).max(0.0).sqrt();
         let mut hold = 0.0;
         if trough < lim.a_min {
             trough = lim.a_min;
-            hold = (v_to - v_from - (a_to * a_to - 2.0 * trough * trough) / (2.0 * j)) / trough;
+            hold = (v_to - v_from - 0.5 * (a_to * a_to - 2.0 * trough * trough) * inv_j) / trough;
         }
-        Pulse { t: [-trough / j, hold, (a_to - trough) / j], j: [-j, 0.0, j] }
+        Pulse { t: [-trough * inv_j, hold, (a_to - trough) * inv_j], j: [-j, 0.0, j], peak: -trough }
     }
 }
 
-/// The cruise-family member of velocity `vc`: its cruise time and position error.
-fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f64, f64, Segments) {
-    let first = pulse_to_zero_acceleration(s0.v, s0.a, vc, lim);
-    let second = pulse_from_zero_acceleration(vc, target.v, target.a, lim);
+/// The cruise-family member of velocity `vc`: its cruise time, position error and
+/// segments, and the error's derivative in `vc`.
+///
+/// The derivative: the position reached is p0 + vc·D + F1 + F2, with F = ∫(v − vc) dt over
+/// each change of velocity. Raising vc by δ shifts the velocity of a change by 2(t − t0)·δ
+/// after its peak at t0 (the hold, where there is one, only lengthens), which integrates
+/// to δ·|peak|/2J; the second change is the first's time reversal. So
+/// d(error)/d(vc) = tc + (|peak1| + |peak2|)/2J, positive wherever tc ≥ 0: the error
+/// grows with vc, and Newton's step is safe inside a bracket.
+fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f64, f64, Segments, f64) {
+    let inv_j = 1.0 / lim.j_max;
+    let first = pulse_to_zero_acceleration(s0.v, s0.a, vc, lim, inv_j);
+    let second = pulse_from_zero_acceleration(vc, target.v, target.a, lim, inv_j);
     let tc = duration - first.duration() - second.duration();
     let seg = Segments {
         t: [first.t[0], first.t[1], first.t[2], tc, second.t[0], second.t[1], second.t[2]],
@@ -85,7 +99,8 @@ fn cruise(s0: State, target: State, vc: f64, duration: f64, lim: &Limits) -> (f6
     for k in 0..7 {
         s = s.integrate(seg.t[k].max(0.0), seg.j[k]);
     }
-    (tc, s.p - target.p, seg)
+    let slope = tc + 0.5 * (first.peak + second.peak) * inv_j;
+    (tc, s.p - target.p, seg, slope)
 }
 
 /// Velocities sampled over the range on the cruise family's later passes, tried after the
@@ -127,15 +142,45 @@ fn cruise_family<const GRID: usize>(s0: State, target: State, duration: f64, lim
     }
     samples.sort_by(f64::total_cmp);
 
-    let mut previous: Option<(f64, f64, f64)> = None;
-    for &vc in samples.iter() {
-        let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
-        if tc >= 0.0 && err == 0.0 {
-            if let Some(seg) = check(s0, seg, target, lim) {
-                return Some(seg);
-            }
+    // Start at a sample next to the average velocity and walk toward the root first: the
+    // position error grows with v_c wherever the cruise time is ≥ 0, so its sign says which
+    // way. Then the other way, so that every pair of neighbours is still tried (the
+    // members between may have no cruise time, and a root lie beyond them).
+    let average = ((target.p - s0.p) / duration).clamp(lim.v_min, lim.v_max);
+    let start = samples.partition_point(|&x| x < average).min(samples.len() - 1);
+    let (tc, err, seg, _) = cruise(s0, target, samples[start], duration, lim);
+    if tc >= 0.0 && err == 0.0 {
+        if let Some(seg) = check(s0, seg, target, lim) {
+            return Some(seg);
         }
-        if let Some((v_prev, tc_prev, err_prev)) = previous {
+    }
+    let down_first = err > 0.0;
+    for down in [down_first, !down_first] {
+        let mut previous = (samples[start], tc, err);
+        let mut i = start;
+        loop {
+            if down {
+                if i == 0 {
+                    break;
+                }
+                i -= 1;
+            } else {
+                i += 1;
+                if i == samples.len() {
+                    break;
+                }
+            }
+            let vc = samples[i];
+            if vc == previous.0 {
+                continue;
+            }
+            let (tc, err, seg, _) = cruise(s0, target, vc, duration, lim);
+            if tc >= 0.0 && err == 0.0 {
+                if let Some(seg) = check(s0, seg, target, lim) {
+                    return Some(seg);
+                }
+            }
+            let (v_prev, tc_prev, err_prev) = previous;
             let found = match (tc_prev >= 0.0, tc >= 0.0) {
                 (true, true) => bracket(s0, target, duration, lim, (v_prev, err_prev), (vc, err)),
                 (true, false) => edge(s0, target, duration, lim, (v_prev, err_prev), vc),
@@ -145,8 +190,8 @@ fn cruise_family<const GRID: usize>(s0: State, target: State, duration: f64, lim
             if found.is_some() {
                 return found;
             }
+            previous = (vc, tc, err);
         }
-        previous = Some((vc, tc, err));
     }
     None
 }
@@ -219,7 +264,7 @@ fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64
     let cruise_time = |vc: f64| cruise(s0, target, vc, duration, lim).0;
     let ends = ((inside.0, cruise_time(inside.0)), (outside, cruise_time(outside)));
     let at_edge = sign_change_root(ends.0, ends.1, 1e-15 * duration.max(1.0), |vc| Some((cruise_time(vc), vc)))?;
-    let (_, err, seg) = cruise(s0, target, at_edge, duration, lim);
+    let (_, err, seg, _) = cruise(s0, target, at_edge, duration, lim);
     if err.abs() < 1e-12 {
         if let Some(seg) = check(s0, seg, target, lim) {
             return Some(seg);
@@ -228,11 +273,78 @@ fn edge(s0: State, target: State, duration: f64, lim: &Limits, inside: (f64, f64
     bracket(s0, target, duration, lim, inside, (at_edge, err))
 }
 
-/// A root of the position error between two members whose errors differ in sign.
+/// A root of the position error between two members whose errors differ in sign: Newton,
+/// kept inside the bracket (bisecting where a step would leave it).
 fn bracket(s0: State, target: State, duration: f64, lim: &Limits, a: (f64, f64), b: (f64, f64)) -> Option<Segments> {
-    let seg = sign_change_root(a, b, 1e-12, |vc| {
-        let (tc, err, seg) = cruise(s0, target, vc, duration, lim);
-        (tc >= 0.0).then_some((err, seg))
-    })?;
-    check(s0, seg, target, lim)
+    if (a.1 < 0.0) == (b.1 < 0.0) {
+        return None;
+    }
+    // The ends where the error is below and above zero.
+    let (mut below, mut above) = if a.1 < 0.0 { (a, b) } else { (b, a) };
+    let mut x = below.0 - below.1 * (above.0 - below.0) / (above.1 - below.1);
+    for _ in 0..100 {
+        if !(x > below.0.min(above.0) && x < below.0.max(above.0)) {
+            x = 0.5 * (below.0 + above.0);
+        }
+        let (tc, err, seg, slope) = cruise(s0, target, x, duration, lim);
+        if tc < 0.0 {
+            return None;
+        }
+        if err.abs() < 1e-12 || (above.0 - below.0).abs() < 1e-15 * x.abs().max(1.0) {
+            return check(s0, seg, target, lim);
+        }
+        if err < 0.0 {
+            below = (x, err);
+        } else {
+            above = (x, err);
+        }
+        x -= err / slope;
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64, as the integration tests draw.
+    fn uniform(seed: &mut u64, lo: f64, hi: f64) -> f64 {
+        *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The derivative `cruise` gives, against central differences on 20,000 seeded members
+    /// with a cruise (both changes up or down, held at a limit or not): within 1e-6 of the
+    /// difference quotient's scale, and never below zero.
+    #[test]
+    fn the_position_error_grows_with_the_cruise_velocity_at_the_derived_rate() {
+        let mut seed = 0x0053_5445_5032_u64;
+        let mut compared = 0;
+        let mut held = 0;
+        for _ in 0..20_000 {
+            let (v, a) = (uniform(&mut seed, 0.3, 3.0), uniform(&mut seed, 0.5, 8.0));
+            let lim = Limits::symmetric(v, a, uniform(&mut seed, 0.05, 60.0));
+            let s0 = State::new(0.0, uniform(&mut seed, -v, v), uniform(&mut seed, -a, a) * 0.5);
+            let target =
+                State::new(uniform(&mut seed, -3.0, 3.0), uniform(&mut seed, -v, v), uniform(&mut seed, -a, a) * 0.5);
+            let vc = uniform(&mut seed, -v, v);
+            let duration = uniform(&mut seed, 1.0, 30.0);
+            let h = 1e-6 * v;
+            let (tc, _, seg, slope) = cruise(s0, target, vc, duration, &lim);
+            let (tc_minus, e_minus, ..) = cruise(s0, target, vc - h, duration, &lim);
+            let (tc_plus, e_plus, ..) = cruise(s0, target, vc + h, duration, &lim);
+            if tc_minus < 0.0 || tc < 0.0 || tc_plus < 0.0 {
+                continue;
+            }
+            let quotient = (e_plus - e_minus) / (2.0 * h);
+            assert!(slope > 0.0, "slope {slope} at vc {vc}");
+            assert!((slope - quotient).abs() <= 1e-6 * quotient.abs().max(duration), "{slope} vs {quotient}");
+            compared += 1;
+            held += usize::from(seg.t[1] > 0.0 || seg.t[5] > 0.0);
+        }
+        assert!(compared > 5_000 && held > 500, "{compared} members compared, {held} held at a limit");
+    }
 }
