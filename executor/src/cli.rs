@@ -59,6 +59,10 @@ fn describe(e: &Event, error: Option<&str>) -> String {
             format!("plan {id} (answering request {replan_seq}) not awaited; ignored")
         }
         Event::PlanFailed { id } => format!("plan {id}: the planner found no plan"),
+        Event::PlanKept { id, next_action } => {
+            let next = next_action.map_or("the grasp".to_string(), |k| format!("action {k}"));
+            format!("plan {id}: the planner found no plan from here; the plan in hand goes on with {next}")
+        }
         Event::MotionReady { actions } => format!("motions ready: {actions} actions"),
         Event::ActionDone { index, drift } => format!("action {} done, drift {:.1} cm", index + 1, drift * 100.0),
         Event::ReplanRequested { seq, reason: r, drift } => {

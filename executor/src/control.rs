@@ -90,6 +90,12 @@ pub struct Executor {
     requests: Requests,
     rejected: u32,
     max_drift: f64,
+    /// Where the plan in hand goes on should the replan asked for find no plan: the
+    /// action after the one that drifted, or the grasp.
+    resume: Option<Sequence>,
+    /// The plan in hand was kept after a replan found none: its drift is known, and no
+    /// longer a reason to ask again.
+    kept: bool,
     /// Why the arm holds, and the rest it brakes to.
     holding: Option<(Hold, [State; 7])>,
     command_seq: u64,
@@ -160,6 +166,8 @@ impl Executor {
             requests,
             rejected: 0,
             max_drift: 0.0,
+            resume: None,
+            kept: false,
             holding: None,
             command_seq: 0,
             shelf: scene.shelf.clone(),
@@ -243,6 +251,23 @@ impl Executor {
             return Ok(Some(Event::PlanIgnored { id: plan.id, replan_seq: plan.replan_seq }));
         }
         if plan.success == 0 {
+            // A replan found nothing from the drifted state: the plan in hand goes on, as
+            // open loop would. It may still clear the path from there; giving up never does.
+            if let Some(next) = self.resume.take() {
+                self.requests.accepted();
+                self.kept = true;
+                let next_action = match next {
+                    Sequence::Action(k) => {
+                        self.phase = Phase::moving(next);
+                        Some(k)
+                    }
+                    Sequence::Grasp => {
+                        self.phase = Phase::PreparingGrasp;
+                        None
+                    }
+                };
+                return Ok(Some(Event::PlanKept { id: plan.id, next_action }));
+            }
             self.phase = Phase::Failed;
             self.error = Some(format!("the planner found no plan (plan {})", plan.id));
             return Ok(Some(Event::PlanFailed { id: plan.id }));
@@ -251,6 +276,7 @@ impl Executor {
         self.plan_id = Some(plan.id);
         self.requests.accepted();
         self.max_drift = 0.0;
+        (self.resume, self.kept) = (None, false);
         self.phase = Phase::Preparing;
         Ok(Some(Event::PlanAccepted { id: plan.id, actions: plan.count }))
     }
@@ -355,11 +381,13 @@ impl Executor {
         self.max_drift = drift;
         let last = k + 1 >= self.plan.count as usize;
         if self.options.mode == Mode::ClosedLoop {
-            if drift > self.options.drift_threshold {
+            if drift > self.options.drift_threshold && !self.kept {
+                self.resume = Some(if last { Sequence::Grasp } else { Sequence::Action(k + 1) });
                 events.push(self.request_replan(now, ReplanReason::Drift, drift));
                 return;
             }
             if last && self.obstacles_in_region() > 0 {
+                self.resume = Some(Sequence::Grasp);
                 events.push(self.request_replan(now, ReplanReason::PathNotClear, drift));
                 return;
             }

@@ -46,6 +46,13 @@ pub enum Event {
     PlanFailed {
         id: u64,
     },
+    /// A replan (plan `id`) found no plan from where the world drifted to: the plan in
+    /// hand goes on with its action `next_action` (None: the grasp), and its drift is no
+    /// longer a reason to replan.
+    PlanKept {
+        id: u64,
+        next_action: Option<usize>,
+    },
     MotionReady {
         actions: usize,
     },

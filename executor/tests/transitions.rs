@@ -251,6 +251,23 @@ fn drift_in_closed_loop_replans_until_max_replans_then_fails() {
 }
 
 #[test]
+fn a_replan_that_finds_no_plan_keeps_the_plan_in_hand_and_goes_on_to_the_grasp() {
+    // Obstacle 1 expected 5 cm from where perception sees it: the one action done, the drift
+    // asks for a replan, and the planner finds none from there.
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[(1, [0.05, 0.0])]);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { reason: ReplanReason::Drift, .. }));
+    let mut none = rig.one_sweep(2, rig.request_seq(), &[]);
+    (none.success, none.count) = (0, 0);
+    assert_eq!(rig.plan(&none), Some(Event::PlanKept { id: 2, next_action: None }));
+    // The grasp follows, as open loop's would, and nothing more is asked of the planner.
+    let asked = rig.requests.len();
+    rig.run_until(120.0, |e| *e == Event::Done);
+    assert_ne!(rig.state(), state::FAILED, "{:?}", rig.executor.error);
+    assert_eq!(rig.requests.len(), asked, "no request after the plan was kept");
+    assert_eq!(rig.last.unwrap().status.replans, 1);
+}
+
+#[test]
 fn drift_in_open_loop_is_reported_and_the_plan_goes_on() {
     let mut rig = Rig::with_plan(options(Mode::OpenLoop), &[(2, [0.0, -0.06])]);
     rig.run_until(120.0, |e| *e == Event::GraspStarted);
