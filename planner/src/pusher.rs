@@ -13,6 +13,9 @@ use world::config::{Config, PusherModel};
 use world::physics::{Infeasibility, PushError, PushOutcome};
 use world::{Scene, ShelfWorld, Snapshot};
 
+/// How far (m) the grasp's approach may move an obstacle before the grasp is refused.
+const SHOVED: f64 = 0.03;
+
 /// The arm's state in a planning world.
 #[derive(Clone)]
 struct Arm {
@@ -174,10 +177,20 @@ impl SimWorld {
         }
         let target_id = before[0].id;
         in_the_way.retain(|&id| id != target_id);
+        // An approach that shoves an obstacle far grasps by luck: where it goes, and what it
+        // pushes the target into, a few millimetres of the arm decide.
+        let shoved = before
+            .iter()
+            .zip(&outcome.objects)
+            .filter(|(a, b)| {
+                b.id != target_id && (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1]) > SHOVED
+            })
+            .count();
         let (p, _) = self.world.object_pose(0)?;
         let c = arm.policy.tool_pose(&at).inverse_transform_point(&Point3::new(p[0], p[1], p[2]));
         let why = match outcome.infeasibility {
             Some(why) => format!("the grasp's approach: {why}"),
+            None if shoved > 0 => format!("the grasp's approach shoves {shoved} obstacle(s) more than {SHOVED} m"),
             None if !arm.body.body.gripper.encloses([c.x, c.y, c.z]) => {
                 let moved = (p[0] - target[0]).hypot(p[1] - target[1]);
                 format!(

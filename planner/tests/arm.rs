@@ -85,3 +85,35 @@ fn a_target_taller_than_the_push_height_is_grasped_at_its_centre() {
     let s2_policy = motion::Policy::configured(&s2, &config).unwrap();
     assert_eq!(s2_policy.options.grasp_height, s2.pusher.height);
 }
+
+/// The state a generated scene (seed 67's random7-013) was left in by its plan: the target
+/// deep at (1.17, −0.15), three cans in a row at y ≈ −0.30 and two more behind them that
+/// the forearm sweeps through on the grasp's approach (it trails toward −y behind the
+/// right arm's gripper). That grasp held in the plan and missed in the twin of closed
+/// loop, 4 mm off: the cans the approach shoved 7–37 cm pushed the target out of the
+/// fingers. It is refused now, with the cans as what the next push must move; with only
+/// the can beside the target (+y, off the forearm's side), the same grasp holds.
+#[test]
+fn a_grasp_whose_approach_shoves_obstacles_far_is_refused_with_them_in_the_way() {
+    let config = arm();
+    let row = [[0.9159, -0.2978], [0.8269, -0.2984], [1.0724, -0.3001]];
+    let beside = [1.1661, -0.0216];
+    let others = [[0.8765, -0.4753], [1.0113, -0.3728], [0.7852, -0.4279]];
+    let target = [1.170, -0.1523];
+    let grasp = |obstacles: &[[f64; 2]]| {
+        let scene = Scene::with_cylinders(&config, "after random7-013's plan", target, obstacles);
+        let scene = planner::pusher::planning_scene(&scene, &config).into_owned();
+        let mut world = planner::pusher::SimWorld::new(&scene, &config).unwrap();
+        let start = world.snapshot();
+        world.grasp_fails(&start, scene.target.position, scene.target.shape.grip_radius())
+    };
+    let all: Vec<[f64; 2]> = row.iter().chain([&beside]).chain(&others).copied().collect();
+    let failure = grasp(&all).expect("the approach shoves the row");
+    assert!(failure.why.contains("shoves"), "{}", failure.why);
+    // Ids follow the obstacles' order from 1: the row is 1, 2 and 3, the can beside 4.
+    for id in 1..=3 {
+        assert!(failure.in_the_way.contains(&id), "{failure:?}");
+    }
+    assert!(!failure.in_the_way.contains(&4), "{failure:?}");
+    assert!(grasp(&[beside]).is_none(), "{:?}", grasp(&[beside]));
+}
