@@ -161,7 +161,7 @@ impl Detector {
             return Err(DetectorError::Hamming(options.max_hamming));
         }
         let d = options.quad_decimate;
-        if !(d == 1.5 || (d >= 1.0 && d <= 64.0 && d.fract() == 0.0)) {
+        if !(d == 1.5 || ((1.0..=64.0).contains(&d) && d.fract() == 0.0)) {
             return Err(DetectorError::Decimation(d));
         }
         let raw_family = family.create();
