@@ -263,6 +263,7 @@ fn a_replan_that_finds_no_plan_keeps_the_plan_in_hand_and_goes_on_to_the_grasp()
     let asked = rig.requests.len();
     rig.run_until(120.0, |e| *e == Event::Done);
     assert_ne!(rig.state(), state::FAILED, "{:?}", rig.executor.error);
+    assert!(rig.events.iter().any(|(_, e)| *e == Event::Done), "the grasp ran to its end: {:?}", rig.events);
     assert_eq!(rig.requests.len(), asked, "no request after the plan was kept");
     assert_eq!(rig.last.unwrap().status.replans, 1);
 }

@@ -108,12 +108,8 @@ fn members(
     // By hold, shortest first, each member once (two branches meet where a peak reaches
     // its limit or a ramp vanishes): the k-th shortest hold is continuous in the level
     // across the branches' junctions, where a branch alone is not.
-    found.sort_by(|a, b| match (a, b) {
-        (Some(a), Some(b)) => a.h.total_cmp(&b.h),
-        (Some(_), None) => std::cmp::Ordering::Less,
-        (None, Some(_)) => std::cmp::Ordering::Greater,
-        (None, None) => std::cmp::Ordering::Equal,
-    });
+    let hold_of = |m: &Option<Hold>| m.map_or(f64::INFINITY, |m| m.h);
+    found.sort_by(|a, b| hold_of(a).total_cmp(&hold_of(b)));
     let mut out = [None; BRANCHES];
     let mut n = 0;
     let mut last_h = f64::NAN;
@@ -147,7 +143,8 @@ fn end_position(s0: State, seg: &Segments) -> f64 {
 }
 
 /// Plateau levels sampled on the first pass, then on the second should the first find no
-/// root (measured on the 100,000 problems of `tests/compare_ruckig.rs`).
+/// root: on the 1,000,000 problems of `tests/compare_ruckig.rs` (at 200,000 per kind) the
+/// family was called 2,146 times, and 15 of them needed the second pass.
 const PASSES: [usize; 2] = [12, 48];
 
 /// A profile of the plateau family lasting `duration`, within the limits, or None.
@@ -155,8 +152,8 @@ pub fn fixed_duration(s0: State, target: State, duration: f64, lim: &Limits) -> 
     PASSES.iter().find_map(|&levels| search(s0, target, duration, levels, lim))
 }
 
-/// Over a grid of plateau levels, a sign change of one branch's position error between
-/// neighbours, refined by Anderson–Björck on the level.
+/// Over a grid of plateau levels, a sign change of the k-th shortest hold's position error
+/// between neighbouring levels, refined by Anderson–Björck on the level.
 fn search(s0: State, target: State, duration: f64, levels: usize, lim: &Limits) -> Option<Segments> {
     // The acceleration goes from the start's to the level and on to the target's, at most
     // at full jerk: only levels with |a_p − a0| + |a_p − a_f| ≤ J·duration have members.

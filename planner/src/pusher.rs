@@ -164,28 +164,23 @@ impl SimWorld {
             Ok(o) => o,
             Err(e) => return fail(format!("the grasp's approach: {e}")),
         };
-        // What the approach moved (the obstacles among it are in the way), or could not
-        // move.
-        let mut in_the_way: Vec<u32> = before
+        // How far the approach moved each obstacle: those it moved are in the way (with
+        // one it could not move).
+        let target_id = before[0].id;
+        let moved: Vec<(u32, f64)> = before
             .iter()
             .zip(&outcome.objects)
-            .filter(|(a, b)| (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1]) > 0.005)
-            .map(|(_, b)| b.id)
+            .filter(|(_, b)| b.id != target_id)
+            .map(|(a, b)| (b.id, (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1])))
             .collect();
+        let mut in_the_way: Vec<u32> = moved.iter().filter(|(_, d)| *d > 0.005).map(|(id, _)| *id).collect();
         if let Some(Infeasibility::PusherBlocked { id, .. }) = outcome.infeasibility {
             in_the_way.push(id);
         }
-        let target_id = before[0].id;
         in_the_way.retain(|&id| id != target_id);
         // An approach that shoves an obstacle far grasps by luck: where it goes, and what it
         // pushes the target into, a few millimetres of the arm decide.
-        let shoved = before
-            .iter()
-            .zip(&outcome.objects)
-            .filter(|(a, b)| {
-                b.id != target_id && (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1]) > SHOVED
-            })
-            .count();
+        let shoved = moved.iter().filter(|(_, d)| *d > SHOVED).count();
         let (p, _) = self.world.object_pose(0)?;
         let c = arm.policy.tool_pose(&at).inverse_transform_point(&Point3::new(p[0], p[1], p[2]));
         let why = match outcome.infeasibility {
