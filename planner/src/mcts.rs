@@ -570,53 +570,67 @@ type Pushed = (PushOutcome, SimSnapshot);
 type Outcomes = Vec<Vec<Option<Pushed>>>;
 
 /// Simulates each action from each living particle's state, spread over the worlds (one
-/// thread each); per action, per particle, the result (None for a dead particle).
+/// thread each); per action, per particle, the result (None for a dead particle, and for
+/// every other particle of an action infeasible in the scene as given).
+///
+/// The scene's own outcomes come first: a child whose push is infeasible there is a
+/// failure node whatever its particles say (no reward, never expanded), so its particles
+/// are not simulated. A quarter of the paper scenes' pushes are, a fifth of their steps.
 fn simulate(
     worlds: &mut [SimWorld],
     from: &[Particle],
     candidates: &[Action],
     speed: f64,
 ) -> Result<Outcomes, PushError> {
-    // One job per (action, living particle), in that order.
-    let jobs: Vec<(usize, usize)> = (0..candidates.len())
-        .flat_map(|a| from.iter().enumerate().filter(|(_, p)| p.state.is_some()).map(move |(k, _)| (a, k)))
+    let mut out: Outcomes = (0..candidates.len()).map(|_| (0..from.len()).map(|_| None).collect()).collect();
+    let nominal: Vec<(usize, usize)> = (0..candidates.len()).map(|a| (a, 0)).collect();
+    for (&(a, k), result) in nominal.iter().zip(run_jobs(worlds, from, candidates, speed, &nominal)) {
+        out[a][k] = Some(result?);
+    }
+    // One job per (feasible action, living particle), in that order.
+    let others: Vec<(usize, usize)> = (0..candidates.len())
+        .filter(|&a| out[a][0].as_ref().is_some_and(|(o, _)| o.feasible))
+        .flat_map(|a| from.iter().enumerate().skip(1).filter(|(_, p)| p.state.is_some()).map(move |(k, _)| (a, k)))
         .collect();
+    for (&(a, k), result) in others.iter().zip(run_jobs(worlds, from, candidates, speed, &others)) {
+        out[a][k] = Some(result?);
+    }
+    Ok(out)
+}
+
+/// Runs each (action, particle) job from that particle's state, the jobs dealt round
+/// robin to the worlds (one thread each); the results in the jobs' order.
+fn run_jobs(
+    worlds: &mut [SimWorld],
+    from: &[Particle],
+    candidates: &[Action],
+    speed: f64,
+    jobs: &[(usize, usize)],
+) -> Vec<Simulated> {
     let run = |world: &mut SimWorld, &(a, k): &(usize, usize)| -> Simulated {
         let state = from[k].state.as_ref().expect("a job's particle lives");
         world.try_action(state, &candidates[a], speed)
     };
     let threads = worlds.len().min(jobs.len()).max(1);
-    let mut slots: Vec<Option<Simulated>> = (0..jobs.len()).map(|_| None).collect();
     if threads == 1 {
-        for (slot, job) in slots.iter_mut().zip(&jobs) {
-            *slot = Some(run(&mut worlds[0], job));
+        return jobs.iter().map(|job| run(&mut worlds[0], job)).collect();
+    }
+    let mut slots: Vec<Option<Simulated>> = (0..jobs.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let mut handles = Vec::new();
+        for (t, world) in worlds.iter_mut().take(threads).enumerate() {
+            let run = &run;
+            handles.push(scope.spawn(move || {
+                jobs.iter().enumerate().skip(t).step_by(threads).map(|(i, j)| (i, run(world, j))).collect::<Vec<_>>()
+            }));
         }
-    } else {
-        std::thread::scope(|scope| {
-            let mut handles = Vec::new();
-            for (t, world) in worlds.iter_mut().take(threads).enumerate() {
-                let (run, jobs) = (&run, &jobs);
-                handles.push(scope.spawn(move || {
-                    jobs.iter()
-                        .enumerate()
-                        .skip(t)
-                        .step_by(threads)
-                        .map(|(i, j)| (i, run(world, j)))
-                        .collect::<Vec<_>>()
-                }));
+        for h in handles {
+            for (i, r) in h.join().expect("a simulation thread panicked") {
+                slots[i] = Some(r);
             }
-            for h in handles {
-                for (i, r) in h.join().expect("a simulation thread panicked") {
-                    slots[i] = Some(r);
-                }
-            }
-        });
-    }
-    let mut out: Outcomes = (0..candidates.len()).map(|_| (0..from.len()).map(|_| None).collect()).collect();
-    for (&(a, k), slot) in jobs.iter().zip(slots) {
-        out[a][k] = Some(slot.expect("every job is given to one thread")?);
-    }
-    Ok(out)
+        }
+    });
+    slots.into_iter().map(|s| s.expect("every job is given to one thread")).collect()
 }
 
 /// Replays a plan's actions in a fresh world of the scene; returns the final poses.
@@ -648,5 +662,41 @@ mod tests {
         assert_eq!(e.to_string(), "action 3 of the plan: speed -1 m/s must be finite and positive");
         let e = PlanError::Search { step: 0, source: PushError::BadSpeed(f64::NAN) };
         assert_eq!(e.to_string(), "the push tried as action 1 of the plan: speed NaN m/s must be finite and positive");
+    }
+
+    /// An action infeasible in the scene as given is not simulated in the other
+    /// particles; a feasible one is, and each of its outcomes is the one a world restoring
+    /// that particle's state alone gives.
+    #[test]
+    fn particles_simulate_only_the_actions_feasible_in_the_scene() {
+        let config = Config::default();
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+        let loaded = world::scene::load(&path, &config, Default::default()).expect("S2 loads").scene;
+        let scene = &*planning_scene(&loaded, &config);
+        let mut worlds: Vec<SimWorld> = (0..2).map(|_| SimWorld::new(scene, &config).expect("a world")).collect();
+        let root = particles::root(scene, &config, &worlds[0], 7).expect("particles");
+        assert_eq!(root.len(), 1 + config.planner.particles);
+        let poses = actions::scene_poses(scene);
+        let feasible =
+            actions::view(scene, &poses, scene.pusher.tip, &config).actions(scene, scene.pusher.tip, &config)[0]
+                .clone();
+        // The same sweep driven 2 m deep: out of the arm's reach.
+        let mut unreachable = feasible.clone();
+        unreachable.waypoints.last_mut().expect("a sweep has waypoints")[0] += 2.0;
+        let speed = config.pusher.speed;
+        let out = simulate(&mut worlds, &root, &[feasible.clone(), unreachable], speed).expect("simulated");
+        assert!(out[0].iter().all(|o| o.as_ref().is_some_and(|(o, _)| o.feasible)));
+        let (nominal, _) = out[1][0].as_ref().expect("the scene's own outcome is always simulated");
+        assert!(
+            matches!(nominal.infeasibility, Some(Infeasibility::Unreachable { .. })),
+            "{:?}",
+            nominal.infeasibility
+        );
+        assert!(out[1][1..].iter().all(Option::is_none));
+        for (k, particle) in root.iter().enumerate() {
+            let state = particle.state.as_ref().expect("the root's particles live");
+            let (alone, _) = worlds[1].try_action(state, &feasible, speed).expect("simulated alone");
+            assert_eq!(out[0][k].as_ref().expect("simulated").0, alone, "particle {k}");
+        }
     }
 }
