@@ -198,6 +198,7 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
 
     std::fs::create_dir_all(&args.out).map_err(|e| Failure(format!("--out {}: {e}", args.out.display())))?;
     write(&args.out.join("results.csv"), &csv(&rows))?;
+    crate::scene_set::write_generated(&spec.scenes, args.generated.random.unwrap_or(0), &args.out)?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     write(&args.out.join("summary.md"), &summary(&spec, &rows, &command, elapsed))?;
     for (name, svg) in figures(&spec, &rows) {

@@ -29,6 +29,25 @@ impl RandomArgs {
     }
 }
 
+/// Writes the generated scenes among `scenes` (the last `generated` of them, as
+/// [`SceneSet::collect`] orders them) to `dir/scenes/NAME.toml`, so that a run's scene can
+/// be planned, viewed or run again by itself (`phim plan DIR/scenes/random7-009.toml`).
+pub fn write_generated(scenes: &[Scene], generated: usize, dir: &Path) -> Result<(), Failure> {
+    let generated = &scenes[scenes.len() - generated.min(scenes.len())..];
+    if generated.is_empty() {
+        return Ok(());
+    }
+    let folder = dir.join("scenes");
+    std::fs::create_dir_all(&folder).map_err(|e| Failure(format!("{}: {e}", folder.display())))?;
+    for s in generated {
+        let path = folder.join(format!("{}.toml", s.name));
+        let text = scene::to_toml(s).map_err(|e| Failure(format!("{}: {e}", path.display())))?;
+        std::fs::write(&path, text).map_err(|e| Failure(format!("{}: {e}", path.display())))?;
+    }
+    eprintln!("wrote the {} generated scene(s) to {}", generated.len(), folder.display());
+    Ok(())
+}
+
 /// Where scenes come from.
 pub struct SceneSet<'a> {
     /// Scene files, or directories whose .txt and .toml files are all used.

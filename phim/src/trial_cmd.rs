@@ -287,6 +287,7 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
     if let Some(dir) = &args.out {
         crate::write_file(&dir.join("trial.json"), &json)?;
         crate::write_file(&dir.join("trial.svg"), &chart(&report.summary))?;
+        crate::scene_set::write_generated(&scenes, args.generated.random.unwrap_or(0), dir)?;
     }
     Ok(report.summary.iter().all(|m| m.retrieved == m.planned))
 }

@@ -484,6 +484,14 @@ fn trial_gives_identical_output_for_a_seed_and_jobs_do_not_change_it() {
     }
     assert!(std::fs::read_to_string(dir.join("trial.svg")).unwrap().starts_with("<svg"));
     assert!(std::fs::read_to_string(dir.join("trial.json")).unwrap().contains("\"runs\""));
+    // The generated scene is written beside them, and is the scene that ran: run alone
+    // from its file, it gives the same runs.
+    let written = dir.join("scenes/random7-000.toml");
+    let alone = phim(&["trial", written.to_str().unwrap(), "--seed", "11", "--json"]);
+    let alone: serde_json::Value = serde_json::from_slice(&alone.stdout).unwrap();
+    let generated: Vec<&serde_json::Value> = runs.iter().filter(|r| r["scene"] == "random7-000").collect();
+    assert_eq!(generated.len(), 2, "{runs:?}");
+    assert_eq!(alone["runs"].as_array().unwrap().iter().collect::<Vec<_>>(), generated);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
