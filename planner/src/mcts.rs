@@ -575,7 +575,8 @@ type Outcomes = Vec<Vec<Option<Pushed>>>;
 ///
 /// The scene's own outcomes come first: a child whose push is infeasible there is a
 /// failure node whatever its particles say (no reward, never expanded), so its particles
-/// are not simulated. A quarter of the paper scenes' pushes are, a fifth of their steps.
+/// are not simulated (a quarter of the paper scenes' pushes are infeasible there, a fifth
+/// of their steps).
 fn simulate(
     worlds: &mut [SimWorld],
     from: &[Particle],
