@@ -70,6 +70,8 @@ pub struct Executor {
     grasp: Vec<Segment>,
     /// The path parameter of the sweep or path being followed, and its generator.
     path_state: State,
+    /// Where `path_state` is along the current path's zones.
+    path_progress: PathProgress,
     path_otg: Otg<1>,
     /// Where the gripper waits outside the shelf: the grasp comes in from there.
     home: [f64; 2],
@@ -152,6 +154,7 @@ impl Executor {
             actions: Vec::new(),
             grasp: Vec::new(),
             path_state: State::default(),
+            path_progress: PathProgress::default(),
             path_otg: Otg::new(1.0 / rate)?,
             home,
             tags: Box::new(TagPoses::empty(0, 0)),
@@ -590,7 +593,14 @@ impl Executor {
         match (segment, self.holding) {
             (Some(Segment::Path { path, .. }), holding) => {
                 let bounds = (&self.position_min, &self.position_max);
-                match follow_path(path, &mut self.path_otg, &mut self.path_state, holding.is_some(), bounds) {
+                match follow_path(
+                    path,
+                    &mut self.path_otg,
+                    &mut self.path_state,
+                    &mut self.path_progress,
+                    holding.is_some(),
+                    bounds,
+                ) {
                     Ok((states, done)) => {
                         self.state = states;
                         done
@@ -704,34 +714,173 @@ impl Executor {
         let transition = self.phase.reached(now, dwell, segments.len());
         if transition.left_segment {
             self.path_state = State::default();
+            self.path_progress = PathProgress::default();
         }
         self.phase = transition.phase;
         transition.event
     }
 }
 
-/// One cycle along a joint path: the path parameter advanced by its generator toward the
-/// path's end (or, when `stop`, toward the nearest rest along the path), the joints and
-/// their velocities and accelerations from the spline (positions held within `bounds`:
-/// between knots solved at a joint limit the spline may overshoot it by a hair). True once
-/// the end is reached.
+/// Where the executor is along the current joint path's zones.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct PathProgress {
+    /// The zone s crosses.
+    zone: usize,
+    /// The speed it is to leave that zone at, when not the planned one: set when s starts
+    /// from rest (after a stop, inside the zone), kept until the zone's end, since a target
+    /// that changed on the way would change the motion.
+    exit: Option<f64>,
+}
+
+/// One cycle along a joint path: the path parameter advanced by its generator across its
+/// current zone toward the zone's end state (the path's end at rest after the last), or,
+/// when `stop`, toward the nearest rest along the path within the limits of that zone and
+/// the next; the joints and their velocities and accelerations from the spline (positions
+/// held within `bounds`: between knots solved at a joint limit the spline may overshoot it
+/// by a hair). True once the end is reached.
 fn follow_path(
     path: &JointPath,
     generator: &mut Otg<1>,
     s: &mut State,
+    progress: &mut PathProgress,
     stop: bool,
     bounds: (&[f64; 7], &[f64; 7]),
 ) -> Result<([State; 7], bool), otg::OtgError> {
-    let limits = path_parameter_limits(path.limits);
     let end = path.length();
-    let target = if stop { stopping_position(*s, &limits).clamp(0.0, end) } else { end };
-    let problem = Problem::new([*s], [State::new(target, 0.0, 0.0)], [limits]);
+    let last = path.zones.len() - 1;
+    // A stop may have carried s into a later zone.
+    let zone = progress.zone.max(path.zone_at(s.p)).min(last);
+    if zone != progress.zone {
+        *progress = PathProgress { zone, exit: None };
+    }
+    // A stop brakes within the limits of this zone and the next (a brake that runs into
+    // a slower zone still keeps its joints within theirs); one that would not come to
+    // rest before the path's end goes on as planned, to rest at the end.
+    let brake = {
+        let (here, next) = (path.zones[zone].limits, path.zones[(zone + 1).min(last)].limits);
+        path_parameter_limits(motion::Limits3 { v: here.v.min(next.v), a: here.a.min(next.a), j: here.j.min(next.j) })
+    };
+    let stop_at = if stop { Some(stopping_position(*s, &brake)).filter(|&at| at < end) } else { None };
+    let problem = if let Some(at) = stop_at {
+        progress.exit = None;
+        Problem::new([*s], [State::new(at.max(0.0), 0.0, 0.0)], [brake])
+    } else {
+        let z = &path.zones[zone];
+        if s.v == 0.0 && s.a == 0.0 && progress.exit.is_none() {
+            // From rest (the path's start, or a stop that left s anywhere in the zone):
+            // no faster at the zone's end than the rest of it allows from rest. On a path
+            // begun at its start this changes nothing (each zone has room for its planned
+            // change of speed); the next zone starts from whatever speed this is.
+            let room = motion::path_speed::LENGTH_MARGIN * (z.end - s.p);
+            progress.exit = Some(z.exit_speed.min(motion::path_speed::reachable_within(0.0, room, z.limits)));
+        }
+        let exit = progress.exit.unwrap_or(z.exit_speed);
+        Problem::new([*s], [State::new(z.end, exit, 0.0)], [path_parameter_limits(z.limits)])
+    };
     let mut out = [*s];
     let status = generator.update(&problem, &mut out)?;
     *s = out[0];
+    let finished = status == Status::Finished && stop_at.is_none();
+    let done = finished && zone == last;
+    if finished && zone < last {
+        *progress = PathProgress { zone: zone + 1, exit: None };
+    }
     let [q, dq, ddq] = path.spline.eval(s.p);
     let states = std::array::from_fn(|k| {
         State::new(q[k].clamp(bounds.0[k], bounds.1[k]), dq[k] * s.v, ddq[k] * s.v * s.v + dq[k] * s.a)
     });
-    Ok((states, status == Status::Finished && !stop))
+    Ok((states, done))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motion::{MotionOptions, Sampler};
+    use robot::baxter::{self, Side};
+
+    /// An S2-like sweep's pushing path on the right arm (in beside the cluster, forward,
+    /// across), and the policy that made it.
+    fn sweep() -> (Policy, JointPath, Vec<Segment>) {
+        let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+        let limits: [[f64; 3]; 7] = std::array::from_fn(|k| [chain.joints[k].velocity, 2.0, 10.0]);
+        let policy = Policy::new(chain, MotionOptions::default(), limits);
+        let start = policy.ready(-0.3).unwrap();
+        let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
+        let (segments, _) = policy.push(&start, &waypoints, 0.0).unwrap();
+        let path = segments
+            .iter()
+            .find_map(|s| match s {
+                Segment::Path { path, push: true, .. } => Some(path.clone()),
+                _ => None,
+            })
+            .unwrap();
+        let only: Vec<Segment> = vec![Segment::Path { path: path.clone(), open: false, push: true }];
+        (policy, path, only)
+    }
+
+    fn bounds() -> ([f64; 7], [f64; 7]) {
+        ([f64::NEG_INFINITY; 7], [f64::INFINITY; 7])
+    }
+
+    #[test]
+    fn the_executor_follows_a_zoned_path_as_the_planner_samples_it() {
+        let (policy, path, only) = sweep();
+        assert!(path.zones.len() > 2, "a sweep with corners has zones: {:?}", path.zones);
+        let dt = 0.001;
+        let mut sampler = Sampler::new(&only, policy.otg_limits(), dt);
+        let mut offline = Vec::new();
+        while let Some(s) = sampler.next_sample().unwrap() {
+            offline.push(s.q);
+        }
+        let (lo, hi) = bounds();
+        let (mut otg, mut s, mut zone) = (Otg::<1>::new(dt).unwrap(), State::default(), PathProgress::default());
+        let mut online = Vec::new();
+        loop {
+            let (states, done) = follow_path(&path, &mut otg, &mut s, &mut zone, false, (&lo, &hi)).unwrap();
+            online.push(Joints7::from(std::array::from_fn::<f64, 7, _>(|k| states[k].p)));
+            if done {
+                break;
+            }
+            assert!(online.len() < 10 * offline.len(), "the executor never reaches the path's end");
+        }
+        // A zone's last cycle ends on its border: at most a cycle lost per border.
+        let borders = path.zones.len();
+        assert!(online.len().abs_diff(offline.len()) <= borders, "{} cycles against {}", online.len(), offline.len());
+        let tool = |q: &Joints7| policy.tool_pose(q).translation.vector;
+        assert!((tool(online.last().unwrap()) - tool(offline.last().unwrap())).norm() < 1e-6);
+        // Cycle for cycle, the tool within the lost cycles' travel (0.1 m/s · 1 ms each).
+        let worst = online.iter().zip(&offline).map(|(a, b)| (tool(a) - tool(b)).norm()).fold(0.0, f64::max);
+        assert!(worst < borders as f64 * 1e-4 + 1e-6, "the executor is {worst} m off the planner's sample");
+    }
+
+    #[test]
+    fn a_stop_inside_a_zoned_path_resumes_forward_to_its_end() {
+        let (_, path, _) = sweep();
+        let (lo, hi) = bounds();
+        let dt = 0.001;
+        let (mut otg, mut s, mut zone) = (Otg::<1>::new(dt).unwrap(), State::default(), PathProgress::default());
+        let mut last = 0.0;
+        let mut cycles = 0;
+        // Stop in the middle of each zone in turn (held until at rest), then go on.
+        let mut stops = path.zones.iter().map(|z| (z.start + z.end) / 2.0).collect::<Vec<_>>().into_iter().peekable();
+        loop {
+            let stop = stops.peek().is_some_and(|&at| s.p >= at);
+            let (_, done) = follow_path(&path, &mut otg, &mut s, &mut zone, stop, (&lo, &hi)).unwrap();
+            // Never back along the path (by more than the generator's rounding, nanometres).
+            assert!(s.p >= last - 1e-7, "s went back from {last} to {}", s.p);
+            assert!(s.p <= path.length() + 1e-9);
+            last = s.p;
+            if stop && s.v == 0.0 && s.a == 0.0 {
+                stops.next();
+            }
+            cycles += 1;
+            assert!(cycles < 200_000, "never reached the end (s = {}, {zone:?})", s.p);
+            if done {
+                break;
+            }
+        }
+        assert!((s.p - path.length()).abs() < 1e-9 && s.v.abs() < 1e-9);
+    }
+
+    type Joints7 = motion::Joints;
 }

@@ -7,8 +7,9 @@
 //! q⃛ = q‴ṡ³ + 3q″ṡs̈ + q′s⃛. Bounding |q′|, |q″|, |q‴| over the whole spline bounds each
 //! joint's velocity, acceleration and jerk for any s(t) within (v, a, j). The tool's own
 //! limits are scaled by λ, λ², λ³ (the same motion, slowed down) with the largest λ ≤ 1
-//! that keeps every joint within its limits.
+//! that keeps every joint within its limits, stretch by stretch ([`crate::path_speed`]).
 
+use crate::path_speed::{self, Zone};
 use crate::spline::Spline;
 use crate::tool_path::ToolPath;
 use nalgebra::SVector;
@@ -34,6 +35,9 @@ pub struct PathOptions {
     /// Largest change of any joint between two knots (rad): more is a branch jump.
     pub max_joint_step: f64,
     pub ik: IkOptions,
+    /// The speed set zone by zone ([`crate::path_speed::zones`]); else one speed over the
+    /// whole path ([`crate::path_speed::uniform`]).
+    pub zoned: bool,
 }
 
 impl Default for PathOptions {
@@ -52,6 +56,7 @@ impl Default for PathOptions {
                 time_budget: Duration::from_secs(3600),
                 ..IkOptions::default()
             },
+            zoned: true,
         }
     }
 }
@@ -77,12 +82,13 @@ impl PathError {
     }
 }
 
-/// A joint path along a tool path, with the limits of its path parameter.
+/// A joint path along a tool path, with the motion of its path parameter s.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPath {
     pub spline: Spline<7>,
-    /// Limits of s (m/s, m/s², m/s³).
-    pub limits: Limits3,
+    /// Its stretches in order, each with its limits of s (m/s, m/s², m/s³) and the speeds
+    /// at its ends ([`crate::path_speed`]).
+    pub zones: Vec<Zone>,
 }
 
 impl JointPath {
@@ -126,41 +132,20 @@ impl JointPath {
             }
         }
         let spline = Spline::new(knots, h);
-        let limits = path_limits(&spline, tool, joints);
-        Ok(JointPath { spline, limits })
+        let zones = if options.zoned {
+            path_speed::zones(&spline, tool, joints)
+        } else {
+            path_speed::uniform(&spline, tool, joints)
+        };
+        Ok(JointPath { spline, zones })
     }
 
     pub fn length(&self) -> f64 {
         self.spline.length()
     }
-}
 
-/// The tool's limits scaled by λ, λ², λ³ with the largest λ ≤ 1 (to 0.1 %) that keeps
-/// every joint within its limits on the whole spline.
-fn path_limits(spline: &Spline<7>, tool: Limits3, joints: &[Limits3; 7]) -> Limits3 {
-    let b = spline.bounds();
-    let fits = |l: f64| {
-        let (v, a, j) = (tool.v * l, tool.a * l * l, tool.j * l * l * l);
-        (0..7).all(|k| {
-            let (d1, d2, d3) = (b.first[k], b.second[k], b.third[k]);
-            d1 * v <= joints[k].v
-                && d2 * v * v + d1 * a <= joints[k].a
-                && d3 * v * v * v + 3.0 * d2 * v * a + d1 * j <= joints[k].j
-        })
-    };
-    let scale = if fits(1.0) {
-        1.0
-    } else {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        while hi - lo > 1e-3 * hi {
-            let mid = (lo + hi) / 2.0;
-            if fits(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        lo.max(1e-6)
-    };
-    Limits3 { v: tool.v * scale, a: tool.a * scale * scale, j: tool.j * scale * scale * scale }
+    /// The zone `s` lies in (the last one past its end).
+    pub fn zone_at(&self, s: f64) -> usize {
+        self.zones.iter().position(|z| s < z.end).unwrap_or(self.zones.len() - 1)
+    }
 }

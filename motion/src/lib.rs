@@ -4,13 +4,15 @@
 //!
 //! - [`tool_path`]: tool positions along lines with rounded corners;
 //! - [`spline`]: a C² joint path through knots;
-//! - [`joint_path`]: IK along a tool path, and the path speed that keeps the joint limits;
+//! - [`joint_path`]: IK along a tool path;
+//! - [`path_speed`]: the speed along it, zone by zone, that keeps the joint limits;
 //! - [`segment`]: a motion's segments and their jerk-limited timing;
 //! - [`policy`]: the moves around a shelf (push, retreat, grasp);
 //! - [`arm_world`]: the arm's body in a [`world::ShelfWorld`], a motion run in physics.
 
 pub mod arm_world;
 pub mod joint_path;
+pub mod path_speed;
 pub mod policy;
 pub mod segment;
 pub mod spline;
@@ -18,5 +20,6 @@ pub mod tool_path;
 
 pub use arm_world::ArmInWorld;
 pub use joint_path::{JointPath, Joints, Limits3, PathError, PathOptions};
+pub use path_speed::Zone;
 pub use policy::{MotionError, MotionOptions, Policy};
 pub use segment::{JointLimits, Sample, Sampler, Segment};

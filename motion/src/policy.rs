@@ -91,6 +91,7 @@ impl MotionOptions {
             push_height: scene.pusher.height,
             front_x: scene.shelf.interior_x[0],
             push_speed: config.pusher.speed,
+            path: PathOptions { zoned: config.pusher.zoned_speed, ..defaults.path },
             // Above the tallest object by the fingers' half height and 4 cm.
             transit_height: defaults.transit_height.max(tallest + 0.08),
             grasp_height: grasp_height(scene.pusher.height, scene.target.shape.height()),

@@ -3,8 +3,8 @@
 //! executor commands.
 //!
 //! A [`Segment::Path`] follows a joint path with its parameter s(t) a time-optimal
-//! jerk-limited profile from rest at 0 to rest at the path's end (otg, one degree of
-//! freedom); a [`Segment::Joints`] is a phase-synchronised joint-space move (a straight
+//! jerk-limited profile from rest at 0 to rest at the path's end, zone by zone (otg, one
+//! degree of freedom; [`crate::path_speed`]); a [`Segment::Joints`] is a phase-synchronised joint-space move (a straight
 //! line in joint space); a [`Segment::Dwell`] waits at rest while the gripper moves. The
 //! executor runs the same profiles online at its rate; [`Sampler`] runs them offline at
 //! any step, for the planner's physics.
@@ -46,12 +46,15 @@ pub fn path_parameter_limits(l: Limits3) -> Limits {
     Limits::symmetric(l.v, l.a, l.j)
 }
 
-/// The rest-to-rest problem of a joint path's parameter.
-pub fn path_problem(path: &JointPath) -> Problem<1> {
+/// The problem of a joint path's parameter across its zone `zone`: from the zone's start
+/// at its entry speed to its end at its exit speed, within its limits (rest to rest over
+/// the whole path).
+pub fn path_problem(path: &JointPath, zone: usize) -> Problem<1> {
+    let z = &path.zones[zone];
     Problem::new(
-        [State::new(0.0, 0.0, 0.0)],
-        [State::new(path.length(), 0.0, 0.0)],
-        [path_parameter_limits(path.limits)],
+        [State::new(z.start, z.entry_speed, 0.0)],
+        [State::new(z.end, z.exit_speed, 0.0)],
+        [path_parameter_limits(z.limits)],
     )
 }
 
@@ -93,7 +96,12 @@ pub struct Sampler<'a> {
 // One lives at a time, in the sampler: boxing the larger would allocate per segment.
 #[allow(clippy::large_enum_variant)]
 enum Timed {
-    Path(Trajectory<1>),
+    /// The trajectory across zone `zone`, which began `offset` s after the segment did.
+    Path {
+        zone: usize,
+        offset: f64,
+        trajectory: Trajectory<1>,
+    },
     Joints(Trajectory<7>),
     Dwell(f64),
 }
@@ -130,7 +138,9 @@ impl<'a> Sampler<'a> {
             let Some(segment) = self.segments.get(self.index) else { return Ok(None) };
             if self.current.is_none() {
                 self.current = Some(match segment {
-                    Segment::Path { path, .. } => Timed::Path(Trajectory::calculate(&path_problem(path))?),
+                    Segment::Path { path, .. } => {
+                        Timed::Path { zone: 0, offset: 0.0, trajectory: Trajectory::calculate(&path_problem(path, 0))? }
+                    }
                     Segment::Joints { from, to, .. } => {
                         Timed::Joints(Trajectory::calculate(&self.limits.problem(from, to))?)
                     }
@@ -140,10 +150,22 @@ impl<'a> Sampler<'a> {
             }
             self.cycle += 1;
             let t = (self.cycle as f64 - self.phase) * self.dt;
+            if let (Some(Timed::Path { zone, offset, trajectory }), Segment::Path { path, .. }) =
+                (self.current.as_mut(), segment)
+            {
+                // On to the zone this sample falls in.
+                while *zone + 1 < path.zones.len() && t >= *offset + trajectory.duration {
+                    *offset += trajectory.duration;
+                    *zone += 1;
+                    *trajectory = Trajectory::calculate(&path_problem(path, *zone))?;
+                }
+            }
             let (duration, q) = match (self.current.as_ref().expect("set above"), segment) {
-                (Timed::Path(traj), Segment::Path { path, .. }) => {
-                    let s = if t >= traj.duration - 1e-12 { path.length() } else { traj.at_time(t)[0].p };
-                    (traj.duration, path.spline.eval(s)[0])
+                (Timed::Path { zone, offset, trajectory }, Segment::Path { path, .. }) => {
+                    let last = *zone + 1 == path.zones.len();
+                    let end = offset + trajectory.duration;
+                    let s = if last && t >= end - 1e-12 { path.length() } else { trajectory.at_time(t - offset)[0].p };
+                    (if last { end } else { f64::INFINITY }, path.spline.eval(s)[0])
                 }
                 (Timed::Joints(traj), Segment::Joints { to, .. }) => {
                     let q = if t >= traj.duration - 1e-12 {

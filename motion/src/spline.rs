@@ -85,28 +85,57 @@ impl<const N: usize> Spline<N> {
         [q, dq, ddq]
     }
 
+    /// The number of intervals between knots (each `h` long; interval i spans
+    /// [i·h, (i+1)·h]).
+    pub fn intervals(&self) -> usize {
+        self.knots.len().saturating_sub(1)
+    }
+
+    /// The knots' spacing h.
+    pub fn spacing(&self) -> f64 {
+        self.h
+    }
+
     /// The largest |q′|, |q″| and |q‴| of each joint anywhere on the spline.
     pub fn bounds(&self) -> DerivativeBounds<N> {
-        let mut b = DerivativeBounds { first: SVector::zeros(), second: SVector::zeros(), third: SVector::zeros() };
+        (0..self.intervals()).map(|i| self.interval_bounds(i)).fold(DerivativeBounds::zero(), |a, b| a.max(&b))
+    }
+
+    /// The largest |q′|, |q″| and |q‴| of each joint on interval `i`.
+    pub fn interval_bounds(&self, i: usize) -> DerivativeBounds<N> {
+        let mut b = DerivativeBounds::zero();
         let h = self.h;
-        for i in 0..self.knots.len().saturating_sub(1) {
-            let (m0, m1) = (self.second[i], self.second[i + 1]);
-            let slope = (self.knots[i + 1] - self.knots[i]) / h - (m0 * 2.0 + m1) * (h / 6.0);
-            for k in 0..N {
-                let dm = (m1[k] - m0[k]) / h;
-                let dq = |t: f64| slope[k] + m0[k] * t + dm * t * t / 2.0;
-                let mut first = dq(0.0).abs().max(dq(h).abs());
-                if dm != 0.0 {
-                    let vertex = -m0[k] / dm;
-                    if vertex > 0.0 && vertex < h {
-                        first = first.max(dq(vertex).abs());
-                    }
+        let (m0, m1) = (self.second[i], self.second[i + 1]);
+        let slope = (self.knots[i + 1] - self.knots[i]) / h - (m0 * 2.0 + m1) * (h / 6.0);
+        for k in 0..N {
+            let dm = (m1[k] - m0[k]) / h;
+            let dq = |t: f64| slope[k] + m0[k] * t + dm * t * t / 2.0;
+            let mut first = dq(0.0).abs().max(dq(h).abs());
+            if dm != 0.0 {
+                let vertex = -m0[k] / dm;
+                if vertex > 0.0 && vertex < h {
+                    first = first.max(dq(vertex).abs());
                 }
-                b.first[k] = b.first[k].max(first);
-                b.second[k] = b.second[k].max(m0[k].abs()).max(m1[k].abs());
-                b.third[k] = b.third[k].max(dm.abs());
             }
+            b.first[k] = first;
+            b.second[k] = m0[k].abs().max(m1[k].abs());
+            b.third[k] = dm.abs();
         }
         b
+    }
+}
+
+impl<const N: usize> DerivativeBounds<N> {
+    fn zero() -> Self {
+        DerivativeBounds { first: SVector::zeros(), second: SVector::zeros(), third: SVector::zeros() }
+    }
+
+    /// The larger of each bound.
+    pub fn max(&self, other: &Self) -> Self {
+        DerivativeBounds {
+            first: self.first.sup(&other.first),
+            second: self.second.sup(&other.second),
+            third: self.third.sup(&other.third),
+        }
     }
 }

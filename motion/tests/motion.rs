@@ -1,5 +1,6 @@
 //! The arm's moves on the Baxter's right arm: a sweep is one continuous motion at push
-//! speed along its tool path, within every joint limit at every sample.
+//! speed along its tool path (slower at its corners), within every joint limit at every
+//! sample.
 
 use motion::{MotionOptions, Policy, Sampler, Segment};
 use robot::baxter::{self, Side};
@@ -92,6 +93,10 @@ fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
         assert!((w[0][2] - policy.push_z()).abs() < 1e-3, "the tool leaves the push height: {}", w[0][2]);
     }
     assert!(fastest <= 0.1 * 1.001, "faster than the push speed: {fastest}");
+    // The corners slow the sweep, not the whole of it: its 30 cm straight runs as fast as
+    // its own joints allow (0.086 m/s: the tool's 5 m/s³ of jerk scaled to the joints'),
+    // where one speed per path ran all of it at the corners' 0.045 m/s.
+    assert!(fastest >= 0.08, "the straight runs no faster than the corners: {fastest} m/s");
     assert!(slowest_inside > 0.02, "the tool nearly stops inside the sweep: {slowest_inside} m/s");
 }
 

@@ -18,7 +18,7 @@ pub struct PlanArgs {
     /// Seed of the search's tie-breaking: the same seed gives the same plan.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Most simulated pushes (expansions) to spend; default: the config's (256).
+    /// Most simulated pushes (expansions) to spend; default: the config's (512).
     #[arg(long, value_name = "N")]
     pub iterations: Option<usize>,
     /// Wall-time limit (s); default: the config's (500, the paper's).

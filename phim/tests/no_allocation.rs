@@ -83,7 +83,7 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
         max_seconds: 240.0,
         blackout: Some((5.0, 6.0)),
         // Every object moved 4 cm mid-sweep: a replan, whose motions replace the first's.
-        disturb: Some((16.0, [0.0, 0.04])),
+        disturb: Some((17.5, [0.0, 0.04])),
         around_executor: Some(counting),
         inline_worker: false,
         ..Setup::default()

@@ -166,6 +166,8 @@ fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
     // `phim trial --random 100 --seed 5`'s scene 13, with its plan seed: the cheapest plan
     // is two pushes that clear Π in one of the three particles; a third push makes it sure.
     let mut config = Config::default();
+    // The fixture's motion: one speed per path, under which its shortest plan is fragile.
+    config.pusher.zoned_speed = false;
     let options =
         GeneratorOptions { seed: 17_037_514_763_933_247_753, obstacles: 7, min_in_path: 2, ..Default::default() };
     let s = scene::generate(&options, &config).unwrap();
@@ -185,9 +187,11 @@ fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
 
 #[test]
 fn the_closest_obstacle_alone_rescues_a_world_where_every_cluster_sweep_fails() {
-    // The paper's action set: cluster sweeps only.
+    // The paper's action set: cluster sweeps only; the fixture's motion, one speed per
+    // path, under which every cluster sweep of this world fails.
     let mut config = Config::default();
     config.planner.single_obstacle_fallback = false;
+    config.pusher.zoned_speed = false;
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/s5_replan.toml");
     let s = scene::load(&path, &config, LoadOptions::default()).unwrap().scene;
     let paper_actions = mcts::plan(&s, &config, 0).unwrap();

@@ -10,6 +10,9 @@ use trial::Setup;
 fn perceived_s2(particles: usize) -> (world::Scene, world::Config) {
     let mut config = trial::with_arm(&world::Config::default());
     config.planner.particles = particles;
+    // The fixture's motion: one speed per path, under which this S2's single-world first
+    // sweep is the chaotic one (at the zones' faster sweeps it lands within 5 cm).
+    config.pusher.zoned_speed = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/s2_perceived.toml");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)

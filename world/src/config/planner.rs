@@ -105,7 +105,10 @@ pub struct PlannerConfig {
     pub single_obstacle_fallback: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
-    /// Simulated pushes (expansions) the search may spend at most.
+    /// Simulated pushes (expansions) the search may spend at most. 512: with the arm's
+    /// sweeps at their full speed S5 needs 330 (seeds 0–4); a search that ends sooner
+    /// (exhausted, or out of patience for a sure plan) does not spend it. 256 in
+    /// `Config::paper()`.
     pub iterations: usize,
     /// Wall-time limit of one search (s), the paper's threshold.
     pub time_limit: f64,
@@ -170,7 +173,7 @@ impl Default for PlannerConfig {
             single_obstacle_actions: false,
             single_obstacle_fallback: true,
             uct_c: std::f64::consts::SQRT_2,
-            iterations: 256,
+            iterations: 512,
             time_limit: 500.0,
             max_actions: 8,
             prune_longer: true,

@@ -65,6 +65,11 @@ pub struct PusherConfig {
     pub friction: f64,
     /// Pushing speed of the tip.
     pub speed: f64,
+    /// The arm: the tool's speed along each of its paths set stretch by stretch, each as
+    /// fast as its own joints allow up to the path's speed (`motion::path_speed`). Off:
+    /// one speed over the whole path, its slowest place's, so a 2 cm corner slows a whole
+    /// sweep (to 0.03–0.06 m/s of its 0.1 m/s).
+    pub zoned_speed: bool,
 }
 
 impl Default for PusherConfig {
@@ -83,6 +88,7 @@ impl Default for PusherConfig {
             finger_height: 0.04,
             friction: 0.5,
             speed: PhysicsConfig::DEFAULT_PUSH_SPEED,
+            zoned_speed: true,
         }
     }
 }
