@@ -17,7 +17,7 @@ use crate::options::{ExecutorOptions, Mode};
 use crate::phase::{Phase, Sequence};
 use crate::requests::{Due, Requests};
 use crate::worker::{Discard, Job, Prepared, Worker};
-use motion::segment::{path_parameter_limits, JointLimits};
+use motion::segment::{path_parameter_limits, path_problem, JointLimits};
 use motion::{JointPath, Policy, Segment};
 use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
 use shm_types::{
@@ -756,10 +756,7 @@ fn follow_path(
     // A stop brakes within the limits of this zone and the next (a brake that runs into
     // a slower zone still keeps its joints within theirs); one that would not come to
     // rest before the path's end goes on as planned, to rest at the end.
-    let brake = {
-        let (here, next) = (path.zones[zone].limits, path.zones[(zone + 1).min(last)].limits);
-        path_parameter_limits(motion::Limits3 { v: here.v.min(next.v), a: here.a.min(next.a), j: here.j.min(next.j) })
-    };
+    let brake = path_parameter_limits(path.zones[zone].limits.min(&path.zones[(zone + 1).min(last)].limits));
     let stop_at = if stop { Some(stopping_position(*s, &brake)).filter(|&at| at < end) } else { None };
     let problem = if let Some(at) = stop_at {
         progress.exit = None;
@@ -774,8 +771,11 @@ fn follow_path(
             let room = motion::path_speed::LENGTH_MARGIN * (z.end - s.p);
             progress.exit = Some(z.exit_speed.min(motion::path_speed::reachable_within(0.0, room, z.limits)));
         }
-        let exit = progress.exit.unwrap_or(z.exit_speed);
-        Problem::new([*s], [State::new(z.end, exit, 0.0)], [path_parameter_limits(z.limits)])
+        // The planner's problem of the zone, from where s is.
+        let mut problem = path_problem(path, zone);
+        problem.current = [*s];
+        problem.target[0].v = progress.exit.unwrap_or(z.exit_speed);
+        problem
     };
     let mut out = [*s];
     let status = generator.update(&problem, &mut out)?;

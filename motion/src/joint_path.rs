@@ -27,6 +27,13 @@ pub struct Limits3 {
     pub j: f64,
 }
 
+impl Limits3 {
+    /// The smaller of each limit.
+    pub fn min(&self, other: &Limits3) -> Limits3 {
+        Limits3 { v: self.v.min(other.v), a: self.a.min(other.a), j: self.j.min(other.j) }
+    }
+}
+
 /// How a tool path is solved.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathOptions {

@@ -4,8 +4,8 @@
 //!
 //! A [`Segment::Path`] follows a joint path with its parameter s(t) a time-optimal
 //! jerk-limited profile from rest at 0 to rest at the path's end, zone by zone (otg, one
-//! degree of freedom; [`crate::path_speed`]); a [`Segment::Joints`] is a phase-synchronised joint-space move (a straight
-//! line in joint space); a [`Segment::Dwell`] waits at rest while the gripper moves. The
+//! degree of freedom; [`crate::path_speed`]); a [`Segment::Joints`] is a
+//! phase-synchronised joint-space move (a straight line in joint space); a [`Segment::Dwell`] waits at rest while the gripper moves. The
 //! executor runs the same profiles online at its rate; [`Sampler`] runs them offline at
 //! any step, for the planner's physics.
 
