@@ -3,6 +3,8 @@
 //! 0.9 of a step late; per action, the largest distance of an object from where the plan
 //! expected it (mm). `FILE@SEED` plans with that seed (0 otherwise).
 //!
+//! `--config FILE` first plans and simulates with that config.
+//!
 //! cargo run --release -p planner --example phase -- scenes/paper/S3.txt scenes/paper/M7.txt
 
 use planner::mcts;
@@ -11,8 +13,15 @@ use world::scene::{self, LoadOptions};
 use world::Config;
 
 fn main() {
-    let config = Config::default();
-    for arg in std::env::args().skip(1) {
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let config = if args.first().is_some_and(|a| a == "--config") && args.len() > 1 {
+        let file = args.remove(1);
+        args.remove(0);
+        Config::load(std::path::Path::new(&file)).unwrap_or_else(|e| fail(&e.to_string()))
+    } else {
+        Config::default()
+    };
+    for arg in args {
         let (name, seed) = match arg.split_once('@') {
             None => (arg.as_str(), 0),
             Some((name, seed)) => {

@@ -7,6 +7,15 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
 /// The URDF text, built into the binary.
 pub const URDF: &str = include_str!("../urdf/baxter.urdf");
+/// Its name in errors.
+pub const URDF_FILE: &str = "robot/urdf/baxter.urdf";
+
+/// [`URDF`] parsed, once per process: parsing it took a tenth of a short plan's time when
+/// every planning world (one per thread and particle) parsed it twice.
+pub fn parsed() -> Result<&'static urdf_rs::Robot, ModelError> {
+    static PARSED: std::sync::OnceLock<Result<urdf_rs::Robot, ModelError>> = std::sync::OnceLock::new();
+    PARSED.get_or_init(|| crate::chain::parse_urdf(URDF, URDF_FILE)).as_ref().map_err(Clone::clone)
+}
 
 /// Tool offsets beyond `{side}_hand` along its z axis: the shipped URDF's placeholder
 /// gripper frame, and the electric gripper with its extended narrow fingers.
@@ -33,7 +42,7 @@ impl Side {
 /// z axis (`SHIPPED_GRIPPER` gives the URDF's `{side}_gripper` frame).
 pub fn arm(side: Side, offset: f64) -> Result<Chain<7>, ModelError> {
     let tool = Isometry3::from_parts(Translation3::new(0.0, 0.0, offset), UnitQuaternion::identity());
-    Chain::from_urdf_str(URDF, "robot/urdf/baxter.urdf", "base", &format!("{}_hand", side.name()), tool)
+    Chain::from_urdf(parsed()?, URDF_FILE, "base", &format!("{}_hand", side.name()), tool)
 }
 
 /// The gripper level at height `z` with its fingers pointing along `yaw` (0: +x, into the

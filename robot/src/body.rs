@@ -143,6 +143,18 @@ impl ArmBody {
         first_joint: usize,
         gripper: Gripper,
     ) -> Result<ArmBody, BodyError> {
+        ArmBody::from_urdf(&crate::chain::parse_urdf(text, file)?, file, chain, first_joint, gripper)
+    }
+
+    /// The body of `chain` from an already parsed URDF (named `file` in errors), as
+    /// [`ArmBody::from_urdf_str`].
+    pub fn from_urdf<const N: usize>(
+        robot: &urdf_rs::Robot,
+        file: &str,
+        chain: &Chain<N>,
+        first_joint: usize,
+        gripper: Gripper,
+    ) -> Result<ArmBody, BodyError> {
         if first_joint >= N {
             return Err(BodyError::FirstJoint { first: first_joint, n: N });
         }
@@ -156,11 +168,9 @@ impl ArmBody {
         {
             return Err(BodyError::Gripper("sizes must be positive, the flange behind the fingers' base"));
         }
-        let robot = urdf_rs::read_from_string(text)
-            .map_err(|e| ModelError::NotUrdf { file: file.into(), message: e.to_string() })?;
         let mut parts = Vec::new();
         for link in &robot.links {
-            let Some((joint, fixed)) = mount_of(&robot, &link.name, chain) else { continue };
+            let Some((joint, fixed)) = mount_of(robot, &link.name, chain) else { continue };
             if joint < first_joint {
                 continue;
             }
@@ -214,7 +224,7 @@ impl ArmBody {
 
     /// The Baxter arm's body below the w0 joint, with the electric gripper.
     pub fn baxter<const N: usize>(chain: &Chain<N>) -> Result<ArmBody, BodyError> {
-        ArmBody::from_urdf_str(crate::baxter::URDF, "robot/urdf/baxter.urdf", chain, 4, Gripper::electric())
+        ArmBody::from_urdf(crate::baxter::parsed()?, crate::baxter::URDF_FILE, chain, 4, Gripper::electric())
     }
 
     /// Every part's pose for the joints `q` and the gripper `open` or closed, into `out`

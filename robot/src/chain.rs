@@ -80,19 +80,26 @@ impl<const N: usize> Chain<N> {
         tip: &str,
         tool: Isometry3<f64>,
     ) -> Result<Chain<N>, ModelError> {
+        Chain::from_urdf(&parse_urdf(text, file)?, file, base, tip, tool)
+    }
+
+    /// The chain `base` → `tip` of an already parsed URDF (named `file` in errors), as
+    /// [`Chain::from_urdf_str`]: for a robot whose text is read once and its chains and
+    /// bodies built many times (every planning world builds one).
+    pub fn from_urdf(
+        robot: &urdf_rs::Robot,
+        file: &str,
+        base: &str,
+        tip: &str,
+        tool: Isometry3<f64>,
+    ) -> Result<Chain<N>, ModelError> {
         let f = || file.to_string();
-        // urdf-rs accepts some non-URDF XML silently: require a <robot> root first.
-        if !text.contains("<robot") {
-            return Err(ModelError::NotUrdf { file: f(), message: "no <robot> element".into() });
-        }
-        let robot =
-            urdf_rs::read_from_string(text).map_err(|e| ModelError::NotUrdf { file: f(), message: e.to_string() })?;
         for link in [base, tip] {
             if !robot.links.iter().any(|l| l.name == link) {
                 return Err(ModelError::MissingLink { file: f(), link: link.to_string() });
             }
         }
-        let path = joint_path(&robot, file, base, tip)?;
+        let path = joint_path(robot, file, base, tip)?;
 
         let mut joints: Vec<Joint> = Vec::with_capacity(N);
         let mut pending = Isometry3::identity();
@@ -151,6 +158,15 @@ impl<const N: usize> Chain<N> {
     pub fn clamp_to_limits(&self, q: SVector<f64, N>) -> SVector<f64, N> {
         SVector::from_fn(|i, _| q[i].clamp(self.joints[i].lower, self.joints[i].upper))
     }
+}
+
+/// The URDF `text` (named `file` in errors), parsed.
+pub fn parse_urdf(text: &str, file: &str) -> Result<urdf_rs::Robot, ModelError> {
+    // urdf-rs accepts some non-URDF XML silently: require a <robot> root first.
+    if !text.contains("<robot") {
+        return Err(ModelError::NotUrdf { file: file.to_string(), message: "no <robot> element".into() });
+    }
+    urdf_rs::read_from_string(text).map_err(|e| ModelError::NotUrdf { file: file.to_string(), message: e.to_string() })
 }
 
 /// The joints from `base` down to `tip`: walks up from the tip through each link's one
