@@ -32,6 +32,10 @@ pub struct Args {
     /// Drift that triggers a replan in closed loop (m).
     #[arg(long, default_value_t = 0.02)]
     pub drift_threshold: f64,
+    /// Replan on any object's drift, not only on that of the objects the rest of the plan
+    /// depends on (the target, those in Π, those the remaining pushes come near).
+    #[arg(long)]
+    pub drift_anywhere: bool,
     /// Hold the arm when its joint states are older than this (s, pipeline time).
     #[arg(long, default_value_t = 0.1)]
     pub joints_stale_after: f64,
@@ -95,6 +99,7 @@ fn options(args: &Args) -> Result<ExecutorOptions, String> {
         mode,
         rate: args.rate,
         drift_threshold: args.drift_threshold,
+        drift_anywhere: args.drift_anywhere,
         joints_stale_after: args.joints_stale_after,
         ..ExecutorOptions::default()
     })

@@ -6,11 +6,13 @@
 //! motion one cycle — along a sweep's joint path with its path parameter's jerk-limited
 //! profile (the same profile the planner simulated; a hold brakes along the path), or a
 //! joint move with the trajectory generator — and return the command, the status and any
-//! replan request. After each push action it waits for the objects to settle, measures how far they drifted from what the
-//! plan expected, and in closed loop asks for a new plan when they drifted too far or Π is
-//! not clear at the end. Nothing here allocates once the executor is built: messages are
+//! replan request. After each push action it waits for the objects to settle, measures how
+//! far they drifted from what the plan expected, and in closed loop asks for a new plan
+//! when an object the rest of the plan depends on drifted too far ([`crate::drift`]) or Π
+//! is not clear at the end. Nothing here allocates once the executor is built: messages are
 //! copied into buffers made at start-up, motions are prepared by the worker thread.
 
+use crate::drift::{self, Drift};
 use crate::events::{Event, Events, ReplanReason};
 use crate::hold::{self, Hold};
 use crate::options::{ExecutorOptions, Mode};
@@ -319,18 +321,23 @@ impl Executor {
         }
     }
 
-    /// The largest distance of an object from where action `k` expected it.
-    fn drift_after(&self, k: usize) -> f64 {
-        let action = &self.plan.actions[k];
-        let mut drift: f64 = 0.0;
-        for e in &action.expected[..action.object_count as usize] {
-            // An object unseen (stale) is not measured: its old pose is no drift.
-            let seen = self.tags.tags().iter().find(|t| t.id == e.id && t.flags & tag_flags::STALE == 0);
-            if let Some(t) = seen {
-                drift = drift.max(((t.x - e.x).powi(2) + (t.y - e.y).powi(2)).sqrt());
-            }
-        }
-        drift
+    /// How far the objects are from where action `k` expected them: all of them, and
+    /// those the rest of the plan depends on ([`crate::drift`]). An object unseen (stale)
+    /// is not measured: its old pose is no drift.
+    fn drift_after(&self, k: usize) -> Drift {
+        let region = self.region();
+        let rule = self.config.planner.path_membership;
+        let tag = |id: u32| self.tags.tags().iter().find(|t| t.id == id && t.flags & tag_flags::STALE == 0).copied();
+        drift::after_push(
+            &self.plan,
+            k,
+            |id| tag(id).map(|t| [t.x, t.y]),
+            |id| self.shape_of(id).reach(),
+            |id, p| {
+                let yaw = tag(id).map_or(0.0, |t| t.yaw);
+                region.as_ref().is_some_and(|r| r.holds(&self.shape_of(id).footprint_at(p, yaw), rule))
+            },
+        )
     }
 
     fn shape_of(&self, id: u32) -> Shape {
@@ -341,11 +348,17 @@ impl Executor {
         self.tags.tags().iter().copied().find(|t| t.role == role::TARGET)
     }
 
-    /// Obstacles perception sees in the true Π (no robust margin) of the plan's start.
-    fn obstacles_in_region(&self) -> usize {
-        let Some(target) = self.target_tag() else { return 0 };
+    /// The true Π (no robust margin) of the plan's start, around the target where
+    /// perception sees it.
+    fn region(&self) -> Option<PathRegion> {
+        let target = self.target_tag()?;
         let tip = if self.plan.count > 0 { self.plan.actions[0].waypoints[0] } else { self.tip() };
-        let region = PathRegion::exact([target.x, target.y], tip, &self.shelf, &self.config);
+        Some(PathRegion::exact([target.x, target.y], tip, &self.shelf, &self.config))
+    }
+
+    /// Obstacles perception sees in the true Π.
+    fn obstacles_in_region(&self) -> usize {
+        let Some(region) = self.region() else { return 0 };
         let rule = self.config.planner.path_membership;
         self.tags
             .tags()
@@ -380,11 +393,12 @@ impl Executor {
 
     /// After action `k` settled: compare, then go on, replan or grasp.
     fn after_action(&mut self, now: f64, k: usize, events: &mut Events) {
-        let drift = self.drift_after(k);
+        let Drift { all: drift, ahead } = self.drift_after(k);
         self.max_drift = drift;
         let last = k + 1 >= self.plan.count as usize;
         if self.options.mode == Mode::ClosedLoop {
-            if drift > self.options.drift_threshold && !self.kept {
+            let acted_on = if self.options.drift_anywhere { drift } else { ahead };
+            if acted_on > self.options.drift_threshold && !self.kept {
                 self.resume = Some(if last { Sequence::Grasp } else { Sequence::Action(k + 1) });
                 events.push(self.request_replan(now, ReplanReason::Drift, drift));
                 return;

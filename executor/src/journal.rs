@@ -193,6 +193,7 @@ pub fn header(o: &ExecutorOptions, side: u32) -> Vec<(&'static str, String)> {
         ("mode", o.mode.name().into()),
         ("rate", format!("{:?}", o.rate)),
         ("drift_threshold", format!("{:?}", o.drift_threshold)),
+        ("drift_anywhere", o.drift_anywhere.to_string()),
         ("stale_after", format!("{:?}", o.stale_after)),
         ("joints_stale_after", format!("{:?}", o.joints_stale_after)),
         ("resume_tolerance", format!("{:?}", o.resume_tolerance)),
@@ -215,6 +216,12 @@ pub fn options(r: &Recorded) -> Result<(ExecutorOptions, u32), String> {
         mode,
         rate: num("rate")?,
         drift_threshold: num("drift_threshold")?,
+        // Journals from before the option replanned on any drift.
+        drift_anywhere: match r.get("drift_anywhere") {
+            None | Some("true") => true,
+            Some("false") => false,
+            Some(_) => return Err("the journal's header: drift_anywhere is neither true nor false".into()),
+        },
         stale_after: num("stale_after")?,
         joints_stale_after: num("joints_stale_after")?,
         resume_tolerance: num("resume_tolerance")?,

@@ -12,6 +12,7 @@
 
 pub mod cli;
 pub mod control;
+pub mod drift;
 pub mod events;
 pub mod hold;
 pub mod journal;

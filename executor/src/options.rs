@@ -34,6 +34,10 @@ pub struct ExecutorOptions {
     pub rate: f64,
     /// An object farther than this from where the plan expected it is drift (m).
     pub drift_threshold: f64,
+    /// Closed loop replans on any object's drift. Off (the default): only on the drift of
+    /// objects the rest of the plan depends on (the target, Π, what the remaining pushes
+    /// come near: [`crate::drift`]); any drift is still reported.
+    pub drift_anywhere: bool,
     /// Perception older than this holds the arm (s).
     pub stale_after: f64,
     /// Joint states older than this hold the arm (s): a robot streams them at 100 Hz or
@@ -68,6 +72,7 @@ impl Default for ExecutorOptions {
             mode: Mode::ClosedLoop,
             rate: 100.0,
             drift_threshold: 0.02,
+            drift_anywhere: false,
             stale_after: 0.5,
             joints_stale_after: 0.1,
             resume_tolerance: 0.05,

@@ -469,3 +469,26 @@ fn nonsense_that_passes_validation_never_panics_the_executor() {
     );
     eprintln!("{accepted} of the plans still running after 2 s");
 }
+
+#[test]
+fn drift_the_rest_of_the_plan_does_not_depend_on_asks_for_no_replan_unless_drift_anywhere() {
+    // Obstacle 7 (y −0.418, beyond Π's right edge at −0.369) expected 5 cm further out:
+    // the last push done, only the target and Π are left, and neither is affected. The
+    // request that follows is for S2's cans still in Π, with the drift reported.
+    let off = [(7, [0.0, -0.05])];
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &off);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    let Some(&(_, Event::ReplanRequested { reason, drift, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!(reason, ReplanReason::PathNotClear, "{:?}", rig.events);
+    assert!((drift - 0.05).abs() < 1e-6, "the drift is reported whole: {drift}");
+    // Replanning on any drift, the same drift asks for a plan first.
+    let mut rig = Rig::with_plan(ExecutorOptions { drift_anywhere: true, ..options(Mode::ClosedLoop) }, &off);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    let Some(&(_, Event::ReplanRequested { reason, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!(reason, ReplanReason::Drift, "{:?}", rig.events);
+    // The target's drift always counts.
+    let mut rig = Rig::with_plan(options(Mode::ClosedLoop), &[(0, [0.0, -0.03])]);
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    let Some(&(_, Event::ReplanRequested { reason, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!(reason, ReplanReason::Drift, "{:?}", rig.events);
+}

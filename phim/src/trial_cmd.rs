@@ -57,6 +57,10 @@ pub struct TrialArgs {
     /// The executor's rate (cycles per second of twin time).
     #[arg(long, default_value_t = 100.0)]
     pub rate: f64,
+    /// Closed loop replans on any object's drift, not only on that of the objects the
+    /// rest of the plan depends on (the executor's `--drift-anywhere`).
+    #[arg(long)]
+    pub drift_anywhere: bool,
     /// Twin seconds before a run is given up.
     #[arg(long, default_value_t = 300.0)]
     pub max_seconds: f64,
@@ -216,6 +220,7 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
         let setup = Setup {
             mode,
             rate: args.rate,
+            drift_anywhere: args.drift_anywhere,
             max_seconds: args.max_seconds,
             method,
             seed: if args.noise > 0.0 { seed } else { args.seed },

@@ -186,6 +186,7 @@ fn the_executor_process_loop_allocates_only_what_iceoryx2_loans_for_each_sample(
         mode: "closed-loop".into(),
         rate: 100.0,
         drift_threshold: 0.02,
+        drift_anywhere: false,
         // 0.1 s of real time, as `phim run` gives it.
         joints_stale_after: 0.1 * SCALE,
         // Journaled, as `phim run --record` has it: the journal allocates nothing either.

@@ -27,6 +27,8 @@ pub struct Setup {
     pub mode: Mode,
     /// The executor's rate (cycles per second).
     pub rate: f64,
+    /// The executor's `drift_anywhere`: replan on any object's drift.
+    pub drift_anywhere: bool,
     /// Twin seconds before the run is given up.
     pub max_seconds: f64,
     pub method: Method,
@@ -49,6 +51,7 @@ impl Default for Setup {
         Setup {
             mode: Mode::ClosedLoop,
             rate: 100.0,
+            drift_anywhere: false,
             max_seconds: 240.0,
             method: Method::Phim,
             seed: 0,
@@ -171,6 +174,7 @@ impl<'a> ClosedLoop<'a> {
         let options = ExecutorOptions {
             mode: setup.mode,
             rate: setup.rate,
+            drift_anywhere: setup.drift_anywhere,
             inline_worker: setup.inline_worker,
             ..ExecutorOptions::default()
         };

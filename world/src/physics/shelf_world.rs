@@ -411,11 +411,7 @@ fn insert_object(physics: &mut PhysicsWorld, o: &Object, top: f64) -> Body {
             .ccd_enabled(false),
         collider.mass(o.mass as f32).friction(o.friction as f32).friction_combine_rule(CoefficientCombineRule::Min),
     );
-    let reach = match o.shape {
-        Shape::Cylinder { radius, .. } => radius,
-        Shape::Box { size } => (size[0] / 2.0).hypot(size[1] / 2.0),
-    };
-    Body { id: o.id, handle, rest_z, reach }
+    Body { id: o.id, handle, rest_z, reach: o.shape.reach() }
 }
 
 /// The original's stick: back and middle cylinders along its axis and the finger box at

@@ -121,6 +121,14 @@ impl Shape {
         }
     }
 
+    /// The radius of the smallest circle around the centre that holds the footprint.
+    pub fn reach(&self) -> f64 {
+        match *self {
+            Shape::Cylinder { radius, .. } => radius,
+            Shape::Box { size } => size[0].hypot(size[1]) / 2.0,
+        }
+    }
+
     /// Half the width a gripper closes across: a cylinder's radius, a box's larger half side.
     pub fn grip_radius(&self) -> f64 {
         match *self {

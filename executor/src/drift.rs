@@ -1,0 +1,197 @@
+//! Which objects' drift the rest of a plan depends on.
+//!
+//! After each push the executor compares where perception sees every object with where the
+//! plan expected it. That drift is reported whole. But an object that drifted asks for a
+//! new plan only when what is left of the plan depends on it: the target; an object in Π;
+//! or one within reach of what the rest of the plan moves — the arm along its remaining
+//! pushes (the tool, and the hand, wrist and forearm behind it all the way back out of
+//! the shelf) and the objects those pushes move, along the way the plan expects them to
+//! go. Anywhere else the rest of the plan meets the same objects where it expected them,
+//! so it runs as planned whatever that object did. After the last push only the target
+//! and Π are left: a can pushed clear that slid on is no reason to plan again.
+
+use shm_types::Plan;
+use world::footprint::Vec2;
+
+/// Half the width of the arm around the tool's path at push height (m): the wrist's
+/// 12 cm with the forearm's bend (the planner's sweeps keep the same half width from the
+/// walls).
+pub const ARM_HALF_WIDTH: f64 = 0.07;
+/// Clearance kept beyond the arm's and the objects' reach (m).
+pub const MARGIN: f64 = 0.01;
+/// An object whose expected position changes by more than this in a push is moved by it (m).
+const MOVED: f64 = 1e-3;
+/// The tool's path is checked at points this far apart (m).
+const STEP: f64 = 0.005;
+
+/// The drift after one push: over every object, and over those the rest of the plan
+/// depends on.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Drift {
+    pub all: f64,
+    pub ahead: f64,
+}
+
+/// The drift after push `k` of `plan`. `seen(id)` is where perception sees an object
+/// (None when it does not: no drift is measured for it), `reach(id)` the radius of the
+/// circle around its centre that holds its footprint, `in_region(id, p)` whether it
+/// stands in Π at `p`. The plan's first expected object is its target.
+pub fn after_push(
+    plan: &Plan,
+    k: usize,
+    seen: impl Fn(u32) -> Option<Vec2>,
+    reach: impl Fn(u32) -> f64,
+    in_region: impl Fn(u32, Vec2) -> bool,
+) -> Drift {
+    let action = &plan.actions[k];
+    let mut drift = Drift::default();
+    for (i, e) in action.expected[..action.object_count as usize].iter().enumerate() {
+        let Some(p) = seen(e.id) else { continue };
+        let expected = [e.x, e.y];
+        let d = (p[0] - e.x).hypot(p[1] - e.y);
+        drift.all = drift.all.max(d);
+        if d <= drift.ahead {
+            continue;
+        }
+        let r = reach(e.id);
+        let matters = i == 0
+            || in_region(e.id, p)
+            || in_region(e.id, expected)
+            || near_rest_of_plan(plan, k, i, p, r, &reach)
+            || near_rest_of_plan(plan, k, i, expected, r, &reach);
+        if matters {
+            drift.ahead = d;
+        }
+    }
+    drift
+}
+
+/// Whether an object of reach `r` at `p` (the plan's object `index`) is within reach of
+/// what the pushes after push `k` move: the arm along them, or another object they move.
+pub fn near_rest_of_plan(plan: &Plan, k: usize, index: usize, p: Vec2, r: f64, reach: impl Fn(u32) -> f64) -> bool {
+    let count = (plan.count as usize).min(plan.actions.len());
+    (k + 1..count).any(|j| {
+        let (before, action) = (&plan.actions[j - 1], &plan.actions[j]);
+        let n = (action.waypoint_count as usize).min(action.waypoints.len());
+        let arm = action.waypoints[..n].windows(2).any(|w| arm_reaches(w[0], w[1], action.yaw, p, r));
+        let objects = (action.object_count as usize).min(before.object_count as usize);
+        arm || (0..objects).filter(|&o| o != index).any(|o| {
+            let (a, b) = (before.expected[o], action.expected[o]);
+            let moved = (b.x - a.x).hypot(b.y - a.y) > MOVED;
+            moved && distance_point_segment(p, [a.x, a.y], [b.x, b.y]) < r + reach(a.id) + MARGIN
+        })
+    })
+}
+
+/// Whether the arm, its tool moving from `a` to `b` heading `yaw` with everything behind
+/// the tool trailing straight back, comes within `MARGIN` of a circle of radius `r` at `p`.
+fn arm_reaches(a: Vec2, b: Vec2, yaw: f64, p: Vec2, r: f64) -> bool {
+    let (sin, cos) = yaw.sin_cos();
+    let reach = ARM_HALF_WIDTH + r + MARGIN;
+    let length = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let samples = (length / STEP).ceil().max(1.0) as usize;
+    (0..=samples).any(|s| {
+        let t = s as f64 / samples as f64;
+        let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        // Along the heading (ahead of the tool: positive) and across it.
+        let (along, across) = (dx * cos + dy * sin, -dx * sin + dy * cos);
+        along < reach && across.abs() < reach
+    })
+}
+
+/// The distance from `p` to the segment `a`–`b`.
+pub fn distance_point_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let length2 = dx * dx + dy * dy;
+    let t = if length2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0) } else { 0.0 };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shm_types::{ObjectPose, PlanAction};
+
+    fn pose(id: u32, p: Vec2) -> ObjectPose {
+        ObjectPose { id, _reserved: 0, x: p[0], y: p[1], yaw: 0.0 }
+    }
+
+    /// A plan of pushes, each a tool path (heading +x) and the poses expected after it.
+    fn plan(pushes: &[(&[Vec2], &[Vec2])]) -> Plan {
+        let mut plan = Plan::empty(1, 1);
+        plan.count = pushes.len() as u32;
+        plan.success = 1;
+        for (a, (path, objects)) in plan.actions.iter_mut().zip(pushes) {
+            *a = PlanAction { waypoint_count: path.len() as u32, object_count: objects.len() as u32, ..*a };
+            for (w, p) in a.waypoints.iter_mut().zip(path.iter()) {
+                *w = *p;
+            }
+            for (i, (e, p)) in a.expected.iter_mut().zip(objects.iter()).enumerate() {
+                *e = pose(i as u32, *p);
+            }
+        }
+        plan
+    }
+
+    const R: f64 = 0.039;
+
+    /// Target at (1.1, 0), obstacle 1 pushed from y = 0 to −0.2 by push 0, obstacle 2
+    /// swept from y = 0.1 to 0.25 by push 1, obstacle 3 far in the corner.
+    fn two_pushes() -> Plan {
+        let first: &[Vec2] = &[[0.65, 0.1], [0.95, 0.1], [0.95, -0.15]];
+        let second: &[Vec2] = &[[0.65, -0.02], [0.85, -0.02], [0.85, 0.2]];
+        let after_first: &[Vec2] = &[[1.1, 0.0], [0.95, -0.2], [0.85, 0.1], [1.15, -0.5]];
+        let after_second: &[Vec2] = &[[1.1, 0.0], [0.95, -0.2], [0.85, 0.25], [1.15, -0.5]];
+        plan(&[(first, after_first), (second, after_second)])
+    }
+
+    fn drift_with(plan: &Plan, k: usize, moved: u32, offset: Vec2) -> Drift {
+        let expected = plan.actions[k].expected;
+        let seen = |id: u32| {
+            let e = expected[id as usize];
+            Some(if id == moved { [e.x + offset[0], e.y + offset[1]] } else { [e.x, e.y] })
+        };
+        after_push(plan, k, seen, |_| R, |_, p| p[1].abs() < 0.095 && p[0] > 0.68 && p[0] < 1.06)
+    }
+
+    #[test]
+    fn a_can_pushed_clear_that_slid_on_asks_for_no_new_plan() {
+        let plan = two_pushes();
+        // Obstacle 1 slid 3 cm further out along −y after push 0: the second push runs
+        // at x ≤ 0.85 + reach and toward +y, nowhere near it.
+        let d = drift_with(&plan, 0, 1, [0.0, -0.03]);
+        assert!((d.all - 0.03).abs() < 1e-12, "{d:?}");
+        assert_eq!(d.ahead, 0.0, "{d:?}");
+        // The far corner can is nothing to the rest of the plan either.
+        assert_eq!(drift_with(&plan, 0, 3, [0.03, 0.0]).ahead, 0.0);
+    }
+
+    #[test]
+    fn drift_the_rest_of_the_plan_meets_asks_for_one() {
+        let plan = two_pushes();
+        // Obstacle 2, which push 1 sweeps, is off by 3 cm.
+        assert!((drift_with(&plan, 0, 2, [0.03, 0.0]).ahead - 0.03).abs() < 1e-12);
+        // Obstacle 1 slid back toward the lane of push 1 (y = −0.02): its forearm trails
+        // out of the shelf along it.
+        assert!(drift_with(&plan, 0, 1, [-0.2, 0.08]).ahead > 0.0);
+        // The target always matters, even after the last push.
+        assert!((drift_with(&plan, 1, 0, [0.0, 0.025]).ahead - 0.025).abs() < 1e-12);
+        // A can that slid into Π after the last push matters; one that slid away does not.
+        assert!(drift_with(&plan, 1, 2, [0.0, -0.2]).ahead > 0.0);
+        assert_eq!(drift_with(&plan, 1, 2, [0.0, 0.05]).ahead, 0.0);
+    }
+
+    #[test]
+    fn an_object_near_where_a_later_push_moves_another_matters() {
+        let plan = two_pushes();
+        // Obstacle 3 drifted to just beyond where push 1 takes obstacle 2 (0.85, 0.25),
+        // clear of the arm's band, which ends at y = 0.2.
+        let at = [0.85, 0.25 + 2.0 * R + 0.005];
+        assert!(!arm_reaches([0.85, -0.02], [0.85, 0.2], 0.0, at, R));
+        let d = drift_with(&plan, 0, 3, [at[0] - 1.15, at[1] + 0.5]);
+        assert!(d.ahead > 0.0, "{d:?}");
+        // A little further along it is clear of both.
+        assert_eq!(drift_with(&plan, 0, 3, [at[0] - 1.15, at[1] + 0.5 + 0.02]).ahead, 0.0);
+    }
+}
