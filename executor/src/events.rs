@@ -24,6 +24,15 @@ impl ReplanReason {
         }
     }
 
+    /// Its name in reports: `no-plan`, `drift`, `path-not-clear`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReplanReason::NoPlan => "no-plan",
+            ReplanReason::Drift => "drift",
+            ReplanReason::PathNotClear => "path-not-clear",
+        }
+    }
+
     /// Whether it counts against `max_replans` (asking for a first plan does not).
     pub fn is_replan(self) -> bool {
         self != ReplanReason::NoPlan

@@ -162,8 +162,9 @@ fn line(r: &Row) -> String {
         format!("NOT retrieved{}", s.error.as_deref().map(|e| format!(" ({e})")).unwrap_or_default())
     };
     let drift: Vec<String> = s.drift.iter().map(|d| format!("{:.1}", d * 1e3)).collect();
+    let why = if s.replan_reasons.is_empty() { String::new() } else { format!(" ({})", s.replan_reasons.join(", ")) };
     format!(
-        "{} {} #{}: {outcome}; {} plan(s), {} replan(s); drift per action [{}] mm; {:.1} s",
+        "{} {} #{}: {outcome}; {} plan(s), {} replan(s){why}; drift per action [{}] mm; {:.1} s",
         r.scene,
         r.mode,
         r.trial,
@@ -268,7 +269,15 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
             Ok(r) => (!matches!(r.events.first(), Some(Event::PlanFailed { .. }) | None), r.summary()),
             Err(e) => (
                 false,
-                Summary { retrieved: false, plans: 0, replans: 0, drift: Vec::new(), seconds: 0.0, error: Some(e) },
+                Summary {
+                    retrieved: false,
+                    plans: 0,
+                    replans: 0,
+                    replan_reasons: Vec::new(),
+                    drift: Vec::new(),
+                    seconds: 0.0,
+                    error: Some(e),
+                },
             ),
         };
         bar.inc(1);

@@ -477,6 +477,12 @@ fn trial_gives_identical_output_for_a_seed_and_jobs_do_not_change_it() {
     for key in ["plans", "replans", "seconds", "mode", "trial"] {
         assert!(runs[0].get(key).is_some(), "{key} missing");
     }
+    // Each replan with its reason.
+    for r in runs {
+        let reasons = r["replan_reasons"].as_array().unwrap();
+        assert_eq!(reasons.len() as u64, r["replans"].as_u64().unwrap(), "{r:?}");
+        assert!(reasons.iter().all(|x| x == "drift" || x == "path-not-clear"), "{r:?}");
+    }
     let summary = v["summary"].as_array().unwrap();
     assert_eq!(summary.len(), 2);
     for key in ["planned", "retrieved", "drift_p95", "replans_mean"] {

@@ -85,6 +85,8 @@ pub struct Summary {
     /// Plans taken, and replans asked for (drift or a blocked path).
     pub plans: usize,
     pub replans: u32,
+    /// Why each replan was asked for, in order: `drift` or `path-not-clear`.
+    pub replan_reasons: Vec<&'static str>,
     /// Per action executed: the largest distance of an object from where the plan
     /// expected it, once the objects settled (m).
     pub drift: Vec<f64>,
@@ -97,21 +99,36 @@ pub struct Summary {
 impl Run {
     pub fn summary(&self) -> Summary {
         let plans = self.events.iter().filter(|e| matches!(e, Event::PlanAccepted { .. })).count();
-        let replans = self
+        let replan_reasons: Vec<&'static str> = self
             .events
             .iter()
-            .filter(|e| matches!(e, Event::ReplanRequested { reason, .. } if reason.is_replan()))
-            .count() as u32;
+            .filter_map(|e| match *e {
+                Event::ReplanRequested { reason, .. } if reason.is_replan() => Some(reason.name()),
+                _ => None,
+            })
+            .collect();
+        // An action ends in one of these: done, or a replan asked for after it (for its
+        // drift or for Π still blocked at the plan's end), each with the action's drift.
         let drift = self
             .events
             .iter()
             .filter_map(|e| match *e {
                 Event::ActionDone { drift, .. } => Some(drift),
-                Event::ReplanRequested { drift, reason: ReplanReason::Drift, .. } => Some(drift),
+                Event::ReplanRequested { drift, reason: ReplanReason::Drift | ReplanReason::PathNotClear, .. } => {
+                    Some(drift)
+                }
                 _ => None,
             })
             .collect();
-        Summary { retrieved: self.retrieved, plans, replans, drift, seconds: self.seconds, error: self.error.clone() }
+        Summary {
+            retrieved: self.retrieved,
+            plans,
+            replans: replan_reasons.len() as u32,
+            replan_reasons,
+            drift,
+            seconds: self.seconds,
+            error: self.error.clone(),
+        }
     }
 }
 
