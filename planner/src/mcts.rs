@@ -599,8 +599,12 @@ fn simulate(
     Ok(out)
 }
 
-/// Runs each (action, particle) job from that particle's state, the jobs dealt round
-/// robin to the worlds (one thread each); the results in the jobs' order.
+/// Runs each (action, particle) job from that particle's state, one thread per world,
+/// each taking the next job not yet taken; the results in the jobs' order. A job restores
+/// its particle's snapshot, so its result does not depend on the world that runs it.
+/// Taken as they come rather than dealt in turn: pushes differ in length tenfold (an
+/// infeasible one stops at its first step), and dealt in turn one thread waited on the
+/// other for a third of a search.
 fn run_jobs(
     worlds: &mut [SimWorld],
     from: &[Particle],
@@ -617,12 +621,18 @@ fn run_jobs(
         return jobs.iter().map(|job| run(&mut worlds[0], job)).collect();
     }
     let mut slots: Vec<Option<Simulated>> = (0..jobs.len()).map(|_| None).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|scope| {
         let mut handles = Vec::new();
-        for (t, world) in worlds.iter_mut().take(threads).enumerate() {
-            let run = &run;
+        for world in worlds.iter_mut().take(threads) {
+            let (run, next) = (&run, &next);
             handles.push(scope.spawn(move || {
-                jobs.iter().enumerate().skip(t).step_by(threads).map(|(i, j)| (i, run(world, j))).collect::<Vec<_>>()
+                let mut done = Vec::new();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { break done };
+                    done.push((i, run(world, job)));
+                }
             }));
         }
         for h in handles {
