@@ -11,18 +11,8 @@
 //! and Π are left: a can pushed clear that slid on is no reason to plan again.
 
 use shm_types::Plan;
+use world::ahead;
 use world::footprint::Vec2;
-
-/// Half the width of the arm around the tool's path at push height (m): the wrist's
-/// 12 cm with the forearm's bend (the planner's sweeps keep the same half width from the
-/// walls).
-pub const ARM_HALF_WIDTH: f64 = 0.07;
-/// Clearance kept beyond the arm's and the objects' reach (m).
-pub const MARGIN: f64 = 0.01;
-/// An object whose expected position changes by more than this in a push is moved by it (m).
-const MOVED: f64 = 1e-3;
-/// The tool's path is checked at points this far apart (m).
-const STEP: f64 = 0.005;
 
 /// The drift after one push: over every object, and over those the rest of the plan
 /// depends on.
@@ -67,45 +57,20 @@ pub fn after_push(
 }
 
 /// Whether an object of reach `r` at `p` (the plan's object `index`) is within reach of
-/// what the pushes after push `k` move: the arm along them, or another object they move.
+/// what the pushes after push `k` move: the arm along them, or another object they move
+/// ([`world::ahead`]).
 pub fn near_rest_of_plan(plan: &Plan, k: usize, index: usize, p: Vec2, r: f64, reach: impl Fn(u32) -> f64) -> bool {
     let count = (plan.count as usize).min(plan.actions.len());
     (k + 1..count).any(|j| {
         let (before, action) = (&plan.actions[j - 1], &plan.actions[j]);
         let n = (action.waypoint_count as usize).min(action.waypoints.len());
-        let arm = action.waypoints[..n].windows(2).any(|w| arm_reaches(w[0], w[1], action.yaw, p, r));
         let objects = (action.object_count as usize).min(before.object_count as usize);
-        arm || (0..objects).filter(|&o| o != index).any(|o| {
-            let (a, b) = (before.expected[o], action.expected[o]);
-            let moved = (b.x - a.x).hypot(b.y - a.y) > MOVED;
-            moved && distance_point_segment(p, [a.x, a.y], [b.x, b.y]) < r + reach(a.id) + MARGIN
-        })
+        ahead::arm_comes_near(&action.waypoints[..n], action.yaw, p, r)
+            || (0..objects).filter(|&o| o != index).any(|o| {
+                let (a, b) = (before.expected[o], action.expected[o]);
+                ahead::moved_object_comes_near([a.x, a.y], [b.x, b.y], reach(a.id), p, r)
+            })
     })
-}
-
-/// Whether the arm, its tool moving from `a` to `b` heading `yaw` with everything behind
-/// the tool trailing straight back, comes within `MARGIN` of a circle of radius `r` at `p`.
-fn arm_reaches(a: Vec2, b: Vec2, yaw: f64, p: Vec2, r: f64) -> bool {
-    let (sin, cos) = yaw.sin_cos();
-    let reach = ARM_HALF_WIDTH + r + MARGIN;
-    let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-    let samples = (length / STEP).ceil().max(1.0) as usize;
-    (0..=samples).any(|s| {
-        let t = s as f64 / samples as f64;
-        let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
-        // Along the heading (ahead of the tool: positive) and across it.
-        let (along, across) = (dx * cos + dy * sin, -dx * sin + dy * cos);
-        along < reach && across.abs() < reach
-    })
-}
-
-/// The distance from `p` to the segment `a`–`b`.
-pub fn distance_point_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let length2 = dx * dx + dy * dy;
-    let t = if length2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0) } else { 0.0 };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 #[cfg(test)]
@@ -188,7 +153,7 @@ mod tests {
         // Obstacle 3 drifted to just beyond where push 1 takes obstacle 2 (0.85, 0.25),
         // clear of the arm's band, which ends at y = 0.2.
         let at = [0.85, 0.25 + 2.0 * R + 0.005];
-        assert!(!arm_reaches([0.85, -0.02], [0.85, 0.2], 0.0, at, R));
+        assert!(!ahead::arm_comes_near(&[[0.85, -0.02], [0.85, 0.2]], 0.0, at, R));
         let d = drift_with(&plan, 0, 3, [at[0] - 1.15, at[1] + 0.5]);
         assert!(d.ahead > 0.0, "{d:?}");
         // A little further along it is clear of both.

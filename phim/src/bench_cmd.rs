@@ -65,6 +65,11 @@ pub struct BenchArgs {
     /// the plan put it, and a threshold below that replans after every push.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub drift_threshold: Option<f64>,
+    /// Closed loop: replan on any object's drift, not only on that of the objects the rest
+    /// of the plan depends on (the target, those in Π, those the remaining pushes come
+    /// near), as the executor's `--drift-anywhere`.
+    #[arg(long)]
+    pub drift_anywhere: bool,
     /// Closed loop: what perception gets wrong after the first plan — each object stays
     /// off by its trial's offset, turning with it (offset: a tag stuck off-centre), the
     /// error drawn afresh from the noise at every observation (fresh), or nothing (exact).
@@ -178,7 +183,7 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         trials: args.trials,
         noise,
         modes,
-        replanning: Replanning { drift_threshold, max_replans: args.max_replans },
+        replanning: Replanning { drift_threshold, max_replans: args.max_replans, drift_anywhere: args.drift_anywhere },
         observation,
         seed: args.seed,
         jobs: args.jobs,
@@ -377,8 +382,11 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
     if spec.modes.contains(&Mode::ClosedLoop) {
         let _ = writeln!(
             out,
-            "Closed loop: replans when an object lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans; observations {:?}.\n",
-            spec.replanning.drift_threshold, spec.replanning.max_replans, spec.observation
+            "Closed loop: replans when {} lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans; observations {:?}.\n",
+            if spec.replanning.drift_anywhere { "an object" } else { "an object the rest of the plan depends on" },
+            spec.replanning.drift_threshold,
+            spec.replanning.max_replans,
+            spec.observation
         );
     }
     out += "Execution success counts every trial: a scene a method could not plan counts as failed executions.\n\n## Per method\n\n";

@@ -1,8 +1,10 @@
 //! Closed-loop execution in the experiment, as `phim executor --mode closed-loop` does it
 //! in the pipeline: after every push the world is observed the way perception reports it;
-//! an object farther than the drift threshold from where the plan expected it, or Π (as
-//! the planner sees it, with its robust margin) still blocked once the plan is done, makes
-//! the method plan again from what it sees, up to a number of replans. Success is judged
+//! an object the rest of the plan depends on ([`world::ahead`]: the target, one in Π, one
+//! the remaining pushes come near) farther than the drift threshold from where the plan
+//! expected it, or Π (as the planner sees it, with its robust margin) still blocked once
+//! the plan is done, makes the method plan again from what it sees, up to a number of
+//! replans. Success is judged
 //! on the world as it really is, in the true Π.
 //!
 //! What perception gets wrong after the first plan is the [`Observation`]: each object
@@ -30,12 +32,15 @@ pub struct Replanning {
     pub drift_threshold: f64,
     /// Plans made after the first one, at most.
     pub max_replans: usize,
+    /// Replan on any object's drift, not only on that of the objects the rest of the plan
+    /// depends on (the executor's `--drift-anywhere`).
+    pub drift_anywhere: bool,
 }
 
 impl Default for Replanning {
     /// The executor's defaults (`phim executor --drift-threshold`) and the bench's 8 replans.
     fn default() -> Self {
-        Replanning { drift_threshold: 0.02, max_replans: 8 }
+        Replanning { drift_threshold: 0.02, max_replans: 8, drift_anywhere: false }
     }
 }
 
@@ -133,6 +138,38 @@ pub fn scene_at(scene: &Scene, poses: &Poses, config: &Config) -> Result<Scene, 
     Ok(s)
 }
 
+/// The largest distance of an object from where `plan[k]` expected it (m), among the
+/// objects the rest of the plan depends on: the target, those in Π (where they are seen,
+/// or where they were expected), those within reach of the pushes after `k` or of the
+/// objects they move ([`world::ahead`]). `scene` gives the objects' shapes and the shelf.
+pub fn drift_ahead(observed: &Poses, plan: &[PlannedAction], k: usize, scene: &Scene, config: &Config) -> f64 {
+    let expected: Poses = plan[k].objects.iter().map(|o| (o.position, o.yaw)).collect();
+    let tip = scene.pusher.tip;
+    let seen_in = actions::view(scene, observed, tip, config).in_region;
+    let expected_in = actions::view(scene, &expected, tip, config).in_region;
+    let reach: Vec<f64> = scene.objects().map(|o| o.shape.reach()).collect();
+    let near_rest = |i: usize, p: Vec2| {
+        plan[k + 1..].iter().zip(&plan[k..]).any(|(next, before)| {
+            let a = &next.action;
+            world::ahead::arm_comes_near(&a.waypoints, a.yaw, p, reach[i])
+                || (0..next.objects.len().min(before.objects.len())).filter(|&o| o != i).any(|o| {
+                    let (from, to) = (before.objects[o].position, next.objects[o].position);
+                    world::ahead::moved_object_comes_near(from, to, reach[o], p, reach[i])
+                })
+        })
+    };
+    observed
+        .iter()
+        .zip(&expected)
+        .enumerate()
+        .filter(|&(i, ((p, _), (e, _)))| {
+            let in_region = i > 0 && (seen_in.contains(&(i - 1)) || expected_in.contains(&(i - 1)));
+            i == 0 || in_region || near_rest(i, *p) || near_rest(i, *e)
+        })
+        .map(|(_, ((p, _), (e, _)))| (p[0] - e[0]).hypot(p[1] - e[1]))
+        .fold(0.0, f64::max)
+}
+
 /// The largest distance of an object from where `action` expected it (m).
 fn drift(observed: &Poses, action: &PlannedAction) -> f64 {
     observed
@@ -168,12 +205,17 @@ pub fn closed_loop(
     loop {
         let mut drifted = false;
         let mut observed = perception.observe(&run.poses);
-        for action in &plan {
+        for (k, action) in plan.iter().enumerate() {
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }
             observed = perception.observe(&run.poses);
-            if drift(&observed, action) > rules.drift_threshold {
+            let acted_on = if rules.drift_anywhere {
+                drift(&observed, action)
+            } else {
+                drift_ahead(&observed, &plan, k, &run.actual, config)
+            };
+            if acted_on > rules.drift_threshold {
                 drifted = true;
                 break;
             }

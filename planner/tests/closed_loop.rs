@@ -1,7 +1,7 @@
 //! Closed-loop execution in the experiment: replanning on what is observed.
 
 use planner::baselines::{self, Method};
-use planner::closed_loop::{closed_loop, Loop, Observation, Perception, Replanning};
+use planner::closed_loop::{closed_loop, drift_ahead, Loop, Observation, Perception, Replanning};
 use planner::execute::{self, open_loop, Draw, Noise, NoiseModel};
 use world::{Config, Scene};
 
@@ -82,4 +82,61 @@ fn perception_reports_each_object_off_by_its_offset_turned_with_it() {
     let seen = p.observe(&poses);
     assert!((seen[0].0[0] - s.target.position[0]).abs() < 1e-12);
     assert!((seen[0].0[1] - s.target.position[1] - 0.03).abs() < 1e-12);
+}
+
+#[test]
+fn drift_of_an_object_the_rest_of_the_plan_never_comes_near_is_not_drift_ahead() {
+    let c = Config::default();
+    // An obstacle that the first push of PHIA's plan leaves far (3 cm more than the rule's
+    // margins) from every push's arm, from the way of every object the plan moves, and
+    // from Π; perception then sees it 3 cm from where the plan expected it, still that far
+    // from all of them. The first of some generated scenes that has one (the paper's have
+    // none: their sweeps and the arm trailing behind them cover their shelves).
+    let reach = c.objects.radius;
+    let far = 0.03;
+    let found = (0..40).find_map(|seed| {
+        let options = world::scene::GeneratorOptions { seed, obstacles: 10, ..Default::default() };
+        let s = world::scene::generate(&options, &c).ok()?;
+        let plan = baselines::plan(Method::Phia, &s, &c, 0).ok().filter(|p| p.success)?;
+        let starts: Vec<[f64; 2]> = s.objects().map(|o| o.position).collect();
+        let mut ways = Vec::new();
+        for (k, a) in plan.actions.iter().enumerate() {
+            for (o, e) in a.objects.iter().enumerate() {
+                let from = if k == 0 { starts[o] } else { plan.actions[k - 1].objects[o].position };
+                ways.push((o, from, e.position));
+            }
+        }
+        let clear = |i: usize, p: [f64; 2]| {
+            let arm = plan
+                .actions
+                .iter()
+                .all(|a| !world::ahead::arm_comes_near(&a.action.waypoints, a.action.yaw, p, reach + far));
+            let apart = ways.iter().filter(|w| w.0 != i + 1).all(|&(_, a, b)| {
+                world::ahead::distance_point_segment(p, a, b) > 2.0 * reach + world::ahead::MARGIN + far
+            });
+            let out_of_region = (p[1] - s.target.position[1]).abs() > c.planner.path_width / 2.0 + reach + far;
+            let (x, y) = (s.shelf.interior_x, s.shelf.interior_y);
+            let inside = p[0] - reach > x[0] + 0.005 && p[0] + reach < x[1] - 0.005;
+            let inside = inside && p[1] - reach > y[0] + 0.005 && p[1] + reach < y[1] - 0.005;
+            arm && apart && out_of_region && inside
+        };
+        (0..s.obstacles.len()).find_map(|i| {
+            let at = plan.actions[0].objects[i + 1].position;
+            let moves = [[0.03, 0.0], [-0.03, 0.0], [0.0, 0.03], [0.0, -0.03]];
+            let moved = moves.iter().map(|d| [at[0] + d[0], at[1] + d[1]]).find(|&m| clear(i, m))?;
+            clear(i, at).then(|| (s.clone(), plan.clone(), i, moved))
+        })
+    });
+    let (s, plan, i, moved) = found.expect("a generated scene with an obstacle clear of PHIA's pushes");
+    // Perception after the first push: everything where the plan expected it, but for the
+    // one obstacle.
+    let expected: Vec<([f64; 2], f64)> = plan.actions[0].objects.iter().map(|o| (o.position, o.yaw)).collect();
+    let mut observed = expected.clone();
+    observed[i + 1].0 = moved;
+    assert!(drift_ahead(&expected, &plan.actions, 0, &s, &c) == 0.0, "as expected: no drift");
+    assert_eq!(drift_ahead(&observed, &plan.actions, 0, &s, &c), 0.0, "{}: obstacle {i} at {moved:?}", s.name);
+    // The same drift of the target is drift of what is ahead.
+    let mut observed = expected;
+    observed[0].0[1] += 0.03;
+    assert!((drift_ahead(&observed, &plan.actions, 0, &s, &c) - 0.03).abs() < 1e-12);
 }

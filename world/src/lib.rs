@@ -3,6 +3,7 @@
 //! The world of phim: scenes of a shelf, a target and obstacles, their files, and their
 //! physics in rapier.
 //!
+//! - [`ahead`]: what the rest of a plan comes near (which drift asks for a new plan).
 //! - [`config`]: every constant, with the paper's defaults.
 //! - [`scene`]: the scene model, the TOML and original formats, validation, the generator.
 //! - [`footprint`]: planar outlines of upright objects and the distances between them.
@@ -11,6 +12,7 @@
 //! - [`physics`]: the shelf in rapier, pushes, feasibility, snapshots.
 //! - [`rng`]: the seeded generator every random choice draws from.
 
+pub mod ahead;
 pub mod config;
 pub mod footprint;
 pub mod path_region;
