@@ -250,11 +250,15 @@ fn replay_reproduces_the_run_and_names_what_was_altered(dir: &Path, plans: &serd
 }
 
 #[test]
-fn open_loop_retrieves_the_target_on_s2_without_replanning() {
+fn open_loop_retrieves_the_target_of_a_steady_plan_without_replanning() {
     let _pipeline = one_at_a_time();
     let view = std::env::temp_dir().join(format!("{}.mcap", prefix("open")));
     let v = view.display().to_string();
-    let (o, summary, dir) = phim_run("open", &["--mode", "open-loop", "--view-file", &v]);
+    // S3, whose plan's pushes are all steady: S2's second push is fragile (divergence
+    // 4 cm), and open loop, which never looks again, loses it in about one run of three,
+    // as the phase of the real processes' clocks falls.
+    let scene = ["--scene", "scenes/paper/S3.txt"];
+    let (o, summary, dir) = phim_run("open", &[&scene[..], &["--mode", "open-loop", "--view-file", &v]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
     assert_eq!(summary["replans"], 0, "{summary}");
@@ -322,7 +326,7 @@ print(json.dumps({"topics": topics, "last": last}))
     let walls = last["/shelf"]["entities"][0]["cubes"].as_array().unwrap().len();
     assert!(walls >= 4, "the table and the walls: {walls}");
     let objects = last["/objects/perceived"]["entities"][0]["cylinders"].as_array().unwrap().len();
-    assert_eq!(objects, 8, "S2's target and 7 obstacles");
+    assert_eq!(objects, 8, "the scene's target and 7 obstacles");
     let arm = &last["/arm/commanded"]["entities"][0];
     assert_eq!(arm["lines"][0]["points"].as_array().unwrap().len(), 9, "base, 7 joints, tool");
     let parts = ["cubes", "cylinders", "spheres"].iter().map(|k| arm[k].as_array().unwrap().len()).sum::<usize>();
@@ -376,7 +380,9 @@ const DISTURB: [&str; 4] = ["--disturb-at", "16", "--disturb-offset", "0,0.04"];
 #[test]
 fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
     let _pipeline = one_at_a_time();
-    let (o, summary, dir) = phim_run("disturbed-closed", &DISTURB);
+    // On any object's drift: the shift stops where it would press a can into the arm,
+    // and what it leaves beyond 2 cm need not be what the rest of the plan depends on.
+    let (o, summary, dir) = phim_run("disturbed-closed", &[&DISTURB[..], &["--drift-anywhere"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
     // A replan after the disturbance, for a drift larger than the model mismatch leaves.

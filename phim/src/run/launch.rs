@@ -78,6 +78,9 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     // Joint states older than 0.1 s of real time hold the arm, whatever the time scale.
     let stale = pair("--joints-stale-after", format!("{}", 0.1 * args.time_scale));
     let mut executor = [scene(), pair("--mode", args.mode.clone()), rate(), scale(), stale].concat();
+    if args.drift_anywhere {
+        executor.push("--drift-anywhere".into());
+    }
     if let Some(dir) = &args.record {
         executor.extend(pair("--journal", dir.join("executor.journal").display().to_string()));
     }

@@ -46,6 +46,11 @@ pub struct RunArgs {
     /// clear; open-loop: execute the whole plan as planned.
     #[arg(long, default_value = "closed-loop", value_parser = ["closed-loop", "open-loop"])]
     pub mode: String,
+    /// Closed loop replans on any object's drift, not only on that of the objects the
+    /// rest of the plan depends on (the target, those in Π, those the remaining pushes
+    /// come near): the executor's `--drift-anywhere`.
+    #[arg(long)]
+    pub drift_anywhere: bool,
     /// Perception: `sim` (the twin's ground truth, with --sigma noise), `scene FILE` (a
     /// static world from a scene file), `replay FILE` (a tag log, e.g. the tags.log of
     /// an earlier --record), `camera` (AprilTags from the V4L2 --device), `frames DIR`
