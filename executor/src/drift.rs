@@ -44,12 +44,8 @@ pub fn after_push(
             continue;
         }
         let r = reach(e.id);
-        let matters = i == 0
-            || in_region(e.id, p)
-            || in_region(e.id, expected)
-            || near_rest_of_plan(plan, k, i, p, r, &reach)
-            || near_rest_of_plan(plan, k, i, expected, r, &reach);
-        if matters {
+        let near_rest = |at: Vec2| near_rest_of_plan(plan, k, i, at, r, &reach);
+        if ahead::matters(i, in_region(e.id, p) || in_region(e.id, expected), p, expected, near_rest) {
             drift.ahead = d;
         }
     }

@@ -164,7 +164,7 @@ pub fn drift_ahead(observed: &Poses, plan: &[PlannedAction], k: usize, scene: &S
         .enumerate()
         .filter(|&(i, ((p, _), (e, _)))| {
             let in_region = i > 0 && (seen_in.contains(&(i - 1)) || expected_in.contains(&(i - 1)));
-            i == 0 || in_region || near_rest(i, *p) || near_rest(i, *e)
+            world::ahead::matters(i, in_region, *p, *e, |at| near_rest(i, at))
         })
         .map(|(_, ((p, _), (e, _)))| (p[0] - e[0]).hypot(p[1] - e[1]))
         .fold(0.0, f64::max)

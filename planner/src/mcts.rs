@@ -602,9 +602,9 @@ fn simulate(
 /// Runs each (action, particle) job from that particle's state, one thread per world,
 /// each taking the next job not yet taken; the results in the jobs' order. A job restores
 /// its particle's snapshot, so its result does not depend on the world that runs it.
-/// Taken as they come rather than dealt in turn: pushes differ in length tenfold (an
-/// infeasible one stops at its first step), and dealt in turn one thread waited on the
-/// other for a third of a search.
+/// Taken as they come rather than dealt in turn, since pushes differ in length (an
+/// infeasible one stops at its first step); on the paper scenes this measured no faster
+/// than dealing them in turn (docs/BENCHMARKS.md, "Replanning on the drift that matters").
 fn run_jobs(
     worlds: &mut [SimWorld],
     from: &[Particle],

@@ -85,7 +85,7 @@ pub struct Sweep {
 
 /// The arm behind the tool, at push height: the forearm's half width with its bend, and
 /// how far in front of the shelf's front its parts still reach a side wall's front end (m).
-const ARM_TRAIL_HALF_WIDTH: f64 = 0.07;
+const ARM_TRAIL_HALF_WIDTH: f64 = world::ahead::ARM_HALF_WIDTH;
 const ARM_TRAIL_FRONT: f64 = 0.06;
 /// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
 const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];

@@ -18,6 +18,15 @@ pub const MOVED: f64 = 1e-3;
 /// The tool's path is checked at points this far apart (m).
 const STEP: f64 = 0.005;
 
+/// Whether the drift of a plan's object `index` (0: the target), seen at `seen` and
+/// expected at `expected`, matters to the rest of the plan: the target's always; another
+/// object's where it stands in Π at either place (`in_region`) or either place is within
+/// reach of the remaining pushes (`near_rest`: [`arm_comes_near`] and
+/// [`moved_object_comes_near`] over them).
+pub fn matters(index: usize, in_region: bool, seen: Vec2, expected: Vec2, near_rest: impl Fn(Vec2) -> bool) -> bool {
+    index == 0 || in_region || near_rest(seen) || near_rest(expected)
+}
+
 /// Whether the arm, its tool following `waypoints` heading `yaw` with the hand, wrist and
 /// forearm trailing straight back behind it (all the way out of the shelf, as it leaves),
 /// comes within [`MARGIN`] of a circle of radius `r` at `p`.
