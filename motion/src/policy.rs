@@ -55,6 +55,10 @@ pub struct MotionOptions {
     pub gripper_time: f64,
     /// The ready pose: this far in front of the waiting line (m).
     pub retract: f64,
+    /// After a sweep, the tool backs off this far along the reverse of its last motion
+    /// before it leaves the shelf (m; `pusher.release`): the arm lets go of the cans it
+    /// pressed, which it would otherwise drag up by friction as it rises.
+    pub release: f64,
 }
 
 impl Default for MotionOptions {
@@ -77,6 +81,7 @@ impl Default for MotionOptions {
             lift: 0.06,
             gripper_time: 0.4,
             retract: 0.1,
+            release: 0.0,
         }
     }
 }
@@ -95,6 +100,7 @@ impl MotionOptions {
             // Above the tallest object by the fingers' half height and 4 cm.
             transit_height: defaults.transit_height.max(tallest + 0.08),
             grasp_height: grasp_height(scene.pusher.height, scene.target.shape.height()),
+            release: config.pusher.release,
             ..defaults
         }
     }
@@ -403,7 +409,25 @@ impl Policy {
         }
         points.extend(waypoints[entry..].iter().map(|w| Vector3::new(w[0], w[1], z)));
         q = self.enter_and_follow(&q, &points, yaw, self.options.push_speed, (false, true), "the sweep", &mut out)?;
+        q = self.release(&q, &points, &mut out)?;
         Ok((out, q))
+    }
+
+    /// After a sweep through `points` that left the arm at `q`: back `release` along the
+    /// reverse of its last line, at push height and push speed, through the room the sweep
+    /// just cleared (as far as the arm follows: a sweep at the edge of reach may end
+    /// where backing off is out of it, and stays there).
+    fn release(&self, q: &Joints, points: &[Vector3<f64>], out: &mut Vec<Segment>) -> Result<Joints, MotionError> {
+        let release = self.options.release;
+        let end = self.position(q);
+        let Some(before) = points.iter().rev().find(|p| (*p - end).norm() > 1e-6) else { return Ok(*q) };
+        if release <= 0.0 {
+            return Ok(*q);
+        }
+        let back = end + (before - end).normalize() * release.min((before - end).norm());
+        let speed = self.options.push_speed;
+        let what = "letting go of the cans";
+        self.line_as_far_as(q, end, back, 0.0, speed, (false, false), what, out).map(|(q, _)| q)
     }
 
     /// The grasp of a target of `radius` at `target`, approached from `home` along the

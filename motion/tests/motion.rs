@@ -26,6 +26,31 @@ fn off_polyline(p: [f64; 2], points: &[[f64; 2]]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// With `release` the arm lets go of what it pushed before it leaves: it backs off along
+/// the sweep's last line by that much, at push height, after the sweep itself.
+#[test]
+fn a_release_backs_the_tool_off_along_the_sweeps_last_line() {
+    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+    let limits: [[f64; 3]; 7] = std::array::from_fn(|k| [chain.joints[k].velocity, 2.0, 10.0]);
+    let release = 0.015;
+    let policy = Policy::new(chain, MotionOptions { release, ..MotionOptions::default() }, limits);
+    let start = policy.ready(-0.3).unwrap();
+    // The last line runs toward +y (up) and then toward +x (in).
+    for (waypoints, end) in [
+        (vec![[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]], [0.95, -0.15 - release]),
+        (vec![[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.30]], [0.95, -0.30 - release]),
+        (vec![[0.65, -0.30], [0.65, -0.20], [0.90, -0.20]], [0.90 - release, -0.20]),
+    ] {
+        let (segments, q) = policy.push(&start, &waypoints, 0.0).unwrap();
+        let tip = policy.tool_pose(&q).translation.vector;
+        assert!((tip.x - end[0]).abs() < 1e-4 && (tip.y - end[1]).abs() < 1e-4, "{waypoints:?}: ends at {tip:?}");
+        assert!((tip.z - policy.push_z()).abs() < 1e-4, "at push height: {tip:?}");
+        let n = segments.len();
+        assert!(matches!(segments[n - 1], Segment::Path { push: false, open: false, .. }), "{:?}", segments[n - 1]);
+        assert!(matches!(segments[n - 2], Segment::Path { push: true, .. }), "the sweep, then the release");
+    }
+}
+
 #[test]
 fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
     let policy = policy();

@@ -70,6 +70,15 @@ pub struct PusherConfig {
     /// one speed over the whole path, its slowest place's, so a 2 cm corner slows a whole
     /// sweep (to 0.03–0.06 m/s of its 0.1 m/s).
     pub zoned_speed: bool,
+    /// The arm: at the end of a sweep the tool backs off this far (m) along the reverse of
+    /// its last motion, at push height, before it rises out of the shelf. Rising while the
+    /// wrist and the gripper's body still press a can against its neighbours, friction
+    /// lifts that can and it topples (S5's first sweep, in the twin and not in the
+    /// planner's copy of it). 0 (the default): rise where the sweep ends. 0.015 retrieves
+    /// S5 in both modes but loses more generated scenes open loop than it saves: a pile
+    /// the finger holds against a wall follows it back (docs/BENCHMARKS.md, "Letting go
+    /// before rising").
+    pub release: f64,
 }
 
 impl Default for PusherConfig {
@@ -89,6 +98,7 @@ impl Default for PusherConfig {
             friction: 0.5,
             speed: PhysicsConfig::DEFAULT_PUSH_SPEED,
             zoned_speed: true,
+            release: 0.0,
         }
     }
 }
@@ -104,6 +114,8 @@ impl PusherConfig {
         positive("pusher.middle_extent length", self.middle_extent[1] - self.middle_extent[0])?;
         positive("pusher.tip_offset beyond middle_extent", self.tip_offset - self.middle_extent[1])?;
         non_negative("pusher.friction", self.friction)?;
+        non_negative("pusher.release", self.release)?;
+        super::check::at_most("pusher.release", self.release, 0.1)?;
         positive("pusher.speed", self.speed)
     }
 }

@@ -1,0 +1,42 @@
+//! With `pusher.release` the arm lets go of the cans after a sweep, before it rises. S5's first
+//! sweep ends with the wrist and the gripper's body pressing a can against its
+//! neighbours by the right wall; rising from there, friction carried that can up 6 cm in
+//! the twin, and it fell and knocked another over (the planner's copy of the same sweep
+//! had it stay: a chaotic contact).
+
+use executor::Mode;
+use trial::{Seen, Setup};
+
+/// The highest each object's centre rose above where it stood at the start (m), over
+/// S5's first sweep and the rise out of the shelf after it.
+fn highest_rise(release: f64) -> Vec<f64> {
+    let mut config = trial::with_arm(&world::Config::default());
+    config.pusher.release = release;
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S5.txt");
+    let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
+    let ids: Vec<u32> = scene.objects().map(|o| o.id).collect();
+    let rest: Vec<f64> = scene.objects().map(|o| o.shape.height() / 2.0 + scene.shelf.table_top_z).collect();
+    let mut rise = vec![0.0_f64; rest.len()];
+    // The sweep ends 11.5 s in and the arm is above the cans 2 s later.
+    let setup = Setup { mode: Mode::OpenLoop, max_seconds: 16.0, ..Setup::default() };
+    trial::run_observed(&scene, &config, &setup, &mut |seen, _| {
+        if let Seen::Objects(tags) = seen {
+            for tag in &tags.tags[..tags.count as usize] {
+                if let Some(k) = ids.iter().position(|&id| id == tag.id) {
+                    rise[k] = rise[k].max(tag.z - rest[k]);
+                }
+            }
+        }
+    })
+    .unwrap();
+    rise
+}
+
+#[test]
+fn rising_after_letting_go_carries_no_can_up() {
+    let rise = highest_rise(0.015);
+    assert!(rise.iter().all(|&r| r < 0.005), "objects rose by {rise:?} m");
+    // Without letting go first, the can pressed by the wrist rides up with it.
+    let pressed = highest_rise(0.0);
+    assert!(pressed.iter().any(|&r| r > 0.02), "objects rose by {pressed:?} m");
+}
