@@ -61,6 +61,11 @@ pub struct TrialArgs {
     /// rest of the plan depends on (the executor's `--drift-anywhere`).
     #[arg(long)]
     pub drift_anywhere: bool,
+    /// Log which part of the arm touched which object, when: each run's contact episodes
+    /// (part, object, plan and action, twin time, deepest overlap, how far the object rose),
+    /// listed under its line and in the JSON (`contacts`). To read why a push drifted.
+    #[arg(long)]
+    pub contacts: bool,
     /// Twin seconds before a run is given up.
     #[arg(long, default_value_t = 300.0)]
     pub max_seconds: f64,
@@ -175,6 +180,21 @@ fn line(r: &Row) -> String {
     )
 }
 
+/// One contact episode under its run's line.
+fn contact_line(c: &trial::ContactEpisode) -> String {
+    let rose = if c.rise > 0.005 { format!(", object rose {:.1} cm", c.rise * 100.0) } else { String::new() };
+    format!(
+        "    {:.2}–{:.2} s  plan {} action {}: {} touches object {}, {:.1} mm deep{rose}",
+        c.from,
+        c.to,
+        c.plan,
+        c.action + 1,
+        c.part,
+        c.object,
+        c.depth * 1e3
+    )
+}
+
 pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
     if args.trials == 0 {
         return Err(Failure("--trials must be at least 1".into()));
@@ -226,6 +246,7 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
             method,
             seed: if args.noise > 0.0 { seed } else { args.seed },
             noise: args.noise,
+            contacts: args.contacts,
             ..Setup::default()
         };
         let viewed = args.view_dir.as_ref().map(|dir| {
@@ -277,6 +298,7 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
                     drift: Vec::new(),
                     seconds: 0.0,
                     error: Some(e),
+                    contacts: Vec::new(),
                 },
             ),
         };
@@ -295,6 +317,9 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
     } else {
         for r in &report.runs {
             println!("{}", line(r));
+            for c in &r.summary.contacts {
+                println!("{}", contact_line(c));
+            }
         }
         print!("{}", table(&report.summary));
     }

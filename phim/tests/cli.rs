@@ -491,12 +491,24 @@ fn trial_gives_identical_output_for_a_seed_and_jobs_do_not_change_it() {
     assert!(std::fs::read_to_string(dir.join("trial.svg")).unwrap().starts_with("<svg"));
     assert!(std::fs::read_to_string(dir.join("trial.json")).unwrap().contains("\"runs\""));
     // The generated scene is written beside them, and is the scene that ran: run alone
-    // from its file, it gives the same runs.
+    // from its file, it gives the same runs. Logging the arm's contacts (`--contacts`)
+    // changes nothing else in them.
     let written = dir.join("scenes/random7-000.toml");
-    let alone = phim(&["trial", written.to_str().unwrap(), "--seed", "11", "--json"]);
-    let alone: serde_json::Value = serde_json::from_slice(&alone.stdout).unwrap();
+    let alone = phim(&["trial", written.to_str().unwrap(), "--seed", "11", "--json", "--contacts"]);
+    let mut alone: serde_json::Value = serde_json::from_slice(&alone.stdout).unwrap();
     let generated: Vec<&serde_json::Value> = runs.iter().filter(|r| r["scene"] == "random7-000").collect();
     assert_eq!(generated.len(), 2, "{runs:?}");
+    for r in alone["runs"].as_array_mut().unwrap() {
+        let contacts = r.as_object_mut().unwrap().remove("contacts").expect("contacts logged");
+        let contacts = contacts.as_array().unwrap();
+        // The first sweep is pushed with the gripper's fingers or body.
+        let pushed = |c: &&serde_json::Value| c["action"] == 0 && c["part"].as_str().unwrap().starts_with(['f', 'g']);
+        assert!(contacts.iter().any(|c| pushed(&c)), "{contacts:?}");
+        for c in contacts {
+            assert!(c["from"].as_f64().unwrap() <= c["to"].as_f64().unwrap(), "{c:?}");
+            assert!(c["depth"].as_f64().unwrap() >= 0.0 && c["object"].as_u64().is_some(), "{c:?}");
+        }
+    }
     assert_eq!(alone["runs"].as_array().unwrap().iter().collect::<Vec<_>>(), generated);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -24,6 +24,19 @@ use robot::Chain;
 use shm_types::{arm, gripper, mode, JointCommand, JointState, TagPoses, WireError};
 use world::{Config, Scene, ShelfWorld};
 
+/// A part of the twin's arm touching an object.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmContact {
+    /// The part's index in the body ([`Twin::part_names`]).
+    pub part: usize,
+    /// The object's id (the scene's).
+    pub object: u32,
+    /// How deep they overlap (m).
+    pub depth: f64,
+    /// The object's centre height now (m): a can carried up rises, a toppled one drops.
+    pub object_z: f64,
+}
+
 /// The twin's tunables.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwinOptions {
@@ -236,6 +249,45 @@ impl Twin {
     /// quaternion (x, y, z, w), in the body's order.
     pub fn body_poses(&self) -> Vec<([f64; 3], [f64; 4])> {
         self.body.ids().iter().filter_map(|&id| self.world.kinematic_pose(id)).collect()
+    }
+
+    /// The names of the arm's parts, in the body's order: URDF links, `gripper`, and the
+    /// fingers numbered (`finger 1`, `finger 2`) where a name repeats.
+    pub fn part_names(&self) -> Vec<String> {
+        let parts = &self.body.body.parts;
+        let mut seen: Vec<&str> = Vec::with_capacity(parts.len());
+        parts
+            .iter()
+            .map(|p| {
+                let name = p.name.as_str();
+                seen.push(name);
+                let twins = parts.iter().filter(|q| q.name == name).count();
+                if twins > 1 {
+                    format!("{name} {}", seen.iter().filter(|&&n| n == name).count())
+                } else {
+                    name.to_string()
+                }
+            })
+            .collect()
+    }
+
+    /// Which part of the arm touches which object now, into `out` (cleared first):
+    /// what the arm pushes with, and what it should not touch.
+    pub fn arm_contacts(&self, out: &mut Vec<ArmContact>) {
+        out.clear();
+        let mut contacts = Vec::new();
+        self.world.kinematic_contacts(&mut contacts);
+        if contacts.is_empty() {
+            return;
+        }
+        let objects = self.world.object_poses();
+        for c in &contacts {
+            let (Some(part), Some(o)) = (self.body.ids().iter().position(|&id| id == c.body), objects.get(c.object))
+            else {
+                continue;
+            };
+            out.push(ArmContact { part, object: o.id, depth: c.depth, object_z: o.z });
+        }
     }
 
     /// Moves every object by `offset`, or as much of it as keeps them out of the walls (a

@@ -10,6 +10,10 @@
 //! scene as given: open loop executes it as planned, closed loop sees the truth after
 //! each action.
 
+mod contacts;
+
+pub use contacts::ContactEpisode;
+use contacts::ContactLog;
 use executor::{Event, Executor, ExecutorOptions, Mode, Output, ReplanReason};
 use perception_bridge::tags_of;
 use planner::baselines::Method;
@@ -44,6 +48,8 @@ pub struct Setup {
     pub around_executor: Option<fn(bool)>,
     /// Prepare motions inline (deterministic) or on the executor's worker thread.
     pub inline_worker: bool,
+    /// Log which part of the arm touched which object, when ([`Run::contacts`]).
+    pub contacts: bool,
 }
 
 impl Default for Setup {
@@ -60,6 +66,7 @@ impl Default for Setup {
             blackout: None,
             around_executor: None,
             inline_worker: true,
+            contacts: false,
         }
     }
 }
@@ -76,6 +83,8 @@ pub struct Run {
     pub seconds: f64,
     /// Why the executor failed, when it did.
     pub error: Option<String>,
+    /// With [`Setup::contacts`]: the arm's contacts with the objects, in the order they began.
+    pub contacts: Vec<ContactEpisode>,
 }
 
 /// One run's figures.
@@ -94,6 +103,9 @@ pub struct Summary {
     pub seconds: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// With `--contacts`: which part of the arm touched which object, when.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub contacts: Vec<ContactEpisode>,
 }
 
 impl Run {
@@ -128,6 +140,7 @@ impl Run {
             drift,
             seconds: self.seconds,
             error: self.error.clone(),
+            contacts: self.contacts.clone(),
         }
     }
 }
@@ -168,9 +181,10 @@ pub fn run_observed(
         }
         k += 1;
     }
-    let ClosedLoop { executor, mut run, .. } = closed;
+    let ClosedLoop { executor, mut run, contacts, .. } = closed;
     run.seconds = k as f64 / rate;
     run.error = executor.error.clone();
+    run.contacts = contacts.map(|(log, _)| log.episodes).unwrap_or_default();
     Ok(run)
 }
 
@@ -184,6 +198,10 @@ struct ClosedLoop<'a> {
     frame_every: u64,
     disturbed: bool,
     run: Run,
+    /// With `Setup::contacts`: the log and the arm's part names.
+    contacts: Option<(ContactLog, Vec<String>)>,
+    /// The plan and action under way, from the executor's last status.
+    under_way: (u64, u32),
 }
 
 impl<'a> ClosedLoop<'a> {
@@ -217,7 +235,10 @@ impl<'a> ClosedLoop<'a> {
             retrieved: false,
             seconds: 0.0,
             error: None,
+            contacts: Vec::new(),
         };
+        let names = twin.part_names();
+        let contacts = setup.contacts.then(|| (ContactLog::default(), names));
         Ok(ClosedLoop {
             setup,
             twin,
@@ -226,6 +247,8 @@ impl<'a> ClosedLoop<'a> {
             frame_every: (setup.rate as u64 / 30).max(1),
             disturbed: false,
             run,
+            contacts,
+            under_way: (0, 0),
         })
     }
 
@@ -274,6 +297,7 @@ impl<'a> ClosedLoop<'a> {
             let _ = self.twin.command_at(&c, now);
         }
         observe(Seen::Status(&out.status), now);
+        self.under_way = (out.status.plan_id, out.status.action_index);
         for &e in out.events.iter() {
             self.record(e, now);
         }
@@ -287,6 +311,12 @@ impl<'a> ClosedLoop<'a> {
         let rate = self.setup.rate;
         while self.twin.now() + 1e-9 < now + 1.0 / rate {
             self.twin.step();
+            if let Some((log, names)) = &mut self.contacts {
+                let mut scratch = log.scratch();
+                self.twin.arm_contacts(&mut scratch);
+                log.record(self.twin.now(), &scratch, names, self.under_way.0, self.under_way.1);
+                log.give_back(scratch);
+            }
         }
         self.run.outputs.push(out);
         self.run.retrieved |= self.twin.holding() && self.twin.target_lift() > 0.03;

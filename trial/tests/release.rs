@@ -5,11 +5,11 @@
 //! had it stay: a chaotic contact).
 
 use executor::Mode;
-use trial::{Seen, Setup};
+use trial::{ContactEpisode, Seen, Setup};
 
 /// The highest each object's centre rose above where it stood at the start (m), over
-/// S5's first sweep and the rise out of the shelf after it.
-fn highest_rise(release: f64) -> Vec<f64> {
+/// S5's first sweep and the rise out of the shelf after it; and the arm's contacts.
+fn highest_rise(release: f64) -> (Vec<f64>, Vec<ContactEpisode>) {
     let mut config = trial::with_arm(&world::Config::default());
     config.pusher.release = release;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S5.txt");
@@ -18,8 +18,8 @@ fn highest_rise(release: f64) -> Vec<f64> {
     let rest: Vec<f64> = scene.objects().map(|o| o.shape.height() / 2.0 + scene.shelf.table_top_z).collect();
     let mut rise = vec![0.0_f64; rest.len()];
     // The sweep ends 11.5 s in and the arm is above the cans 2 s later.
-    let setup = Setup { mode: Mode::OpenLoop, max_seconds: 16.0, ..Setup::default() };
-    trial::run_observed(&scene, &config, &setup, &mut |seen, _| {
+    let setup = Setup { mode: Mode::OpenLoop, max_seconds: 16.0, contacts: true, ..Setup::default() };
+    let run = trial::run_observed(&scene, &config, &setup, &mut |seen, _| {
         if let Seen::Objects(tags) = seen {
             for tag in &tags.tags[..tags.count as usize] {
                 if let Some(k) = ids.iter().position(|&id| id == tag.id) {
@@ -29,14 +29,29 @@ fn highest_rise(release: f64) -> Vec<f64> {
         }
     })
     .unwrap();
-    rise
+    // Every contact episode is whole: a part of the arm, an object of the scene, a time.
+    for c in &run.contacts {
+        assert!(ids.contains(&c.object) && c.from <= c.to && c.to <= 16.0 && c.depth >= 0.0, "{c:?}");
+        assert!(c.part.starts_with("right_") || c.part == "gripper" || c.part.starts_with("finger "), "{c:?}");
+    }
+    (rise, run.contacts)
+}
+
+/// Episodes of a part behind the fingers (wrist, hand, gripper body) in which the object
+/// rose more than `by`.
+fn carried(contacts: &[ContactEpisode], by: f64) -> Vec<&ContactEpisode> {
+    contacts.iter().filter(|c| !c.part.starts_with("finger") && c.rise > by).collect()
 }
 
 #[test]
 fn rising_after_letting_go_carries_no_can_up() {
-    let rise = highest_rise(0.015);
+    let (rise, contacts) = highest_rise(0.015);
     assert!(rise.iter().all(|&r| r < 0.005), "objects rose by {rise:?} m");
-    // Without letting go first, the can pressed by the wrist rides up with it.
-    let pressed = highest_rise(0.0);
+    assert!(carried(&contacts, 0.005).is_empty(), "{contacts:?}");
+    assert!(contacts.iter().any(|c| c.part.starts_with("finger") && c.action == 0), "the finger pushes: {contacts:?}");
+    // Without letting go first, the can pressed by the wrist rides up with it, and the
+    // contact log says which part carried it.
+    let (pressed, contacts) = highest_rise(0.0);
     assert!(pressed.iter().any(|&r| r > 0.02), "objects rose by {pressed:?} m");
+    assert!(!carried(&contacts, 0.02).is_empty(), "{contacts:?}");
 }

@@ -9,10 +9,12 @@
 //! same pushes, gives bit-identical poses (rapier's `enhanced-determinism` feature, and no
 //! iteration over unordered containers here). `tests/physics.rs` checks it byte for byte.
 
+mod contacts;
 mod feasibility;
 mod push;
 mod shelf_world;
 
+pub use contacts::KinematicContact;
 pub use feasibility::Infeasibility;
 pub use push::{ObjectPose, PushError, PushOutcome, WallPose};
 pub use shelf_world::{KinematicId, PartShape, ShelfWorld, Snapshot, WorldError};

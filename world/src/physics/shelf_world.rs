@@ -17,7 +17,7 @@ pub enum WorldError {
 
 /// A kinematic body added by [`ShelfWorld::add_kinematic`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct KinematicId(usize);
+pub struct KinematicId(pub(crate) usize);
 
 /// Shapes of kinematic parts.
 #[derive(Clone, Copy, Debug, PartialEq)]
