@@ -59,6 +59,9 @@ pub struct MotionOptions {
     /// before it leaves the shelf (m; `pusher.release`): the arm lets go of the cans it
     /// pressed, which it would otherwise drag up by friction as it rises.
     pub release: f64,
+    /// A push ends out of the shelf ([`Policy::retreat`] after the sweep;
+    /// `pusher.leave_after_sweep`), else at the sweep's end.
+    pub leave_after_sweep: bool,
 }
 
 impl Default for MotionOptions {
@@ -82,6 +85,7 @@ impl Default for MotionOptions {
             gripper_time: 0.4,
             retract: 0.1,
             release: 0.0,
+            leave_after_sweep: true,
         }
     }
 }
@@ -101,6 +105,7 @@ impl MotionOptions {
             transit_height: defaults.transit_height.max(tallest + 0.08),
             grasp_height: grasp_height(scene.pusher.height, scene.target.shape.height()),
             release: config.pusher.release,
+            leave_after_sweep: config.pusher.leave_after_sweep,
             ..defaults
         }
     }
@@ -410,6 +415,9 @@ impl Policy {
         points.extend(waypoints[entry..].iter().map(|w| Vector3::new(w[0], w[1], z)));
         q = self.enter_and_follow(&q, &points, yaw, self.options.push_speed, (false, true), "the sweep", &mut out)?;
         q = self.release(&q, &points, &mut out)?;
+        if self.options.leave_after_sweep {
+            q = self.retreat(&q, false, &mut out)?;
+        }
         Ok((out, q))
     }
 

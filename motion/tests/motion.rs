@@ -7,9 +7,18 @@ use robot::baxter::{self, Side};
 use robot::body::{ArmBody, Mount};
 
 fn policy() -> Policy {
+    policy_with(MotionOptions::default())
+}
+
+fn policy_with(options: MotionOptions) -> Policy {
     let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
     let limits: [[f64; 3]; 7] = std::array::from_fn(|k| [chain.joints[k].velocity, 2.0, 10.0]);
-    Policy::new(chain, MotionOptions::default(), limits)
+    Policy::new(chain, options, limits)
+}
+
+/// Pushes that end where their sweep ends (the arm leaves at the next action's start).
+fn staying() -> MotionOptions {
+    MotionOptions { leave_after_sweep: false, ..MotionOptions::default() }
 }
 
 /// Distance from p to the polyline through `points` (2-D).
@@ -30,10 +39,8 @@ fn off_polyline(p: [f64; 2], points: &[[f64; 2]]) -> f64 {
 /// the sweep's last line by that much, at push height, after the sweep itself.
 #[test]
 fn a_release_backs_the_tool_off_along_the_sweeps_last_line() {
-    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
-    let limits: [[f64; 3]; 7] = std::array::from_fn(|k| [chain.joints[k].velocity, 2.0, 10.0]);
     let release = 0.015;
-    let policy = Policy::new(chain, MotionOptions { release, ..MotionOptions::default() }, limits);
+    let policy = policy_with(MotionOptions { release, ..staying() });
     let start = policy.ready(-0.3).unwrap();
     // The last line runs toward +y (up) and then toward +x (in).
     for (waypoints, end) in [
@@ -53,7 +60,7 @@ fn a_release_backs_the_tool_off_along_the_sweeps_last_line() {
 
 #[test]
 fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
-    let policy = policy();
+    let policy = policy_with(staying());
     let start = policy.ready(-0.3).unwrap();
     // An S2-like sweep: in beside the cluster, forward, across.
     let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
@@ -127,7 +134,7 @@ fn a_sweep_runs_continuously_at_push_speed_within_the_joint_limits() {
 
 #[test]
 fn the_way_out_rises_before_it_leaves_the_shelf() {
-    let policy = policy();
+    let policy = policy_with(staying());
     let start = policy.ready(-0.3).unwrap();
     let (segments, end) = policy.push(&start, &[[0.65, -0.3], [1.0, -0.3]], 0.0).unwrap();
     let mut out = Vec::new();
@@ -145,6 +152,27 @@ fn the_way_out_rises_before_it_leaves_the_shelf() {
     let mut none = Vec::new();
     policy.retreat(&outside, false, &mut none).unwrap();
     assert!(none.is_empty());
+}
+
+/// By default a push ends out of the shelf: the sweep, then the way out, in one action,
+/// to where the way out from the sweep's end would have taken the arm.
+#[test]
+fn a_push_leaves_the_shelf_after_its_sweep() {
+    let (leaving, staying) = (policy(), policy_with(staying()));
+    let start = leaving.ready(-0.3).unwrap();
+    let waypoints = [[0.65, -0.30], [0.65, -0.40], [0.95, -0.40], [0.95, -0.15]];
+    let (segments, end) = leaving.push(&start, &waypoints, 0.0).unwrap();
+    let (swept, at_sweep_end) = staying.push(&start, &waypoints, 0.0).unwrap();
+    let mut out = Vec::new();
+    let outside = staying.retreat(&at_sweep_end, false, &mut out).unwrap();
+    assert_eq!(end, outside, "the same way out");
+    assert_eq!(segments.len(), swept.len() + out.len(), "the sweep's segments, then the way out's");
+    assert_eq!(segments[..swept.len()], swept[..]);
+    let p = leaving.tool_pose(&end).translation.vector;
+    assert!(p.x <= leaving.options.front_x + 0.08 + 1e-6 && p.z >= leaving.options.transit_height - 1e-4, "{p:?}");
+    // The next push starts from there without another way out.
+    let (next, _) = leaving.push(&end, &waypoints, 0.0).unwrap();
+    assert!(matches!(next[0], Segment::Joints { .. }), "{:?}", next[0]);
 }
 
 #[test]
@@ -230,7 +258,10 @@ fn a_phase_samples_the_same_motion_a_fraction_of_a_step_later() {
 /// another of the arm's redundant ones, still within the limits.
 #[test]
 fn the_left_arm_moves_the_tool_as_the_right_arms_mirror_image() {
-    let config = world::Config::default();
+    // The sweeps, without the way out after them: backing out high near the shoulder each
+    // arm goes as far as its IK follows, which for the mirrored arms ends 5 cm apart.
+    let mut config = world::Config::default();
+    config.pusher.leave_after_sweep = false;
     let scene = world::Scene::with_cylinders(&config, "one can", [1.15, -0.30], &[[0.90, -0.30]]);
     let right = Policy::baxter(Side::Right, &scene, &config).unwrap();
     let left = Policy::baxter(Side::Left, &scene, &config).unwrap();

@@ -12,6 +12,9 @@ use trial::{ContactEpisode, Seen, Setup};
 fn highest_rise(release: f64) -> (Vec<f64>, Vec<ContactEpisode>) {
     let mut config = trial::with_arm(&world::Config::default());
     config.pusher.release = release;
+    // Measured with the arm leaving at the next action's start: the release, then the
+    // objects settle, then the rise.
+    config.pusher.leave_after_sweep = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S5.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     let ids: Vec<u32> = scene.objects().map(|o| o.id).collect();

@@ -79,6 +79,14 @@ pub struct PusherConfig {
     /// the finger holds against a wall follows it back (docs/BENCHMARKS.md, "Letting go
     /// before rising").
     pub release: f64,
+    /// The arm: each push action ends with the arm out of the shelf (risen above the
+    /// objects and backed out), not at the end of its sweep, so that what leaving does to
+    /// the cans is the push's own outcome: the planner's particles see it (a rise that
+    /// may carry a pressed can up makes its sweep fragile, not the next one), the executor
+    /// measures drift with the arm out of the shelf (and out of a camera's view). On by
+    /// default; off, the arm leaves at the start of the next action (docs/BENCHMARKS.md,
+    /// "Leaving the shelf as part of the push").
+    pub leave_after_sweep: bool,
 }
 
 impl Default for PusherConfig {
@@ -99,6 +107,7 @@ impl Default for PusherConfig {
             speed: PhysicsConfig::DEFAULT_PUSH_SPEED,
             zoned_speed: true,
             release: 0.0,
+            leave_after_sweep: true,
         }
     }
 }
