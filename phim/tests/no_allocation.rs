@@ -82,10 +82,11 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
         rate: 500.0,
         max_seconds: 240.0,
         blackout: Some((5.0, 6.0)),
-        // Every object moved 4 cm mid-sweep: a replan, whose motions replace the first's.
+        // Every object moved 4 cm while the arm comes down outside the shelf to the second
+        // push (the twin loop's disturbance): a replan, whose motions replace the first's.
         // On any object's drift: the shift stops where it would press a can into the arm,
         // and what it leaves beyond 2 cm need not be what the rest of the plan depends on.
-        disturb: Some((17.5, [0.0, 0.04])),
+        disturb: Some((16.0, [0.0, 0.04])),
         drift_anywhere: true,
         around_executor: Some(counting),
         inline_worker: false,
