@@ -42,6 +42,8 @@ pub struct View {
     pub radii: Vec<f64>,
     /// The pusher's home tip in Π's local frame.
     pub tip_local: Vec2,
+    /// The target's centre (base frame) and the radius of its outline.
+    pub target: crate::sweep::Target,
 }
 
 /// One push action: a radius, a direction, the cluster's rectangle and the sweep.
@@ -84,7 +86,8 @@ pub fn view_with(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Confi
     let radii_nu = persistent_radii(&persistence.deaths(), config.planner.persistence_nu);
     let radii = gripper_radii(&radii_nu, config.planner.gripper_width_h, config.planner.path_width);
     let tip_local = region.to_local(tip);
-    View { region, in_region, points, persistence, radii_nu, radii, tip_local }
+    let target = (poses[0].0, scene.target.shape.reach());
+    View { region, in_region, points, persistence, radii_nu, radii, tip_local, target }
 }
 
 impl View {
@@ -141,7 +144,9 @@ impl View {
         let rect = cluster::rectangle(&clusters[k], &self.points);
         let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
         for direction in Direction::BOTH {
-            let Some(swept) = sweep(&self.region, rect, direction, tip, &scene.shelf, config) else { continue };
+            let Some(swept) = sweep(&self.region, rect, direction, tip, self.target, &scene.shelf, config) else {
+                continue;
+            };
             if actions.iter().any(|a| a.waypoints[..] == swept.waypoints[..]) {
                 continue;
             }

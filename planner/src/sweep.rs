@@ -9,7 +9,7 @@
 //!    the cluster's cans on the way in;
 //! 2. forward alongside R to its far edge: one obstacle radius past R's last centre, or
 //!    `sweep_reach` past R's near edge for a long cluster, never beyond Π's end before
-//!    the target;
+//!    the target, nor (`keep_off_target`) to within `wall_clearance` of its outline;
 //! 3. across Π to its far edge (and `planner.sweep_overshoot` beyond), pushing the
 //!    cluster out.
 //!
@@ -90,6 +90,10 @@ const ARM_TRAIL_FRONT: f64 = 0.06;
 /// The headings tried for an arm sweep, as fractions of Π's turn: Π's own first.
 const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
 
+/// The target's centre (base frame) and the radius of its outline: what a sweep keeps
+/// off (`planner.keep_off_target`).
+pub type Target = (Vec2, f64);
+
 /// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
 /// frame), or None when the cluster is not ahead of the tip or the walls leave no room.
 ///
@@ -106,10 +110,11 @@ pub fn sweep(
     rect: Rect,
     direction: Direction,
     tip: Vec2,
+    target: Target,
     shelf: &Shelf,
     config: &Config,
 ) -> Option<Sweep> {
-    let unclamped = unclamped(region, rect, direction, tip, shelf, config)?;
+    let unclamped = unclamped(region, rect, direction, tip, target, shelf, config)?;
     let arm = config.pusher.model == world::config::PusherModel::Arm;
     if !arm || region.angle == 0.0 {
         let waypoints = within_walls(region, unclamped, direction, region.angle, shelf, config)?;
@@ -131,6 +136,7 @@ fn unclamped(
     rect: Rect,
     direction: Direction,
     tip: Vec2,
+    target: Target,
     shelf: &Shelf,
     config: &Config,
 ) -> Option<Waypoints> {
@@ -140,14 +146,19 @@ fn unclamped(
     let start = region.to_local(tip);
     let reach = if rect.max[0] - rect.min[0] < p.sweep_reach { rect.max[0] + r } else { rect.min[0] + p.sweep_reach };
     let reach = reach.min(region.x[1]);
-    if reach - start[0] < 1e-3 {
-        return None;
-    }
     let (side, end) = match direction {
         Direction::Up => (rect.min[1].max(region.y[0]) - half, region.y[1] + p.sweep_overshoot),
         Direction::Down => (rect.max[1].min(region.y[1]) + half, region.y[0] - p.sweep_overshoot),
         Direction::Line => return None,
     };
+    let reach = if p.keep_off_target {
+        off_target(reach, [side, end], region.to_local(target.0), target.1, config)
+    } else {
+        reach
+    };
+    if reach - start[0] < 1e-3 {
+        return None;
+    }
     // The sideways move at the tip's depth, or just outside the shelf's front.
     let depth = if p.sideways_outside {
         let outside = region.to_local([shelf.interior_x[0] - p.wall_clearance, tip[1]])[0];
@@ -161,6 +172,22 @@ fn unclamped(
     }
     local.extend([[depth, side], [reach, side], [reach, end]]);
     Some(local.iter().map(|&q| region.to_world(q)).collect())
+}
+
+/// The sweep's depth `reach` held off the target (centre `t` in Π's frame, outline
+/// radius `radius`): where the finger's way in beside the cluster or across Π (local y
+/// from `span[0]` to `span[1]`) passes within the finger's half width of the target's
+/// outline, its front stops `wall_clearance` short of that outline. A sweep that runs
+/// beside the target, clear of its line, keeps its depth.
+fn off_target(reach: f64, span: [f64; 2], t: Vec2, radius: f64, config: &Config) -> f64 {
+    let clearance = config.planner.wall_clearance;
+    let lateral = radius + config.pusher.finger_width / 2.0 + clearance;
+    let (low, high) = (span[0].min(span[1]), span[0].max(span[1]));
+    if high < t[1] - lateral || low > t[1] + lateral {
+        reach
+    } else {
+        reach.min(t[0] - radius - clearance)
+    }
 }
 
 /// The pusher's widest part inside the shelf, when its deepest point is at `deepest`

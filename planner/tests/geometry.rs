@@ -124,7 +124,7 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
         assert!(d < 1e-3, "waypoint {k}: {ours:?} vs {theirs:?} ({:.2} mm)", d * 1e3);
     }
     // And the sweep alone, from a rectangle and region, reproduces the same numbers.
-    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, &s.shelf, &c).unwrap().waypoints;
+    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, v.target, &s.shelf, &c).unwrap().waypoints;
     assert_eq!(again, up.waypoints);
 }
 
@@ -154,9 +154,9 @@ fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer
     let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
     let rect = v.actions(&s, tip, &c)[0].rectangle;
     for direction in Direction::BOTH {
-        let plain = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap().waypoints;
+        let plain = sweep(&v.region, rect, direction, tip, v.target, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.02;
-        let long = sweep(&v.region, rect, direction, tip, &s.shelf, &c).unwrap().waypoints;
+        let long = sweep(&v.region, rect, direction, tip, v.target, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.0;
         let (n, m) = (plain.len() - 1, long.len() - 1);
         // Only the last segment's end moves, across Π, by the overshoot or up to the
@@ -174,4 +174,47 @@ fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer
             long[m]
         );
     }
+}
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if l2 > 0.0 { (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (p[0] - a[0] - ab[0] * t).hypot(p[1] - a[1] - ab[1] * t)
+}
+
+/// Π's end, widened toward the target by the robust margin, lies inside the target. With
+/// `keep_off_target` no sweep's tip comes nearer the target's outline than the
+/// clearance, on generated scenes (targets by a wall among them); without (the default,
+/// the original's sweeps) some do run into it.
+#[test]
+fn sweeps_keep_their_tip_off_the_target() {
+    let check = |config: &Config| -> (usize, usize) {
+        let (mut sweeps, mut into) = (0, 0);
+        for seed in 0..12u64 {
+            let options =
+                scene::GeneratorOptions { seed, obstacles: 7, near_wall: seed % 3 == 0, ..Default::default() };
+            let s = scene::generate(&options, config).unwrap();
+            let tip = s.pusher.tip;
+            let v = actions::view(&s, &actions::scene_poses(&s), tip, config);
+            let (target, radius) = v.target;
+            for a in v.actions(&s, tip, config) {
+                sweeps += 1;
+                let nearest =
+                    a.waypoints.windows(2).map(|w| to_segment(target, w[0], w[1])).fold(f64::INFINITY, f64::min);
+                if nearest < radius + config.planner.wall_clearance - 1e-9 {
+                    into += 1;
+                }
+            }
+        }
+        (sweeps, into)
+    };
+    let mut keeping = Config::default();
+    keeping.planner.keep_off_target = true;
+    let (sweeps, into) = check(&keeping);
+    assert!(sweeps >= 24, "{sweeps} sweeps");
+    assert_eq!(into, 0, "{into} of {sweeps} sweeps come within the clearance of the target");
+    let (sweeps, into) = check(&Config::default());
+    assert!(into > 0, "without keep_off_target none of {sweeps} sweeps comes near the target");
 }

@@ -30,7 +30,9 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
         let mut done = false;
         for direction in order {
-            let Some(swept) = sweep(&r.view.region, rect, direction, r.tip, &scene.shelf, config) else { continue };
+            let Some(swept) = sweep(&r.view.region, rect, direction, r.tip, r.view.target, &scene.shelf, config) else {
+                continue;
+            };
             let action = Action {
                 radius: 0.0,
                 direction,

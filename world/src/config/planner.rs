@@ -33,6 +33,14 @@ pub struct PlannerConfig {
     pub path_membership: PathMembership,
     /// The path region ends this many obstacle radii before the target's centre (1.1).
     pub target_clearance_radii: f64,
+    /// A sweep that crosses the target's line stops short of the target: its tip keeps
+    /// `wall_clearance` from the target's outline. Π's end, 1.1 radii before the target's
+    /// centre and widened toward it by `robust_margin`, lies inside the target (2.8 cm
+    /// before the centre of a 3.9 cm can), so a sweep as deep as Π pokes the target. On,
+    /// the paper scenes execute 15/15 in both modes with no replan; but generated scenes
+    /// lose plans (seed 211: 50 → 42 planned, seed 91: 49 → 43), so it is off by default
+    /// (docs/BENCHMARKS.md, "Sweeps that keep off the target").
+    pub keep_off_target: bool,
     /// A sweep drives at most this far past the near edge of the cluster's rectangle (m):
     /// the original's arm length of 0.2 m.
     pub sweep_reach: f64,
@@ -157,6 +165,7 @@ impl Default for PlannerConfig {
             path_width: 0.16,
             path_membership: PathMembership::Footprint,
             target_clearance_radii: 1.1,
+            keep_off_target: false,
             sweep_reach: 0.2,
             sweep_overshoot: 0.0,
             wall_clearance: 0.005,
