@@ -427,11 +427,11 @@ impl Policy {
     /// where backing off is out of it, and stays there).
     fn release(&self, q: &Joints, points: &[Vector3<f64>], out: &mut Vec<Segment>) -> Result<Joints, MotionError> {
         let release = self.options.release;
-        let end = self.position(q);
-        let Some(before) = points.iter().rev().find(|p| (*p - end).norm() > 1e-6) else { return Ok(*q) };
         if release <= 0.0 {
             return Ok(*q);
         }
+        let end = self.position(q);
+        let Some(before) = points.iter().rev().find(|p| (*p - end).norm() > 1e-6) else { return Ok(*q) };
         let back = end + (before - end).normalize() * release.min((before - end).norm());
         let speed = self.options.push_speed;
         let what = "letting go of the cans";

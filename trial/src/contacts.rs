@@ -34,7 +34,6 @@ pub struct ContactLog {
     pub episodes: Vec<ContactEpisode>,
     /// Per open episode: (part, object, index in `episodes`, the object's z when it began).
     open: Vec<(usize, u32, usize, f64)>,
-    scratch: Vec<ArmContact>,
 }
 
 impl ContactLog {
@@ -67,15 +66,6 @@ impl ContactLog {
                 }
             }
         }
-    }
-
-    /// A buffer for [`sim::Twin::arm_contacts`], lent for one step.
-    pub fn scratch(&mut self) -> Vec<ArmContact> {
-        std::mem::take(&mut self.scratch)
-    }
-
-    pub fn give_back(&mut self, scratch: Vec<ArmContact>) {
-        self.scratch = scratch;
     }
 }
 

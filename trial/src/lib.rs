@@ -184,7 +184,7 @@ pub fn run_observed(
     let ClosedLoop { executor, mut run, contacts, .. } = closed;
     run.seconds = k as f64 / rate;
     run.error = executor.error.clone();
-    run.contacts = contacts.map(|(log, _)| log.episodes).unwrap_or_default();
+    run.contacts = contacts.map(|(log, ..)| log.episodes).unwrap_or_default();
     Ok(run)
 }
 
@@ -198,8 +198,9 @@ struct ClosedLoop<'a> {
     frame_every: u64,
     disturbed: bool,
     run: Run,
-    /// With `Setup::contacts`: the log and the arm's part names.
-    contacts: Option<(ContactLog, Vec<String>)>,
+    /// With `Setup::contacts`: the log, the arm's part names, and a buffer for a step's
+    /// contacts.
+    contacts: Option<(ContactLog, Vec<String>, Vec<sim::ArmContact>)>,
     /// The plan and action under way, from the executor's last status.
     under_way: (u64, u32),
 }
@@ -238,7 +239,7 @@ impl<'a> ClosedLoop<'a> {
             contacts: Vec::new(),
         };
         let names = twin.part_names();
-        let contacts = setup.contacts.then(|| (ContactLog::default(), names));
+        let contacts = setup.contacts.then(|| (ContactLog::default(), names, Vec::new()));
         Ok(ClosedLoop {
             setup,
             twin,
@@ -311,11 +312,9 @@ impl<'a> ClosedLoop<'a> {
         let rate = self.setup.rate;
         while self.twin.now() + 1e-9 < now + 1.0 / rate {
             self.twin.step();
-            if let Some((log, names)) = &mut self.contacts {
-                let mut scratch = log.scratch();
-                self.twin.arm_contacts(&mut scratch);
-                log.record(self.twin.now(), &scratch, names, self.under_way.0, self.under_way.1);
-                log.give_back(scratch);
+            if let Some((log, names, step)) = &mut self.contacts {
+                self.twin.arm_contacts(step);
+                log.record(self.twin.now(), step, names, self.under_way.0, self.under_way.1);
             }
         }
         self.run.outputs.push(out);
