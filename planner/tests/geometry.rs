@@ -53,8 +53,16 @@ fn a_target_3_cm_from_either_side_wall_turns_the_region_through_the_front() {
         [("right", right + 0.03 + rt, [front, left]), ("left", left - 0.03 - rt, [front, right])]
     {
         let target = [1.12, ty];
-        let r = PathRegion::new(target, [0.72, -0.30], &shelf, &c);
+        let mut steepest = c.clone();
+        steepest.planner.wall_turn = 1.0;
+        let r = PathRegion::new(target, [0.72, -0.30], &shelf, &steepest);
         assert!(r.rotated, "{side}");
+        // The default turns half as far, about the same target.
+        let half = PathRegion::new(target, [0.72, -0.30], &shelf, &c);
+        assert!(half.rotated && (half.angle - r.angle / 2.0).abs() < 1e-12, "{side}: {} vs {}", half.angle, r.angle);
+        assert!(half.to_local(target)[1].abs() < 1e-12, "{side}: the target is on the centre line");
+        let entry = half.to_world([half.x[0], 0.0]);
+        assert!(entry[1] > right && entry[1] < left, "{side}: entry {entry:?}");
         // φ turns the approach toward the near wall: negative for the right wall.
         assert_eq!(r.angle < 0.0, side == "right", "{side}: φ = {}", r.angle);
         assert!(r.angle.abs() > 0.1 && r.angle.abs() < 1.2, "{side}: φ = {}", r.angle);

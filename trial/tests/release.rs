@@ -15,6 +15,9 @@ fn highest_rise(release: f64) -> (Vec<f64>, Vec<ContactEpisode>) {
     // Measured with the arm leaving at the next action's start: the release, then the
     // objects settle, then the rise.
     config.pusher.leave_after_sweep = false;
+    // And with Π turned as steeply as the original turned it by S5's right wall: at the
+    // default half turn S5's plan begins otherwise.
+    config.planner.wall_turn = 1.0;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S5.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     let ids: Vec<u32> = scene.objects().map(|o| o.id).collect();

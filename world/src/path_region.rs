@@ -23,6 +23,14 @@
 //! φ = asin(w / 2R) − β
 //! ```
 //!
+//! That φ is the steepest turn; Π turns `planner.wall_turn` of it (half by default).
+//! Turned all the way, the band runs diagonally across the shelf from the far front
+//! corner, and the search died on a third of generated near-wall scenes (92 of 140
+//! planned): its sweeps pressed cans into a wall or off the table, were blocked by
+//! others, or took the tool out of reach by the deep corner. At half the turn all 140
+//! are planned, with fewer pushes (docs/BENCHMARKS.md, "Targets by a wall: half the
+//! turn"). The band then overlaps the near wall by the target, where nothing stands.
+//!
 //! Near the left wall the picture is mirrored and φ > 0. In the local frame the origin is
 //! the target, x runs along u (the target at x = 0, the entry point at negative x) and y
 //! across it; the region spans x from the entry, where the centre line crosses the
@@ -76,7 +84,8 @@ impl PathRegion {
         let dy = if near_right { left - target[1] } else { target[1] - right };
         let r = (dx * dx + dy * dy).sqrt();
         let beta = libm::atan2(dy, dx);
-        let magnitude = beta - libm::asin((half / r).min(1.0));
+        let steepest = beta - libm::asin((half / r).min(1.0));
+        let magnitude = steepest * p.wall_turn;
         let angle = if near_right { -magnitude } else { magnitude };
         // The entry: where the centre line crosses the pusher's starting depth.
         let entry = (tip[0] - target[0]) / libm::cos(angle);

@@ -55,6 +55,7 @@ impl Config {
         c.planner.single_obstacle_fallback = false;
         c.planner.sweep_overshoot = 0.0;
         c.planner.iterations = 256;
+        c.planner.wall_turn = 1.0;
         c
     }
 

@@ -33,6 +33,14 @@ pub struct PlannerConfig {
     pub path_membership: PathMembership,
     /// The path region ends this many obstacle radii before the target's centre (1.1).
     pub target_clearance_radii: f64,
+    /// How far Π turns for a target by a side wall, as a fraction of the original's turn
+    /// (`world::path_region`): 1 is the original's, the steepest band that still enters
+    /// through the shelf's open front; 0 would run straight in along the wall. Half
+    /// (the default) plans every generated near-wall scene measured (140 of 140, against
+    /// 92 at the original's turn) with fewer pushes, and more of those plans survive the
+    /// paper's 3 cm noise (docs/BENCHMARKS.md, "Targets by a wall: half the turn").
+    /// `Config::paper()` and configs/stick.toml keep 1.
+    pub wall_turn: f64,
     /// A sweep that crosses the target's line stops short of the target: its tip keeps
     /// `wall_clearance` from the target's outline. Π's end, 1.1 radii before the target's
     /// centre and widened toward it by `robust_margin`, lies inside the target (2.8 cm
@@ -165,6 +173,7 @@ impl Default for PlannerConfig {
             path_width: 0.16,
             path_membership: PathMembership::Footprint,
             target_clearance_radii: 1.1,
+            wall_turn: 0.5,
             keep_off_target: false,
             sweep_reach: 0.2,
             sweep_overshoot: 0.0,
@@ -199,6 +208,8 @@ impl PlannerConfig {
         non_negative("planner.gripper_width_h", self.gripper_width_h)?;
         positive("planner.path_width", self.path_width)?;
         non_negative("planner.target_clearance_radii", self.target_clearance_radii)?;
+        non_negative("planner.wall_turn", self.wall_turn)?;
+        at_most("planner.wall_turn", self.wall_turn, 1.0)?;
         positive("planner.sweep_reach", self.sweep_reach)?;
         non_negative("planner.wall_clearance", self.wall_clearance)?;
         non_negative("planner.sweep_overshoot", self.sweep_overshoot)?;
