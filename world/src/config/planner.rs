@@ -36,9 +36,9 @@ pub struct PlannerConfig {
     /// How far Π turns for a target by a side wall, as a fraction of the original's turn
     /// (`world::path_region`): 1 is the original's, the steepest band that still enters
     /// through the shelf's open front; 0 would run straight in along the wall. Half
-    /// (the default) plans every generated near-wall scene measured (140 of 140, against
-    /// 92 at the original's turn) with fewer pushes, and more of those plans survive the
-    /// paper's 3 cm noise (docs/BENCHMARKS.md, "Targets by a wall: half the turn").
+    /// (the default) plans 139 of 140 generated near-wall scenes (92 at the original's
+    /// turn), with fewer pushes, and 50 % of them survive the paper's 3 cm noise open
+    /// loop against 14 % (docs/BENCHMARKS.md, "Targets by a wall: half the turn").
     /// `Config::paper()` and configs/stick.toml keep 1.
     pub wall_turn: f64,
     /// A sweep that crosses the target's line stops short of the target: its tip keeps
