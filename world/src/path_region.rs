@@ -28,8 +28,9 @@
 //! corner, and the search died on a third of generated near-wall scenes (92 of 140
 //! planned): its sweeps pressed cans into a wall or off the table, were blocked by
 //! others, or took the tool out of reach by the deep corner. At half the turn 139 of
-//! the 140 are planned, with fewer pushes (docs/BENCHMARKS.md, "Targets by a wall: half the
-//! turn"). The band then overlaps the near wall by the target, where nothing stands.
+//! the 140 are planned, with fewer pushes (docs/BENCHMARKS.md, "Targets by a wall:
+//! half the turn"). The band then overlaps the near wall by the target, where nothing
+//! stands.
 //!
 //! Near the left wall the picture is mirrored and φ > 0. In the local frame the origin is
 //! the target, x runs along u (the target at x = 0, the entry point at negative x) and y

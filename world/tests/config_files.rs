@@ -17,3 +17,13 @@ fn a_particle_count_out_of_range_is_named() {
     let e = Config::from_toml("[planner]\nparticle_noise = -0.001\n", "p.toml").unwrap_err();
     assert!(e.to_string().contains("planner.particle_noise"), "{e}");
 }
+
+#[test]
+fn a_wall_turn_beyond_the_originals_is_named() {
+    for value in ["1.5", "-0.1"] {
+        let e = Config::from_toml(&format!("[planner]\nwall_turn = {value}\n"), "w.toml").unwrap_err();
+        assert!(e.to_string().contains("planner.wall_turn"), "{value}: {e}");
+    }
+    let c = Config::from_toml("[planner]\nwall_turn = 0.25\n", "w.toml").unwrap();
+    assert_eq!(c.planner.wall_turn, 0.25);
+}
