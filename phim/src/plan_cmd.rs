@@ -109,6 +109,16 @@ fn explain(scene: &world::Scene, config: &Config, plan: &planner::plan::Plan) ->
         Stop::Exhausted => println!("why: every branch ended in infeasible pushes or the depth limit"),
         _ => {}
     }
+    if let Some(n) = plan.nearest.filter(|n| n.pushes > 0) {
+        println!(
+            "  the nearest it came: {} obstacle(s) left in the path region after {} push(es)",
+            n.in_region, n.pushes
+        );
+    }
+    if !plan.infeasible.is_empty() {
+        let kinds: Vec<String> = plan.infeasible.iter().map(|(kind, n)| format!("{n} {kind}")).collect();
+        println!("  the infeasible pushes it simulated: {}", kinds.join(", "));
+    }
     let pushes = planner::explain::first_pushes(scene, config)?;
     if pushes.is_empty() {
         println!("  no sweep of the closest cluster fits between the walls from the start");

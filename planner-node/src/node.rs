@@ -260,6 +260,8 @@ impl PlannerNode {
             nodes: 0,
             stop: planner::plan::Stop::Exhausted,
             expected_success: None,
+            infeasible: Default::default(),
+            nearest: None,
             planning_time_s: 0.0,
         }
     }

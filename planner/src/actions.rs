@@ -4,7 +4,7 @@
 use crate::cluster::{self, Rect};
 use crate::path_region::PathRegion;
 use crate::persistence::{gripper_radii, persistent_radii, Persistence};
-use crate::sweep::{sweep, Direction};
+use crate::sweep::{slanted_sweep, Direction};
 use serde::Serialize;
 use world::config::Config;
 use world::footprint::{Footprint, Vec2};
@@ -44,6 +44,9 @@ pub struct View {
     pub tip_local: Vec2,
     /// The target's centre (base frame) and the radius of its outline.
     pub target: crate::sweep::Target,
+    /// How much the sweeps' pushes across slant deeper: `planner.sweep_slant` in a full
+    /// shelf (`planner.slant_coverage`), else 0.
+    pub slant: f64,
 }
 
 /// One push action: a radius, a direction, the cluster's rectangle and the sweep.
@@ -87,7 +90,9 @@ pub fn view_with(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, config: &Confi
     let radii = gripper_radii(&radii_nu, config.planner.gripper_width_h, config.planner.path_width);
     let tip_local = region.to_local(tip);
     let target = (poses[0].0, scene.target.shape.reach());
-    View { region, in_region, points, persistence, radii_nu, radii, tip_local, target }
+    let p = &config.planner;
+    let slant = if scene.coverage() >= p.slant_coverage { p.sweep_slant } else { 0.0 };
+    View { region, in_region, points, persistence, radii_nu, radii, tip_local, target, slant }
 }
 
 impl View {
@@ -144,7 +149,9 @@ impl View {
         let rect = cluster::rectangle(&clusters[k], &self.points);
         let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
         for direction in Direction::BOTH {
-            let Some(swept) = sweep(&self.region, rect, direction, tip, self.target, &scene.shelf, config) else {
+            let shelf = &scene.shelf;
+            let Some(swept) = slanted_sweep(&self.region, rect, direction, tip, self.target, shelf, config, self.slant)
+            else {
                 continue;
             };
             if actions.iter().any(|a| a.waypoints[..] == swept.waypoints[..]) {

@@ -43,7 +43,7 @@
 
 use crate::actions::{self, Action, Poses, View};
 use crate::particles::{self, Particle};
-use crate::plan::{Plan, PlannedAction, Stop};
+use crate::plan::{Nearest, Plan, PlannedAction, Stop};
 use crate::pusher::{planning_scene, SimSnapshot, SimWorld};
 use std::time::Instant;
 use world::config::Config;
@@ -419,6 +419,16 @@ impl<'a> Search<'a> {
     }
 
     fn finish(self, stop: Stop) -> Plan {
+        let mut infeasible = std::collections::BTreeMap::new();
+        for why in self.nodes.iter().filter_map(|n| n.failed.as_ref()) {
+            *infeasible.entry(why.kind()).or_insert(0) += 1;
+        }
+        let nearest = self
+            .nodes
+            .iter()
+            .filter(|n| n.failed.is_none())
+            .map(|n| Nearest { in_region: n.in_region, pushes: n.depth })
+            .min_by_key(|n| (n.in_region, n.pushes));
         // The estimate under perception's error where there are belief particles, else
         // under the millimetre's.
         let share = |node: &Node| match node.kinds() {
@@ -441,6 +451,8 @@ impl<'a> Search<'a> {
             nodes: self.nodes.len(),
             stop,
             expected_success: Some(expected_success),
+            infeasible,
+            nearest,
             planning_time_s: self.started.elapsed().as_secs_f64(),
         }
     }

@@ -4,6 +4,7 @@
 use crate::actions::Action;
 use crate::path_region::PathRegion;
 use serde::Serialize;
+use std::collections::BTreeMap;
 use world::physics::ObjectPose;
 
 /// One action of a plan, with the state the simulation expects after it.
@@ -57,6 +58,13 @@ pub enum Stop {
     NoSurePlan,
 }
 
+/// The search's nearest state to a clear Π.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Nearest {
+    pub in_region: usize,
+    pub pushes: usize,
+}
+
 /// The result of a search.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Plan {
@@ -75,6 +83,15 @@ pub struct Plan {
     /// The fraction of the search's particles (the scene and its perturbed copies) in
     /// which the plan clears Π; None for a method that does not estimate it.
     pub expected_success: Option<f64>,
+    /// The pushes the search found infeasible, by reason (`object_fell`, `wall_moved`, …,
+    /// as [`world::physics::Infeasibility::kind`] names them): where a search that found
+    /// nothing died. Empty for the methods that do not count them.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub infeasible: BTreeMap<&'static str, usize>,
+    /// The nearest the search came: the fewest obstacles left in Π in a state it reached
+    /// with a feasible push, and after how many pushes; None where not counted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nearest: Option<Nearest>,
     /// Wall time of the search (s). The only field that differs between two runs.
     pub planning_time_s: f64,
 }

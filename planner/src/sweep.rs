@@ -11,7 +11,9 @@
 //!    `sweep_reach` past R's near edge for a long cluster, never beyond Π's end before
 //!    the target, nor (`keep_off_target`) to within `wall_clearance` of its outline;
 //! 3. across Π to its far edge (and `planner.sweep_overshoot` beyond), pushing the
-//!    cluster out.
+//!    cluster out; in a full shelf (`planner.slant_coverage`) slanted deeper by
+//!    `planner.sweep_slant` per metre across, never past Π's end, so that the rows of
+//!    cans it drives give way into the shelf, not over its open front.
 //!
 //! "Up" sweeps toward +y, "down" toward −y. The waypoints are then held inside the shelf:
 //! the stick keeps `wall_clearance` from the side walls with its widest part that reaches
@@ -114,7 +116,23 @@ pub fn sweep(
     shelf: &Shelf,
     config: &Config,
 ) -> Option<Sweep> {
-    let unclamped = unclamped(region, rect, direction, tip, target, shelf, config)?;
+    slanted_sweep(region, rect, direction, tip, target, shelf, config, 0.0)
+}
+
+/// [`sweep`] with its push across slanted deeper by `slant` per metre across Π, never
+/// past Π's end (`planner.sweep_slant`, in a full shelf).
+#[allow(clippy::too_many_arguments)]
+pub fn slanted_sweep(
+    region: &PathRegion,
+    rect: Rect,
+    direction: Direction,
+    tip: Vec2,
+    target: Target,
+    shelf: &Shelf,
+    config: &Config,
+    slant: f64,
+) -> Option<Sweep> {
+    let unclamped = unclamped(region, rect, direction, tip, target, shelf, config, slant)?;
     let arm = config.pusher.model == world::config::PusherModel::Arm;
     if !arm || region.angle == 0.0 {
         let waypoints = within_walls(region, unclamped, direction, region.angle, shelf, config)?;
@@ -130,7 +148,9 @@ pub fn sweep(
     None
 }
 
-/// The three segments in the base frame, before the walls are heeded.
+/// The three segments in the base frame, before the walls are heeded, the push across
+/// slanted by `slant`.
+#[allow(clippy::too_many_arguments)]
 fn unclamped(
     region: &PathRegion,
     rect: Rect,
@@ -139,6 +159,7 @@ fn unclamped(
     target: Target,
     shelf: &Shelf,
     config: &Config,
+    slant: f64,
 ) -> Option<Waypoints> {
     let p = &config.planner;
     let r = config.objects.radius;
@@ -170,7 +191,10 @@ fn unclamped(
     if depth < start[0] {
         local.push([depth, start[1]]);
     }
-    local.extend([[depth, side], [reach, side], [reach, end]]);
+    // Slanted, the push across ends deeper (never past Π's end): the rows of cans it
+    // drives into the next give way into the shelf, not over its open front.
+    let deeper = (reach + slant * (end - side).abs()).min(region.x[1].max(reach));
+    local.extend([[depth, side], [reach, side], [deeper, end]]);
     Some(local.iter().map(|&q| region.to_world(q)).collect())
 }
 

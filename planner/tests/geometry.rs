@@ -2,7 +2,7 @@
 
 use planner::actions;
 use planner::path_region::PathRegion;
-use planner::sweep::{sweep, Direction};
+use planner::sweep::{slanted_sweep, sweep, Direction};
 use std::path::PathBuf;
 use world::config::{Config, PathMembership};
 use world::footprint::Footprint;
@@ -182,6 +182,51 @@ fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer
             long[m]
         );
     }
+}
+
+/// A slanted sweep's push across ends deeper by the slant times its width across Π, never
+/// past Π's end; the way in is the straight sweep's. Only a full shelf slants: the
+/// generated 7-can scenes push straight across.
+#[test]
+fn a_slanted_sweep_ends_deeper_by_its_slant_but_never_past_the_regions_end() {
+    let c = Config::default();
+    let mut checked = 0;
+    for seed in 0..8u64 {
+        let options = scene::GeneratorOptions { seed, obstacles: 7, ..Default::default() };
+        let s = scene::generate(&options, &c).unwrap();
+        let tip = s.pusher.tip;
+        let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
+        assert_eq!(v.slant, 0.0, "seed {seed}: 7 cans cover {:.3} of the floor", s.coverage());
+        for a in v.actions(&s, tip, &c) {
+            let straight = a.waypoints.clone();
+            assert_eq!(
+                sweep(&v.region, a.rectangle, a.direction, tip, v.target, &s.shelf, &c).unwrap().waypoints,
+                straight
+            );
+            let slanted = slanted_sweep(&v.region, a.rectangle, a.direction, tip, v.target, &s.shelf, &c, 0.5);
+            let slanted = slanted.expect("the straight sweep exists, so does the slanted one").waypoints;
+            let n = straight.len() - 1;
+            assert_eq!(straight[..n], slanted[..n], "seed {seed}: only the last end moves");
+            let (from, to, plain) =
+                (v.region.to_local(slanted[n - 1]), v.region.to_local(slanted[n]), v.region.to_local(straight[n]));
+            assert!((to[1] - plain[1]).abs() < 1e-9, "seed {seed}: as far across");
+            // The slant is taken on the width across before the walls cut it: from beside
+            // the cluster, half Π's width off it, to Π's far edge.
+            let half = c.planner.path_width / 2.0;
+            let (r, y) = (a.rectangle, v.region.y);
+            let width = match a.direction {
+                Direction::Up => y[1] - (r.min[1].max(y[0]) - half),
+                _ => r.max[1].min(y[1]) + half - y[0],
+            };
+            let wanted = from[0] + 0.5 * width;
+            let deepest = v.region.x[1].max(from[0]);
+            // The walls and the arm's reach may hold the end shallower still.
+            assert!(to[0] <= wanted.min(deepest) + 1e-9, "seed {seed}: {to:?} deeper than {wanted} / {deepest}");
+            assert!(to[0] >= from[0] - 1e-9, "seed {seed}: a slant never ends shallower");
+            checked += (to[0] > from[0] + 0.01) as usize;
+        }
+    }
+    assert!(checked >= 4, "only {checked} sweeps slanted by more than 1 cm");
 }
 
 /// The distance from `p` to the segment from `a` to `b`.

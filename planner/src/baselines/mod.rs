@@ -181,6 +181,8 @@ impl<'a> Rollout<'a> {
             nodes: self.iterations + 1,
             stop,
             expected_success: None,
+            infeasible: Default::default(),
+            nearest: None,
             planning_time_s: self.started.elapsed().as_secs_f64(),
         }
     }

@@ -82,6 +82,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         success: found.is_some(),
         actions: planned,
         expected_success: None,
+        infeasible: Default::default(),
+        nearest: None,
         initial_in_region,
         iterations,
         nodes: nodes.len(),

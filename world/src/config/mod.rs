@@ -54,6 +54,7 @@ impl Config {
         c.planner.particles = 0;
         c.planner.single_obstacle_fallback = false;
         c.planner.sweep_overshoot = 0.0;
+        c.planner.sweep_slant = 0.0;
         c.planner.iterations = 256;
         c.planner.wall_turn = 1.0;
         c

@@ -60,6 +60,17 @@ pub struct PlannerConfig {
     /// S2 plan changes and its open-loop grasp no longer lifts the target, and the
     /// scenario tests built on today's plans would have to be found again.
     pub sweep_overshoot: f64,
+    /// In a full shelf, a sweep's push across runs this much deeper per metre across
+    /// (the tangent of its slant; 0 pushes straight across Π, the original's). A push
+    /// across drives a row of cans into the next, and a full shelf's rows give way toward
+    /// its only open side, the front, where the front row drops off the table; slanted,
+    /// they give way into the shelf (docs/BENCHMARKS.md, "Dense clutter: slanted sweeps").
+    pub sweep_slant: f64,
+    /// A shelf is full when its objects cover at least this share of its floor (between
+    /// the walls): sweeps slant there only. Where a can pushed has room, the straight push
+    /// is as good or steadier: the generated 7-can scenes cover 12 %, 16 cans 26 % (39 of
+    /// 40 planned straight, 38 slanted), 32 cans 35 % (13 of 30 straight, 20 slanted).
+    pub slant_coverage: f64,
     /// Gap kept between the pusher's finger and the shelf's walls (m).
     pub wall_clearance: f64,
     /// The arm's reach: (y, largest tip x) samples, in increasing y, linearly interpolated
@@ -177,6 +188,8 @@ impl Default for PlannerConfig {
             keep_off_target: false,
             sweep_reach: 0.2,
             sweep_overshoot: 0.0,
+            sweep_slant: 0.5,
+            slant_coverage: 0.3,
             wall_clearance: 0.005,
             reach_x: Vec::new(),
             robust_margin: 0.015,
@@ -214,6 +227,10 @@ impl PlannerConfig {
         non_negative("planner.wall_clearance", self.wall_clearance)?;
         non_negative("planner.sweep_overshoot", self.sweep_overshoot)?;
         at_most("planner.sweep_overshoot", self.sweep_overshoot, 0.2)?;
+        non_negative("planner.sweep_slant", self.sweep_slant)?;
+        at_most("planner.sweep_slant", self.sweep_slant, 2.0)?;
+        non_negative("planner.slant_coverage", self.slant_coverage)?;
+        at_most("planner.slant_coverage", self.slant_coverage, 1.0)?;
         let reach = &self.reach_x;
         if let Some((index, r)) = reach.iter().enumerate().find(|(_, r)| !(r[0].is_finite() && r[1].is_finite())) {
             return Err(InvalidValue::Entry { key: "planner.reach_x", index, value: format!("{r:?}"), rule: "finite" });

@@ -121,6 +121,14 @@ impl Shape {
         }
     }
 
+    /// The area of the footprint (m²).
+    pub fn floor_area(&self) -> f64 {
+        match *self {
+            Shape::Cylinder { radius, .. } => std::f64::consts::PI * radius * radius,
+            Shape::Box { size } => size[0] * size[1],
+        }
+    }
+
     /// The radius of the smallest circle around the centre that holds the footprint.
     pub fn reach(&self) -> f64 {
         match *self {
@@ -189,6 +197,14 @@ impl Scene {
     /// Every object, the target first.
     pub fn objects(&self) -> impl Iterator<Item = &Object> {
         std::iter::once(&self.target).chain(self.obstacles.iter())
+    }
+
+    /// The share of the shelf's floor (between its walls) that the objects' footprints
+    /// cover: how full the shelf is.
+    pub fn coverage(&self) -> f64 {
+        let [x, y] = [self.shelf.interior_x, self.shelf.interior_y];
+        let floor = (x[1] - x[0]) * (y[1] - y[0]);
+        self.objects().map(|o| o.shape.floor_area()).sum::<f64>() / floor
     }
 
     /// A scene on the default shelf with default cylinders at the given positions.

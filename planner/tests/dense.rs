@@ -1,0 +1,94 @@
+//! A full shelf: 32 cans, a dozen of them in Π. A push across drives a row of cans into
+//! the next, and the row gives way toward the only open side, the shelf's front, where
+//! the front row drops off the table; slanted deeper (`planner.sweep_slant`) it gives way
+//! into the shelf.
+
+use planner::actions::{self, Action};
+use planner::pusher::{planning_scene, SimWorld};
+use planner::sweep::slanted_sweep;
+use std::path::PathBuf;
+use world::config::Config;
+use world::physics::Infeasibility;
+use world::scene::{self, LoadOptions, Scene};
+
+fn dense_scene(config: &Config) -> Scene {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/dense32.toml");
+    let scene = scene::load(&file, config, LoadOptions::default()).unwrap().scene;
+    planning_scene(&scene, config).into_owned()
+}
+
+/// The shelf is full, so its sweeps slant; the paper's scenes are not, and push straight.
+#[test]
+fn only_a_full_shelf_slants_its_sweeps() {
+    let config = Config::default();
+    let scene = dense_scene(&config);
+    assert!(scene.coverage() >= config.planner.slant_coverage, "coverage {:.3}", scene.coverage());
+    let view = actions::view(&scene, &actions::scene_poses(&scene), scene.pusher.tip, &config);
+    assert_eq!(view.slant, config.planner.sweep_slant);
+    assert!(view.slant > 0.0);
+    let ycb = LoadOptions { original_shapes: scene::OriginalShapes::Ycb };
+    for (name, options) in [("S1", LoadOptions::default()), ("S5", LoadOptions::default()), ("M4", ycb), ("M10", ycb)] {
+        let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../scenes/paper/{name}.txt"));
+        let paper = scene::load(&file, &config, options).unwrap().scene;
+        let view = actions::view(&paper, &actions::scene_poses(&paper), paper.pusher.tip, &config);
+        eprintln!("{name}: covers {:.3} of the floor", paper.coverage());
+        assert_eq!(view.slant, 0.0, "{name} covers {:.3} of the floor", paper.coverage());
+    }
+}
+
+/// Of the sweeps offered at the start, the straight ones drop front-row cans off the
+/// table; slanted, fewer do, and some that dropped one keep every can on the table.
+#[test]
+fn slanted_sweeps_keep_the_front_row_on_the_table_where_straight_ones_drop_cans() {
+    let config = Config::default();
+    let scene = dense_scene(&config);
+    let mut world = SimWorld::new(&scene, &config).unwrap();
+    let start = world.snapshot();
+    let tip = scene.pusher.tip;
+    let view = actions::view(&scene, &actions::scene_poses(&scene), tip, &config);
+    assert!(view.in_region.len() >= 10, "a full Π: {} obstacles", view.in_region.len());
+    let mut offered = view.actions(&scene, tip, &config);
+    offered.extend(view.single_obstacle_actions(&offered, &scene, tip, &config));
+    let fell = |o: &world::PushOutcome| matches!(o.infeasibility, Some(Infeasibility::ObjectFell { .. }));
+    let (mut dropped, mut dropped_slanted, mut rescued) = (0, 0, 0);
+    for slanted in &offered {
+        let (rect, direction) = (slanted.rectangle, slanted.direction);
+        let straight = slanted_sweep(&view.region, rect, direction, tip, view.target, &scene.shelf, &config, 0.0)
+            .expect("a slanted sweep's straight one exists");
+        let straight = Action { waypoints: straight.waypoints, yaw: straight.yaw, ..slanted.clone() };
+        let deeper = |a: &Action| view.region.to_local(*a.waypoints.last().unwrap())[0];
+        assert!(deeper(slanted) >= deeper(&straight), "{:?}: a slant never ends shallower", slanted.cluster);
+        let (before, _) = world.try_action(&start, &straight, config.pusher.speed).unwrap();
+        let (after, _) = world.try_action(&start, slanted, config.pusher.speed).unwrap();
+        dropped += fell(&before) as usize;
+        dropped_slanted += fell(&after) as usize;
+        rescued += (fell(&before) && after.feasible) as usize;
+    }
+    eprintln!(
+        "{} sweeps: straight dropped a can {dropped} times, slanted {dropped_slanted}; {rescued} kept them all",
+        offered.len()
+    );
+    assert!(dropped >= 2, "the straight sweeps dropped {dropped} can(s) over the front");
+    assert!(dropped_slanted < dropped, "slanted {dropped_slanted} dropped, straight {dropped}");
+    assert!(rescued >= 1, "no slanted sweep kept the cans on the table where the straight one dropped one");
+}
+
+/// Searched to the end, the full shelf has a plan with slanted sweeps and none without:
+/// straight, most of the pushes the search tries drop a can over the front, and it says
+/// so.
+#[test]
+fn a_full_shelf_is_planned_with_slanted_sweeps_and_not_without() {
+    let config = Config::default();
+    let scene = dense_scene(&config);
+    let slanted = planner::mcts::plan(&scene, &config, 0).unwrap();
+    assert!(slanted.success, "slanted: {:?} after {} pushes", slanted.stop, slanted.iterations);
+    let mut straight = config.clone();
+    straight.planner.sweep_slant = 0.0;
+    let plan = planner::mcts::plan(&scene, &straight, 0).unwrap();
+    assert!(!plan.success, "straight: planned in {} actions", plan.actions.len());
+    let fell = plan.infeasible.get("object_fell").copied().unwrap_or(0);
+    let all: usize = plan.infeasible.values().sum();
+    assert!(2 * fell > all, "straight: {fell} of {all} infeasible pushes dropped a can: {:?}", plan.infeasible);
+    let nearest = plan.nearest.expect("PHIM reports the nearest it came");
+    assert!(nearest.in_region > 0 && nearest.pushes > 0, "{nearest:?}");
+}
