@@ -61,7 +61,9 @@ pub enum Stop {
 /// The search's nearest state to a clear Π.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct Nearest {
+    /// Obstacles left in Π there.
     pub in_region: usize,
+    /// Pushes from the start to there.
     pub pushes: usize,
 }
 
