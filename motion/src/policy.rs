@@ -244,6 +244,25 @@ impl Policy {
         what: &str,
         out: &mut Vec<Segment>,
     ) -> Result<Joints, MotionError> {
+        self.enter_then(q, points, yaw, flags.0, what, out, |entry, segments| {
+            self.tool_path(entry, points, speed, flags, what, segments)
+        })
+    }
+
+    /// From the joints `q`, a joint move to an entry posture at `points[0]` (level, at
+    /// heading `yaw`), then `follow` from it; each entry seed in turn until `follow`
+    /// succeeds (the first error otherwise). Appended to `out`; returns `follow`'s result.
+    #[allow(clippy::too_many_arguments)]
+    fn enter_then<T>(
+        &self,
+        q: &Joints,
+        points: &[Vector3<f64>],
+        yaw: f64,
+        open: bool,
+        what: &str,
+        out: &mut Vec<Segment>,
+        follow: impl Fn(&Joints, &mut Vec<Segment>) -> Result<T, MotionError>,
+    ) -> Result<T, MotionError> {
         let start = [points[0].x, points[0].y];
         let mut first_error = None;
         let mut tried: Vec<Joints> = Vec::new();
@@ -260,8 +279,8 @@ impl Policy {
                 continue;
             }
             tried.push(entry);
-            let mut segments = vec![Segment::Joints { from: *q, to: entry, open: flags.0 }];
-            match self.tool_path(&entry, points, speed, flags, what, &mut segments) {
+            let mut segments = vec![Segment::Joints { from: *q, to: entry, open }];
+            match follow(&entry, &mut segments) {
                 Ok(end) => {
                     out.extend(segments);
                     return Ok(end);
@@ -449,7 +468,7 @@ impl Policy {
     ) -> Result<Vec<Segment>, MotionError> {
         let o = &self.options;
         let mut out = Vec::new();
-        let mut q = self.retreat(from, false, &mut out)?;
+        let q = self.retreat(from, false, &mut out)?;
         let (dx, dy) = (target[0] - home[0], target[1] - home[1]);
         let distance = dx.hypot(dy).max(1e-9);
         let (ux, uy) = (dx / distance, dy / distance);
@@ -458,26 +477,40 @@ impl Policy {
         let at = |d: f64| Vector3::new(target[0] + ux * d, target[1] + uy * d, z);
         let start = Vector3::new(home[0], home[1], z);
         let before = at(-(radius + o.grasp_standoff));
-        q = self.enter_and_follow(
-            &q,
-            &[start, before],
-            yaw,
-            o.transit_speed,
-            (false, false),
-            "to the target",
-            &mut out,
-        )?;
-        out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: true });
-        // The fingers around the target: `grasp_depth` past its centre, or, at the edge of
-        // the arm's reach, as far past it as the arm goes (5 mm at least).
+        // To the target, open in front of it, the fingers around it, closed and lifted. Around
+        // it: `grasp_depth` past its centre, or, at the edge of the arm's reach, as far past
+        // it as the arm goes (5 mm at least). Near that edge the wrist turns fast and each
+        // entry posture reaches a little differently: the first from which the arm gets
+        // around the target and lifts it.
         let min = radius + o.grasp_standoff + 0.005;
-        let what = "around the target";
-        let (q2, around) =
-            self.line_as_far_as(&q, before, at(o.grasp_depth), min, o.push_speed, (true, false), what, &mut out)?;
-        q = q2;
-        out.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: false });
-        let lifted = around + Vector3::new(0.0, 0.0, o.lift);
-        q = self.tool_path(&q, &[around, lifted], o.push_speed, (false, false), "lifting the target", &mut out)?;
+        let (q, lifted) =
+            self.enter_then(&q, &[start, before], yaw, false, "to the target", &mut out, |entry, segments| {
+                let q = self.tool_path(
+                    entry,
+                    &[start, before],
+                    o.transit_speed,
+                    (false, false),
+                    "to the target",
+                    segments,
+                )?;
+                segments.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: true });
+                let what = "around the target";
+                let (q, around) = self.line_as_far_as(
+                    &q,
+                    before,
+                    at(o.grasp_depth),
+                    min,
+                    o.push_speed,
+                    (true, false),
+                    what,
+                    segments,
+                )?;
+                segments.push(Segment::Dwell { at: q, seconds: o.gripper_time, open: false });
+                let lifted = around + Vector3::new(0.0, 0.0, o.lift);
+                let what = "lifting the target";
+                let q = self.tool_path(&q, &[around, lifted], o.push_speed, (false, false), what, segments)?;
+                Ok((q, lifted))
+            })?;
         // Carried out the way it came, as far as the arm follows a level gripper there.
         let back = Vector3::new(home[0], home[1], z + o.lift);
         self.line_as_far_as(&q, lifted, back, 0.0, o.transit_speed, (false, false), "carrying it out", &mut out)?;

@@ -290,3 +290,30 @@ fn the_left_arm_moves_the_tool_as_the_right_arms_mirror_image() {
         );
     }
 }
+
+/// At the edge of the arm's reach, whether the fingers get around a target depends on how
+/// deep it stands, not on millimetres to the side: along each line across the shelf's
+/// depth, the targets grasped are the shallower ones, up to one depth, and none beyond.
+/// (A path IK that gave up on a slowly converging knot, with the arm stretched, grasped at
+/// 1.165 m and not at 1.164 m; an approach from the first entry posture alone, whose wrist
+/// turns fast near 1.18 m, grasped at 1.178 m and not at 1.175 m.)
+#[test]
+fn at_the_edge_of_reach_the_grasped_targets_are_the_shallower_ones() {
+    let policy = policy();
+    let start = policy.ready(-0.3).unwrap();
+    let home = policy.home(-0.3);
+    let radius = 0.038;
+    let mut edges = Vec::new();
+    for y in [-0.191, -0.189, -0.187] {
+        let reached: Vec<bool> =
+            (0..=25).map(|i| policy.grasp(&start, home, [1.160 + 0.002 * i as f64, y], radius).is_ok()).collect();
+        let depth = reached.iter().take_while(|&&r| r).count();
+        assert!(depth > 0, "no grasp at y = {y}: the scan starts beyond reach");
+        assert!(
+            reached[depth..].iter().all(|&r| !r),
+            "at y = {y} a deeper target is grasped after a shallower one is not: {reached:?}"
+        );
+        edges.push(depth);
+    }
+    assert!(edges.iter().any(|&d| d < 26), "the scan never reaches the edge of reach: {edges:?}");
+}

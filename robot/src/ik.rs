@@ -19,7 +19,8 @@ use nalgebra::{Isometry3, Matrix6, SVector, Vector6};
 use std::time::{Duration, Instant};
 
 /// A descent whose squared error has not fallen below `STALL_RATIO` of what it was
-/// `STALL_WINDOW` iterations ago, while still above `STALL_COST`, is abandoned.
+/// `STALL_WINDOW` iterations ago, while still above `STALL_COST`, is abandoned for a
+/// restart. The last attempt has no restart to give way to: it goes on while it improves.
 const STALL_WINDOW: usize = 3;
 const STALL_RATIO: f64 = 0.5;
 const STALL_COST: f64 = 1e-8;
@@ -144,7 +145,8 @@ impl<const N: usize> Chain<N> {
                 }
                 start = SVector::from_fn(|i, _| lo[i] + (hi[i] - lo[i]) * rng.unit());
             }
-            let (q, e, its) = self.descend(target, start, options, &clamp);
+            let last = attempt == options.max_attempts.max(1);
+            let (q, e, its) = self.descend(target, start, options, !last, &clamp);
             iterations += its;
             let (ep, er) = norms(&e);
             if ep <= options.position_tolerance && er <= options.rotation_tolerance {
@@ -170,13 +172,14 @@ impl<const N: usize> Chain<N> {
         })
     }
 
-    /// One Levenberg–Marquardt descent from `q`; returns the last joints, their error and
-    /// the iterations used.
+    /// One Levenberg–Marquardt descent from `q`, abandoned where it stalls if `may_stall`;
+    /// returns the last joints, their error and the iterations used.
     fn descend(
         &self,
         target: &Isometry3<f64>,
         mut q: SVector<f64, N>,
         options: &IkOptions,
+        may_stall: bool,
         clamp: &impl Fn(SVector<f64, N>) -> SVector<f64, N>,
     ) -> (SVector<f64, N>, Vector6<f64>, usize) {
         let (lower, upper) = self.limits();
@@ -191,9 +194,11 @@ impl<const N: usize> Chain<N> {
                 return (q, e, it - 1);
             }
             // A descent that has stopped improving is stuck in a local minimum (often
-            // against the limits): give way to a restart rather than spend the budget.
+            // against the limits): give way to a restart rather than spend the budget. Near
+            // a singularity (the arm stretched at the edge of its reach) a descent that
+            // converges slowly looks the same, so one without a restart goes on.
             let before = last_costs[it % STALL_WINDOW];
-            if cost > STALL_COST && cost > before * STALL_RATIO {
+            if may_stall && cost > STALL_COST && cost > before * STALL_RATIO {
                 return (q, e, it - 1);
             }
             last_costs[it % STALL_WINDOW] = cost;
