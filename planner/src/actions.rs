@@ -4,7 +4,7 @@
 use crate::cluster::{self, Rect};
 use crate::path_region::PathRegion;
 use crate::persistence::{gripper_radii, persistent_radii, Persistence};
-use crate::sweep::{slanted_sweep, Direction};
+use crate::sweep::{sweep, Direction, SweepOf};
 use serde::Serialize;
 use world::config::Config;
 use world::footprint::{Footprint, Vec2};
@@ -149,11 +149,8 @@ impl View {
         let rect = cluster::rectangle(&clusters[k], &self.points);
         let ids: Vec<u32> = clusters[k].iter().map(|&j| scene.obstacles[self.in_region[j]].id).collect();
         for direction in Direction::BOTH {
-            let shelf = &scene.shelf;
-            let Some(swept) = slanted_sweep(&self.region, rect, direction, tip, self.target, shelf, config, self.slant)
-            else {
-                continue;
-            };
+            let of = SweepOf { region: &self.region, rect, direction, tip, target: self.target, slant: self.slant };
+            let Some(swept) = sweep(&of, &scene.shelf, config) else { continue };
             if actions.iter().any(|a| a.waypoints[..] == swept.waypoints[..]) {
                 continue;
             }

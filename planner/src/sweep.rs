@@ -96,8 +96,22 @@ const YAW_FRACTIONS: [f64; 5] = [1.0, 0.75, 0.5, 0.25, 0.0];
 /// off (`planner.keep_off_target`).
 pub type Target = (Vec2, f64);
 
-/// The sweep of cluster rectangle `rect` in `direction`, from the tip at `tip` (base
-/// frame), or None when the cluster is not ahead of the tip or the walls leave no room.
+/// What a sweep is asked for: the cluster rectangle `rect` of Π `region` pushed out in
+/// `direction`, from the tip at `tip` (base frame), keeping off `target`; the push across
+/// slanted deeper by `slant` per metre across Π (`planner.sweep_slant`, in a full shelf;
+/// 0 is the original's straight push).
+#[derive(Clone, Copy, Debug)]
+pub struct SweepOf<'a> {
+    pub region: &'a PathRegion,
+    pub rect: Rect,
+    pub direction: Direction,
+    pub tip: Vec2,
+    pub target: Target,
+    pub slant: f64,
+}
+
+/// The sweep `of` asks for, or None when the cluster is not ahead of the tip or the walls
+/// leave no room.
 ///
 /// The heading is Π's direction for the stick (the paper's). A turned Π (a target by a
 /// side wall) turns the arm's wrist and forearm too, and they trail behind the tool
@@ -107,32 +121,9 @@ pub type Target = (Vec2, f64);
 /// from the tool at every waypoint stays clear of the side walls to just in front of the
 /// shelf. Toward the wall it heads to, its wider parts trail away from that wall, so the
 /// tip may come as close to it as the fingers allow: between a can and that wall.
-pub fn sweep(
-    region: &PathRegion,
-    rect: Rect,
-    direction: Direction,
-    tip: Vec2,
-    target: Target,
-    shelf: &Shelf,
-    config: &Config,
-) -> Option<Sweep> {
-    slanted_sweep(region, rect, direction, tip, target, shelf, config, 0.0)
-}
-
-/// [`sweep`] with its push across slanted deeper by `slant` per metre across Π, never
-/// past Π's end (`planner.sweep_slant`, in a full shelf).
-#[allow(clippy::too_many_arguments)]
-pub fn slanted_sweep(
-    region: &PathRegion,
-    rect: Rect,
-    direction: Direction,
-    tip: Vec2,
-    target: Target,
-    shelf: &Shelf,
-    config: &Config,
-    slant: f64,
-) -> Option<Sweep> {
-    let unclamped = unclamped(region, rect, direction, tip, target, shelf, config, slant)?;
+pub fn sweep(of: &SweepOf, shelf: &Shelf, config: &Config) -> Option<Sweep> {
+    let unclamped = unclamped(of, shelf, config)?;
+    let (region, direction) = (of.region, of.direction);
     let arm = config.pusher.model == world::config::PusherModel::Arm;
     if !arm || region.angle == 0.0 {
         let waypoints = within_walls(region, unclamped, direction, region.angle, shelf, config)?;
@@ -149,18 +140,9 @@ pub fn slanted_sweep(
 }
 
 /// The three segments in the base frame, before the walls are heeded, the push across
-/// slanted by `slant`.
-#[allow(clippy::too_many_arguments)]
-fn unclamped(
-    region: &PathRegion,
-    rect: Rect,
-    direction: Direction,
-    tip: Vec2,
-    target: Target,
-    shelf: &Shelf,
-    config: &Config,
-    slant: f64,
-) -> Option<Waypoints> {
+/// slanted by `of.slant`.
+fn unclamped(of: &SweepOf, shelf: &Shelf, config: &Config) -> Option<Waypoints> {
+    let &SweepOf { region, rect, direction, tip, target, slant } = of;
     let p = &config.planner;
     let r = config.objects.radius;
     let half = p.path_width / 2.0;

@@ -5,7 +5,7 @@
 
 use planner::actions::{self, Action};
 use planner::pusher::{planning_scene, SimWorld};
-use planner::sweep::slanted_sweep;
+use planner::sweep::{sweep, SweepOf};
 use std::path::PathBuf;
 use world::config::Config;
 use world::physics::Infeasibility;
@@ -53,8 +53,8 @@ fn slanted_sweeps_keep_the_front_row_on_the_table_where_straight_ones_drop_cans(
     let (mut dropped, mut dropped_slanted, mut rescued) = (0, 0, 0);
     for slanted in &offered {
         let (rect, direction) = (slanted.rectangle, slanted.direction);
-        let straight = slanted_sweep(&view.region, rect, direction, tip, view.target, &scene.shelf, &config, 0.0)
-            .expect("a slanted sweep's straight one exists");
+        let of = SweepOf { region: &view.region, rect, direction, tip, target: view.target, slant: 0.0 };
+        let straight = sweep(&of, &scene.shelf, &config).expect("a slanted sweep's straight one exists");
         let straight = Action { waypoints: straight.waypoints, yaw: straight.yaw, ..slanted.clone() };
         let deeper = |a: &Action| view.region.to_local(*a.waypoints.last().unwrap())[0];
         assert!(deeper(slanted) >= deeper(&straight), "{:?}: a slant never ends shallower", slanted.cluster);

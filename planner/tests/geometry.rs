@@ -2,7 +2,7 @@
 
 use planner::actions;
 use planner::path_region::PathRegion;
-use planner::sweep::{slanted_sweep, sweep, Direction};
+use planner::sweep::{sweep, Direction, SweepOf};
 use std::path::PathBuf;
 use world::config::{Config, PathMembership};
 use world::footprint::Footprint;
@@ -132,7 +132,9 @@ fn with_the_originals_settings_s2s_first_sweep_is_the_originals_to_1_mm() {
         assert!(d < 1e-3, "waypoint {k}: {ours:?} vs {theirs:?} ({:.2} mm)", d * 1e3);
     }
     // And the sweep alone, from a rectangle and region, reproduces the same numbers.
-    let again = sweep(&v.region, up.rectangle, Direction::Up, tip, v.target, &s.shelf, &c).unwrap().waypoints;
+    let of =
+        SweepOf { region: &v.region, rect: up.rectangle, direction: Direction::Up, tip, target: v.target, slant: 0.0 };
+    let again = sweep(&of, &s.shelf, &c).unwrap().waypoints;
     assert_eq!(again, up.waypoints);
 }
 
@@ -162,9 +164,10 @@ fn an_overshooting_sweep_ends_that_far_beyond_the_region_unless_a_wall_is_nearer
     let v = actions::view(&s, &actions::scene_poses(&s), tip, &c);
     let rect = v.actions(&s, tip, &c)[0].rectangle;
     for direction in Direction::BOTH {
-        let plain = sweep(&v.region, rect, direction, tip, v.target, &s.shelf, &c).unwrap().waypoints;
+        let of = SweepOf { region: &v.region, rect, direction, tip, target: v.target, slant: 0.0 };
+        let plain = sweep(&of, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.02;
-        let long = sweep(&v.region, rect, direction, tip, v.target, &s.shelf, &c).unwrap().waypoints;
+        let long = sweep(&of, &s.shelf, &c).unwrap().waypoints;
         c.planner.sweep_overshoot = 0.0;
         let (n, m) = (plain.len() - 1, long.len() - 1);
         // Only the last segment's end moves, across Π, by the overshoot or up to the
@@ -199,11 +202,16 @@ fn a_slanted_sweep_ends_deeper_by_its_slant_but_never_past_the_regions_end() {
         assert_eq!(v.slant, 0.0, "seed {seed}: 7 cans cover {:.3} of the floor", s.coverage());
         for a in v.actions(&s, tip, &c) {
             let straight = a.waypoints.clone();
-            assert_eq!(
-                sweep(&v.region, a.rectangle, a.direction, tip, v.target, &s.shelf, &c).unwrap().waypoints,
-                straight
-            );
-            let slanted = slanted_sweep(&v.region, a.rectangle, a.direction, tip, v.target, &s.shelf, &c, 0.5);
+            let of = SweepOf {
+                region: &v.region,
+                rect: a.rectangle,
+                direction: a.direction,
+                tip,
+                target: v.target,
+                slant: 0.0,
+            };
+            assert_eq!(sweep(&of, &s.shelf, &c).unwrap().waypoints, straight);
+            let slanted = sweep(&SweepOf { slant: 0.5, ..of }, &s.shelf, &c);
             let slanted = slanted.expect("the straight sweep exists, so does the slanted one").waypoints;
             let n = straight.len() - 1;
             assert_eq!(straight[..n], slanted[..n], "seed {seed}: only the last end moves");

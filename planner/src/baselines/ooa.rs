@@ -7,7 +7,7 @@ use crate::actions::Action;
 use crate::cluster::Rect;
 use crate::mcts::PlanError;
 use crate::plan::{Plan, Stop};
-use crate::sweep::{sweep, Direction};
+use crate::sweep::{sweep, Direction, SweepOf};
 use world::config::Config;
 use world::Scene;
 
@@ -30,9 +30,8 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
             if point[1] >= middle { [Direction::Up, Direction::Down] } else { [Direction::Down, Direction::Up] };
         let mut done = false;
         for direction in order {
-            let Some(swept) = sweep(&r.view.region, rect, direction, r.tip, r.view.target, &scene.shelf, config) else {
-                continue;
-            };
+            let of = SweepOf { region: &r.view.region, rect, direction, tip: r.tip, target: r.view.target, slant: 0.0 };
+            let Some(swept) = sweep(&of, &scene.shelf, config) else { continue };
             let action = Action {
                 radius: 0.0,
                 direction,
