@@ -4,8 +4,8 @@
 //! the remaining pushes come near) farther than the drift threshold from where the plan
 //! expected it, or Π (as the planner sees it, with its robust margin) still blocked once
 //! the plan is done, makes the method plan again from what it sees, up to a number of
-//! replans. Success is judged
-//! on the world as it really is, in the true Π.
+//! replans. A replan that finds nothing keeps the plan in hand, as the executor does.
+//! Success is judged on the world as it really is, in the true Π.
 //!
 //! What perception gets wrong after the first plan is the [`Observation`]: each object
 //! off by the offset the trial drew for it (a tag stuck off the object's centre, turning
@@ -201,11 +201,15 @@ pub fn closed_loop(
     let (mut perception, rules) = (l.perception.clone(), &l.rules);
     let mut run = Executing::new(&draw.actual, config, &l.noise, seed)?;
     let mut plan = first.to_vec();
+    // The plan's first action still to run, and whether the plan in hand was kept when a
+    // replan found nothing (its drift is known then, and no longer replanned on).
+    let (mut start, mut kept) = (0, false);
     let mut replans = 0;
     loop {
-        let mut drifted = false;
+        // Where the plan in hand goes on when a replan after a drift finds nothing.
+        let mut resume = None;
         let mut observed = perception.observe(&run.poses);
-        for (k, action) in plan.iter().enumerate() {
+        for (k, action) in plan.iter().enumerate().skip(start) {
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }
@@ -215,15 +219,15 @@ pub fn closed_loop(
             } else {
                 drift_ahead(&observed, &plan, k, &run.actual, config)
             };
-            if acted_on > rules.drift_threshold {
-                drifted = true;
+            if acted_on > rules.drift_threshold && !kept {
+                resume = Some(k + 1);
                 break;
             }
         }
         // The plan is done (an empty one too): done for good where perception sees Π
         // clear as the planner sees it, widened by its margin against perception's error.
         let clear = || actions::view(&run.actual, &observed, run.actual.pusher.tip, config).in_region.is_empty();
-        if !drifted && clear() {
+        if resume.is_none() && clear() {
             return Ok(run.end(config, replans, None));
         }
         if replans == rules.max_replans {
@@ -237,8 +241,20 @@ pub fn closed_loop(
         let seed = crate::experiment::mix(&[seed, 0x7265_706c, replans as u64]);
         let next = baselines::plan(l.method, &scene, config, seed)?;
         if !next.success {
-            return Ok(run.end(config, replans, Some(GaveUp::NoPlan(replans))));
+            // As the executor does (`Event::PlanKept`): the plan in hand goes on after the
+            // push that drifted, as open loop would (it may still clear the path from
+            // there; giving up never does); with none of it left, the grasp is tried where
+            // things stand, and succeeds where the true Π is clear.
+            match resume {
+                Some(k) if k < plan.len() => (start, kept) = (k, true),
+                _ => {
+                    let end = run.end(config, replans, None);
+                    let gave_up = (!end.success).then_some(GaveUp::NoPlan(replans));
+                    return Ok(Execution { gave_up, ..end });
+                }
+            }
+            continue;
         }
-        plan = next.actions;
+        (plan, start, kept) = (next.actions, 0, false);
     }
 }

@@ -52,6 +52,36 @@ fn a_disturbed_target_makes_closed_loop_replan_and_succeed_where_open_loop_fails
     assert!(!gave_up.success && gave_up.gave_up.is_some(), "{gave_up:?}");
 }
 
+/// A replan that finds nothing keeps the plan in hand, as the executor does: the pushes
+/// after the one that drifted run as planned, and the trial ends as open loop's would
+/// (it used to give up there).
+#[test]
+fn a_replan_that_finds_nothing_keeps_the_plan_in_hand() {
+    let c = Config::default();
+    let s = paper("S2", &c);
+    let plan = baselines::plan(Method::Phia, &s, &c, 0).unwrap();
+    assert!(plan.success && plan.actions.len() >= 2, "{} actions", plan.actions.len());
+    // The target really stands 3 mm further left: every push drifts beyond a threshold of
+    // a micrometre. A search given a picosecond ends before its first expansion, with no
+    // plan, from wherever the first push leaves the objects.
+    let mut actual = s.clone();
+    actual.target.position[1] += 0.003;
+    let open = open_loop(&actual, &c, &plan.actions, &none(), 1).unwrap();
+    assert!(open.success, "{open:?}");
+    let draw = Draw { perceived: s.clone(), actual };
+    let mut hopeless = c.clone();
+    hopeless.planner.time_limit = 1e-12;
+    let rules = Replanning { drift_threshold: 1e-6, ..Replanning::default() };
+    let perception = Perception::exact(&s);
+    let l = Loop { method: Method::Phim, rules, perception, noise: none() };
+    let e = closed_loop(&draw, &hopeless, &plan.actions, &l, 1).unwrap();
+    assert_eq!(e.pushes, plan.actions.len(), "every push of the plan in hand ran: {e:?}");
+    // One replan after the first push's drift; the kept plan's drift is known and not
+    // replanned on, but a Π still blocked as perception sees it at the end asks again.
+    assert!((1..=2).contains(&e.replans), "{e:?}");
+    assert!(e.success && e.gave_up.is_none(), "{e:?}");
+}
+
 #[test]
 fn the_noise_model_says_which_scene_is_moved() {
     let c = Config::default();
