@@ -32,6 +32,11 @@ pub struct PushArgs {
 }
 
 pub fn run(args: &PushArgs, config: &Config) -> Result<(), Failure> {
+    // The command pushes the stick, from where the scene says it starts: the scene is
+    // checked for it (a can under its start is refused), whatever the config's pusher.
+    let mut stick = config.clone();
+    stick.pusher.model = world::config::PusherModel::Stick;
+    let config = &stick;
     let scene = scene::load(&args.file, config, args.shapes.load_options())?.scene;
     let waypoints = parse_waypoints(&args.waypoints)?;
     let speed = args.speed.unwrap_or(config.pusher.speed);

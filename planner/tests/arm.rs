@@ -18,7 +18,13 @@ fn a_scene_with_a_can_at_the_front_is_planned() {
     let front = config.shelf.front_x;
     let r = config.objects.radius;
     let scene = Scene::with_cylinders(&config, "front", [1.1, -0.3], &[[front + r + 0.01, -0.3], [0.9, -0.26]]);
-    assert!(world::ShelfWorld::new(&scene, &Config::default()).is_err(), "the stick starts inside the front can");
+    assert!(world::ShelfWorld::new(&scene, &Config::paper()).is_err(), "the stick starts inside the front can");
+    // A file holding it loads with the arm.
+    let file = std::env::temp_dir().join(format!("phim-front-{}.toml", std::process::id()));
+    std::fs::write(&file, world::scene::to_toml(&scene).unwrap()).unwrap();
+    let loaded = world::scene::load(&file, &config, Default::default());
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(loaded.unwrap().scene.obstacles[0].position, scene.obstacles[0].position);
     let plan = mcts::plan(&scene, &config, 0).unwrap();
     assert!(plan.success, "{:?}", plan.stop);
     assert_eq!(plan.initial_in_region, 2, "both cans, the front one included, are in the way");

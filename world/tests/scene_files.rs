@@ -204,14 +204,33 @@ fn executor_limits_default_to_the_urdf_velocities_and_moveit_acceleration() {
     assert_eq!(c.executor.joint_limits(&urdf)[6][0], 1.5);
 }
 
+/// The paper's stick, which starts where the scene says.
+fn stick() -> Config {
+    Config::from_toml("[pusher]\nmodel = \"stick\"\n", "stick.toml").unwrap()
+}
+
 #[test]
-fn an_object_under_the_pusher_at_its_start_is_refused() {
+fn an_object_under_the_stick_at_its_start_is_refused() {
     // The tip starts at (0.72, -0.30); its finger reaches back 9.5 cm at 1.25 cm half-width.
+    let toml = |text: &str| scene::parse_toml(text, "bad.toml", "bad", &stick());
     let e = toml(&format!("{TARGET}[[obstacles]]\nposition = [0.72, -0.30]\n")).unwrap_err();
     assert!(matches!(e.kind, SceneErrorKind::Overlap { ref other, .. } if other == "the pusher at its start"), "{e}");
     assert!(e.to_string().starts_with("bad.toml:3: obstacles[0]"), "{e}");
     // Beside the finger is fine.
     toml(&format!("{TARGET}[[obstacles]]\nposition = [0.75, -0.36]\n")).unwrap();
+}
+
+/// The arm waits outside the shelf's front, so a can right behind the front, where the
+/// stick would start, is a can in the way, not a bad scene; the stick still refuses it.
+#[test]
+fn a_can_where_the_stick_would_start_is_refused_only_with_the_stick() {
+    let text = format!("{TARGET}[[obstacles]]\nposition = [0.72, -0.30]\n");
+    let arm = Config::default();
+    assert_eq!(arm.pusher.model, world::config::PusherModel::Arm);
+    let s = scene::parse_toml(&text, "front.toml", "front", &arm).unwrap();
+    assert_eq!(s.obstacles[0].position, [0.72, -0.30]);
+    let e = scene::parse_toml(&text, "front.toml", "front", &stick()).unwrap_err();
+    assert!(matches!(e.kind, SceneErrorKind::Overlap { ref other, .. } if other == "the pusher at its start"), "{e}");
 }
 
 #[test]

@@ -70,6 +70,9 @@ impl ShelfWorld {
         if !(self.tip[0].is_finite() && self.tip[1].is_finite() && self.yaw.is_finite()) {
             return Err(PushError::NonFiniteStart(self.tip));
         }
+        if self.pusher_parked() {
+            self.place_pusher(self.tip, self.yaw);
+        }
         let mut length = 0.0;
         let mut from = self.tip;
         for (index, &point) in waypoints.iter().enumerate() {

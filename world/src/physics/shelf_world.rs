@@ -137,7 +137,14 @@ impl ShelfWorld {
             table_x: shelf.table_x,
             table_y: shelf.table_y,
         };
-        world.place_pusher(scene.pusher.tip, scene.pusher.yaw);
+        // The stick starts at the scene's tip. With the arm it is not there: the arm waits
+        // outside the shelf, and a can may stand where the stick would start (it is put
+        // there when a stick push is asked for, [`ShelfWorld::push`]).
+        if config.pusher.model == crate::config::PusherModel::Stick {
+            world.place_pusher(scene.pusher.tip, scene.pusher.yaw);
+        } else {
+            world.park_pusher();
+        }
         world.settle_at_start();
         Ok(world)
     }
@@ -250,8 +257,13 @@ impl ShelfWorld {
     /// Takes the pusher stick out of the world (when an arm does the pushing).
     pub fn park_pusher(&mut self) {
         if let Some(body) = self.physics.bodies.get_mut(self.pusher) {
-            body.set_position(Pose::from_translation(Vector::new(-100.0, 0.0, -100.0)), false);
+            body.set_position(Pose::from_translation(Vector::new(PARKED_Z, 0.0, PARKED_Z)), false);
         }
+    }
+
+    /// Whether the stick is parked out of the world ([`ShelfWorld::park_pusher`]).
+    pub(crate) fn pusher_parked(&self) -> bool {
+        self.physics.bodies.get(self.pusher).is_some_and(|b| b.translation().z < PARKED_Z / 2.0)
     }
 
     /// Moves every object by `offset` in the table plane at once (a disturbance), or by
@@ -444,3 +456,6 @@ fn insert_stick(physics: &mut PhysicsWorld, p: &PusherConfig) -> (RigidBodyHandl
         .friction_combine_rule(CoefficientCombineRule::Min),
     )
 }
+
+/// Where a parked stick waits, far below and behind the world (m, base x and z).
+const PARKED_Z: f32 = -100.0;

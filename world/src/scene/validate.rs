@@ -30,7 +30,8 @@ impl SceneLocations {
 }
 
 /// Checks a scene that carries no file locations (`file` names it in errors); `config`
-/// gives the pusher's shape, which must not start inside an object.
+/// gives the pusher's shape, which must not start inside an object (the stick's: the arm
+/// starts outside the shelf).
 pub fn validate(scene: &Scene, config: &Config, file: &str) -> Result<(), SceneError> {
     validate_at(scene, config, file, &SceneLocations::default())
 }
@@ -84,7 +85,10 @@ pub(crate) fn validate_at(
             ));
         }
     }
-    let stick = stick_footprints(&config.pusher, p.tip, p.yaw);
+    // Only the stick starts where the scene says, possibly inside the shelf; the arm waits
+    // outside its front (the planner moves the start there), where no object stands.
+    let starts_inside = config.pusher.model == crate::config::PusherModel::Stick;
+    let stick = if starts_inside { stick_footprints(&config.pusher, p.tip, p.yaw).to_vec() } else { Vec::new() };
     for &(index, object) in &all {
         let depth = stick.iter().map(|part| -part.distance(&object.footprint())).fold(f64::NEG_INFINITY, f64::max);
         if depth > 1e-9 {
