@@ -131,3 +131,14 @@ fn a_disturbance_presses_no_can_into_a_wall() {
         assert!((a.y - b.y - applied[1]).abs() < 2e-3, "object {}: y {} -> {}", a.id, b.y, a.y);
     }
 }
+
+/// The arm waits outside the shelf: a can right behind the front, where the paper's stick
+/// would start (0.72, −0.30), stands in the twin where the scene puts it. (The world used
+/// to hold the stick there while it settled, and refused the scene.)
+#[test]
+fn a_can_where_the_stick_would_start_stays_where_the_scene_puts_it() {
+    let (twin, ..) = setup(&[[0.73, -0.30]]);
+    let can = twin.ground_truth(0).tags()[1];
+    let off = (can.x - 0.73).hypot(can.y + 0.30);
+    assert!(off < 1e-3, "the can moved {:.1} mm as the twin settled", off * 1e3);
+}
