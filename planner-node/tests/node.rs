@@ -188,6 +188,27 @@ fn a_toppled_can_is_named_not_planned_as_if_upright() {
     planner_node::node::scene_from_tags(&scene, &frame, &config).unwrap();
 }
 
+/// A push that leaves a can right behind the shelf's front, where the paper's stick would
+/// start, leaves a world the arm plans in: the frame is a scene (it used to be refused,
+/// "overlaps the pusher at its start"), and the node answers it with a plan.
+#[test]
+fn a_frame_with_a_can_where_the_stick_would_start_is_planned() {
+    let config = Config::default();
+    let scene = s2(&config);
+    let mut frame = tags_of(&scene, 5, 0);
+    let moved = frame.tags.iter().position(|t| t.id == 3).unwrap();
+    (frame.tags[moved].x, frame.tags[moved].y) = (0.73, -0.30);
+    let s = planner_node::node::scene_from_tags(&scene, &frame, &config).unwrap();
+    // Where it was seen (nudged off its neighbour), under the stick's start.
+    let can = s.obstacles.iter().find(|o| o.id == 3).unwrap();
+    assert!((can.position[0] - 0.73).hypot(can.position[1] + 0.30) < 0.02, "{:?}", can.position);
+    assert!(world::scene::validate(&s, &Config::paper(), "stick").is_err(), "not under the stick's start");
+    let mut node = PlannerNode::new(scene.clone(), config.clone(), Method::Phim, 0);
+    node.on_tags(&frame).unwrap();
+    let plan = node.poll().unwrap().unwrap();
+    assert_eq!(plan.success, 1, "no plan from the frame");
+}
+
 #[test]
 fn a_start_up_request_in_an_unmoved_world_is_answered_with_the_plan_already_made() {
     let config = Config::default();
