@@ -195,7 +195,9 @@ fn the_executor_process_loop_allocates_only_what_iceoryx2_loans_for_each_sample(
         joints_stale_after: 0.1 * SCALE,
         // Journaled, as `phim run --record` has it: the journal allocates nothing either.
         journal: Some(journal.clone()),
-        max_seconds: Some(200.0),
+        // S2's second push is fragile: on a loaded machine closed loop may replan five
+        // times and still be grasping at 200 s (seen once in CI beside a build).
+        max_seconds: Some(400.0),
         spin_us: 0,
         time_scale: SCALE,
     };
