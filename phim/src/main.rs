@@ -49,7 +49,7 @@ struct Cli {
 enum Command {
     /// Load and check a scene and summarise it, or generate a random one.
     Scene(scene_cmd::SceneArgs),
-    /// Simulate one push of the pusher's tip through waypoints, from the scene's start.
+    /// Simulate one push of the paper's stick, its tip through waypoints, from the scene's start.
     Push(push_cmd::PushArgs),
     /// The H0 persistence diagram of a scene's obstacles, the persistent radii, the clusters.
     Ph(ph_cmd::PhArgs),
