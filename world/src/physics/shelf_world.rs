@@ -257,13 +257,13 @@ impl ShelfWorld {
     /// Takes the pusher stick out of the world (when an arm does the pushing).
     pub fn park_pusher(&mut self) {
         if let Some(body) = self.physics.bodies.get_mut(self.pusher) {
-            body.set_position(Pose::from_translation(Vector::new(PARKED_Z, 0.0, PARKED_Z)), false);
+            body.set_position(Pose::from_translation(Vector::new(PARKED, 0.0, PARKED)), false);
         }
     }
 
     /// Whether the stick is parked out of the world ([`ShelfWorld::park_pusher`]).
     pub(crate) fn pusher_parked(&self) -> bool {
-        self.physics.bodies.get(self.pusher).is_some_and(|b| b.translation().z < PARKED_Z / 2.0)
+        self.physics.bodies.get(self.pusher).is_some_and(|b| b.translation().z < PARKED / 2.0)
     }
 
     /// Moves every object by `offset` in the table plane at once (a disturbance), or by
@@ -457,5 +457,5 @@ fn insert_stick(physics: &mut PhysicsWorld, p: &PusherConfig) -> (RigidBodyHandl
     )
 }
 
-/// Where a parked stick waits, far below and behind the world (m, base x and z).
-const PARKED_Z: f32 = -100.0;
+/// Where a parked stick waits: this far behind and below the world (m, base x and z).
+const PARKED: f32 = -100.0;

@@ -87,15 +87,16 @@ pub(crate) fn validate_at(
     }
     // Only the stick starts where the scene says, possibly inside the shelf; the arm waits
     // outside its front (the planner moves the start there), where no object stands.
-    let starts_inside = config.pusher.model == crate::config::PusherModel::Stick;
-    let stick = if starts_inside { stick_footprints(&config.pusher, p.tip, p.yaw).to_vec() } else { Vec::new() };
-    for &(index, object) in &all {
-        let depth = stick.iter().map(|part| -part.distance(&object.footprint())).fold(f64::NEG_INFINITY, f64::max);
-        if depth > 1e-9 {
-            return Err(err(
-                locations.object(index),
-                SceneErrorKind::Overlap { other: "the pusher at its start".into(), depth_mm: depth * 1e3 },
-            ));
+    if config.pusher.model == crate::config::PusherModel::Stick {
+        let stick = stick_footprints(&config.pusher, p.tip, p.yaw);
+        for &(index, object) in &all {
+            let depth = stick.iter().map(|part| -part.distance(&object.footprint())).fold(f64::NEG_INFINITY, f64::max);
+            if depth > 1e-9 {
+                return Err(err(
+                    locations.object(index),
+                    SceneErrorKind::Overlap { other: "the pusher at its start".into(), depth_mm: depth * 1e3 },
+                ));
+            }
         }
     }
     for (n, &(index, a)) in all.iter().enumerate() {
