@@ -313,6 +313,9 @@ fn at_the_edge_of_reach_the_grasped_targets_are_the_shallower_ones() {
             reached[depth..].iter().all(|&r| !r),
             "at y = {y} a deeper target is grasped after a shallower one is not: {reached:?}"
         );
+        // The figure docs/BENCHMARKS.md quotes ("Grasps at the edge of reach"), with
+        // `-- --nocapture`.
+        eprintln!("y = {y}: grasped up to {:.3} m deep", 1.160 + 0.002 * (depth as f64 - 1.0));
         edges.push(depth);
     }
     assert!(edges.iter().any(|&d| d < 26), "the scan never reaches the edge of reach: {edges:?}");
