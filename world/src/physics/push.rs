@@ -3,7 +3,6 @@
 use super::feasibility::Infeasibility;
 use super::shelf_world::ShelfWorld;
 use crate::footprint::Vec2;
-use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use serde::Serialize;
 
 /// An object's pose after a push.
@@ -116,15 +115,18 @@ impl ShelfWorld {
             self.tip = to;
             from = to;
         }
-        Ok(self.settle_and_report(&start, steps, failure))
+        Ok(self.settle_and_report(&start, steps, failure, false))
     }
 
     /// Lets the scene settle (unless the push already failed) and reports the outcome.
+    /// With `until_asleep`, settling goes on (within `max_settle_time`) until every object
+    /// and wall sleeps, as it would while the robot looks and decides: see [`ShelfWorld::drive`].
     fn settle_and_report(
         &mut self,
         start: &super::feasibility::WallCorners,
         mut steps: usize,
         mut failure: Option<Infeasibility>,
+        until_asleep: bool,
     ) -> PushOutcome {
         if failure.is_none() {
             let max_settle = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
@@ -136,8 +138,8 @@ impl ShelfWorld {
                 if failure.is_some() {
                     break;
                 }
-                if self.settled() {
-                    settled = true;
+                settled = settled || self.settled();
+                if settled && (!until_asleep || self.asleep()) {
                     break;
                 }
             }
@@ -165,76 +167,28 @@ impl ShelfWorld {
     /// Runs a motion of the kinematic bodies (an arm) one physics step at a time, then
     /// lets the scene settle. Before each step `next` says where the bodies are to be
     /// after it ([`ShelfWorld::move_kinematic`]) and returns false when the motion is
-    /// over. A step in which no kinematic body comes near an object or a wall, while no
-    /// object moves at all, is not simulated: the bodies are put there at once. Stops
-    /// at the first infeasibility.
+    /// over. Stops at the first infeasibility.
+    ///
+    /// Every step is simulated, as the twin simulates it, even while the arm moves
+    /// through free space and nothing else moves. Skipping those steps (putting the arm
+    /// there at once) looked exact and was not: rapier's broad phase and sleep state
+    /// remember how the arm came near a can, so a world that skipped the transit met the
+    /// can a step apart from one that did not, and on a 0.05-friction table that moved
+    /// where cans ended by centimetres (S5's first push under single-obstacle actions
+    /// landed 158 mm from the plan in the twin; 1 mm now). It cost 40 % of an arm push.
     pub fn drive(&mut self, mut next: impl FnMut(&mut ShelfWorld) -> bool) -> PushOutcome {
         let start = self.wall_corners();
         let mut steps = 0;
         let mut failure = None;
-        // The bounding boxes of the objects and walls, kept while nothing is simulated:
-        // at rest nothing moves, and a transit of many skipped steps reuses them.
-        let mut still_boxes = Vec::new();
-        let mut boxes_current = false;
         while next(self) {
-            if self.at_rest() && {
-                if !boxes_current {
-                    self.still_boxes(&mut still_boxes);
-                    boxes_current = true;
-                }
-                self.kinematic_clear(&still_boxes)
-            } {
-                for &(h, _) in &self.kinematic {
-                    let body = &mut self.physics.bodies[h];
-                    let pose = *body.next_position();
-                    body.set_position(pose, false);
-                }
-                continue;
-            }
             self.step();
-            boxes_current = false;
             steps += 1;
             failure = self.check_feasibility(&start);
             if failure.is_some() {
                 break;
             }
         }
-        self.settle_and_report(&start, steps, failure)
-    }
-
-    /// Whether no object moves at all (asleep or exactly still): only then does skipping
-    /// a step change nothing (objects creeping below the settling thresholds would move on
-    /// in the real world, and do in the twin).
-    fn at_rest(&self) -> bool {
-        self.objects.iter().all(|o| {
-            let b = &self.physics.bodies[o.handle];
-            b.is_sleeping() || (b.linvel().length() == 0.0 && b.angvel().length() == 0.0)
-        })
-    }
-
-    /// The bounding boxes of every object's and wall's colliders, into `boxes`.
-    fn still_boxes(&self, boxes: &mut Vec<Aabb>) {
-        let p = &self.physics;
-        boxes.clear();
-        let handles = self.objects.iter().map(|o| o.handle).chain(self.walls.iter().map(|w| w.handle));
-        boxes.extend(handles.flat_map(|h| p.bodies[h].colliders().iter().map(|&c| p.colliders[c].compute_aabb())));
-    }
-
-    /// Whether every kinematic body, where it is and where it is to be next, stays
-    /// `FREE_MARGIN` clear of every box of [`ShelfWorld::still_boxes`].
-    fn kinematic_clear(&self, boxes: &[Aabb]) -> bool {
-        let margin = FREE_MARGIN as f32;
-        let p = &self.physics;
-        self.kinematic.iter().all(|&(h, c)| {
-            let collider = &p.colliders[c];
-            let local = collider.position_wrt_parent().copied().unwrap_or_default();
-            let next = *p.bodies[h].next_position() * local;
-            let shape = collider.shape();
-            let mut swept = aabb_at(shape, collider.position()).merged(&aabb_at(shape, &next));
-            swept.mins -= rapier3d::prelude::Vector::splat(margin);
-            swept.maxs += rapier3d::prelude::Vector::splat(margin);
-            boxes.iter().all(|b| !b.intersects(&swept))
-        })
+        self.settle_and_report(&start, steps, failure, true)
     }
 
     /// Whether the stick, moved in a straight line from tip `a` to tip `b`, stays at least
@@ -292,44 +246,6 @@ impl ShelfWorld {
     }
 }
 
-/// A shape's bounding box at `pose`; in closed form for a cylinder (the arm's links are
-/// cylinders, and parry finds a cylinder's box from six support points, which was a
-/// fifth of a planning arm push while the arm moves through free space).
-fn aabb_at(shape: &dyn rapier3d::parry::shape::Shape, pose: &rapier3d::prelude::Pose) -> Aabb {
-    let Some(c) = shape.as_cylinder() else { return shape.compute_aabb(pose) };
-    // A parry cylinder stands along its local y axis.
-    let axis = pose.rotation * rapier3d::prelude::Vector::Y;
-    let extent = |a: f32| c.half_height * a.abs() + c.radius * (1.0 - a * a).max(0.0).sqrt();
-    let half = rapier3d::prelude::Vector::new(extent(axis.x), extent(axis.y), extent(axis.z));
-    Aabb::new(pose.translation - half, pose.translation + half)
-}
-
 fn dist(a: Vec2, b: Vec2) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rng::Rng;
-    use rapier3d::parry::shape::{Cylinder, Shape};
-    use rapier3d::prelude::{Pose, Rotation, Vector};
-
-    /// Seeded poses; the closed form against parry's support-map box, to 1e-5 m (f32).
-    #[test]
-    fn a_cylinders_box_in_closed_form_is_parrys() {
-        let mut rng = Rng::new(17);
-        for _ in 0..500 {
-            let c = Cylinder::new(rng.range(0.001, 0.3) as f32, rng.range(0.001, 0.1) as f32);
-            let axis =
-                Vector::new(rng.range(-1.0, 1.0) as f32, rng.range(-1.0, 1.0) as f32, rng.range(-1.0, 1.0) as f32);
-            let angle = rng.range(-3.2, 3.2) as f32;
-            let rotation = Rotation::from_axis_angle(axis.normalize_or(Vector::Z), angle);
-            let t = Vector::new(rng.range(-2.0, 2.0) as f32, rng.range(-2.0, 2.0) as f32, rng.range(-2.0, 2.0) as f32);
-            let pose = Pose::from_parts(t, rotation);
-            let (ours, parrys) = (aabb_at(&c, &pose), Shape::compute_aabb(&c, &pose));
-            let off = (ours.mins - parrys.mins).abs().max(ours.maxs - parrys.maxs).max_element();
-            assert!(off < 1e-5, "{off} m apart for {c:?} at {pose:?}: {ours:?} against {parrys:?}");
-        }
-    }
 }

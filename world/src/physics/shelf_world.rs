@@ -158,13 +158,17 @@ impl ShelfWorld {
     fn settle_at_start(&mut self) {
         let max_steps = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
         for _ in 0..max_steps {
-            let bodies = &self.physics.bodies;
-            let asleep = |h: RigidBodyHandle| bodies[h].is_sleeping();
-            if self.objects.iter().all(|o| asleep(o.handle)) && self.walls.iter().all(|w| asleep(w.handle)) {
+            if self.asleep() {
                 break;
             }
             self.step();
         }
+    }
+
+    /// Whether every object and wall sleeps.
+    pub(crate) fn asleep(&self) -> bool {
+        let asleep = |h: RigidBodyHandle| self.physics.bodies[h].is_sleeping();
+        self.objects.iter().all(|o| asleep(o.handle)) && self.walls.iter().all(|w| asleep(w.handle))
     }
 
     /// Moves the pusher to a tip position and heading at once, without simulating the way
