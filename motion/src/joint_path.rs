@@ -61,6 +61,9 @@ impl Default for PathOptions {
                 max_iterations: 400,
                 max_attempts: 1,
                 time_budget: Duration::from_secs(3600),
+                // The spline through the knots overshoots a knot that rests on a limit (by
+                // 8e-5 rad on S5's first sweep); this keeps such overshoots inside.
+                limit_margin: 0.005,
                 ..IkOptions::default()
             },
             zoned: true,

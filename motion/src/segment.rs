@@ -186,6 +186,12 @@ impl<'a> Sampler<'a> {
                 continue;
             }
             let push = matches!(segment, Segment::Path { push: true, .. });
+            // A path's spline through IK points within the limits can overshoot one by a
+            // hair between them (S5: s0 by 8e-5 rad). The arm stops at the limit, as the
+            // executor clamps and the twin follows: the planner's arm must too, or the two
+            // meet a can a hair apart and part by centimetres.
+            let (lo, hi) = (&self.limits.position_min, &self.limits.position_max);
+            let q = Joints::from(std::array::from_fn::<f64, 7, _>(|k| q[k].clamp(lo[k], hi[k])));
             return Ok(Some(Sample { q, open: segment.open(), segment: self.index, push }));
         }
     }

@@ -42,6 +42,11 @@ pub struct IkOptions {
     pub seed: u64,
     /// Leave the rotation about the world z axis free.
     pub free_yaw: bool,
+    /// How far inside its limits every joint of a solution stays (rad; a joint whose
+    /// range is narrower than twice this stays at its middle). A spline through
+    /// solutions can overshoot a solution that rests on a limit: a margin keeps the
+    /// curve between them within the limits too.
+    pub limit_margin: f64,
 }
 
 impl Default for IkOptions {
@@ -54,6 +59,7 @@ impl Default for IkOptions {
             max_attempts: 200,
             seed: 0x1c_5eed,
             free_yaw: false,
+            limit_margin: 0.0,
         }
     }
 }
@@ -124,7 +130,7 @@ impl<const N: usize> Chain<N> {
         if !finite {
             return Err(IkError::NotFinite);
         }
-        let (lower, upper) = self.limits();
+        let (lower, upper) = self.limits_within(options.limit_margin);
         // Random restarts draw continuous joints within ±π.
         let lo = lower.map(|v| v.max(-std::f64::consts::PI));
         let hi = upper.map(|v| v.min(std::f64::consts::PI));
@@ -146,7 +152,7 @@ impl<const N: usize> Chain<N> {
                 start = SVector::from_fn(|i, _| lo[i] + (hi[i] - lo[i]) * rng.unit());
             }
             let last = attempt == options.max_attempts.max(1);
-            let (q, e, its) = self.descend(target, start, options, !last, &clamp);
+            let (q, e, its) = self.descend(target, start, options, !last, (&lower, &upper));
             iterations += its;
             let (ep, er) = norms(&e);
             if ep <= options.position_tolerance && er <= options.rotation_tolerance {
@@ -180,9 +186,9 @@ impl<const N: usize> Chain<N> {
         mut q: SVector<f64, N>,
         options: &IkOptions,
         may_stall: bool,
-        clamp: &impl Fn(SVector<f64, N>) -> SVector<f64, N>,
+        (lower, upper): (&SVector<f64, N>, &SVector<f64, N>),
     ) -> (SVector<f64, N>, Vector6<f64>, usize) {
-        let (lower, upper) = self.limits();
+        let clamp = |q: SVector<f64, N>| q.zip_zip_map(lower, upper, |v, l, u| v.clamp(l, u));
         let mut lambda = 1e-4;
         let (pose, mut jac) = self.pose_and_jacobian(&q);
         let mut e = pose_error(&pose, target, options.free_yaw);
@@ -247,5 +253,17 @@ impl<const N: usize> Chain<N> {
             }
         }
         (q, e, options.max_iterations)
+    }
+
+    /// The joints' limits brought `margin` inside (to the middle where a range is
+    /// narrower than twice the margin; a margin that is not a positive number is none).
+    fn limits_within(&self, margin: f64) -> (SVector<f64, N>, SVector<f64, N>) {
+        let (lower, upper) = self.limits();
+        let margin = if margin > 0.0 { margin } else { 0.0 };
+        let inner = |l: f64, u: f64| {
+            let m = margin.min((u - l) / 2.0);
+            (l + m, u - m)
+        };
+        (lower.zip_map(&upper, |l, u| inner(l, u).0), lower.zip_map(&upper, |l, u| inner(l, u).1))
     }
 }

@@ -256,3 +256,29 @@ fn a_straight_gripper_motion_stays_on_the_line_with_bounded_joint_steps() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A solution keeps `limit_margin` inside every joint's limits, even for a pose whose
+/// nearest joints rest on a limit (seeded: poses of joints pushed onto a limit).
+#[test]
+fn a_limit_margin_keeps_every_joint_inside_its_limits() {
+    let chain = baxter::arm(Side::Right, baxter::ELECTRIC_GRIPPER).unwrap();
+    let (lower, upper) = chain.limits();
+    let margin = 0.02;
+    let options = IkOptions { limit_margin: margin, ..IkOptions::default() };
+    let mut state = 23;
+    let mut solved = 0;
+    for k in 0..40 {
+        let mut q = random_q(&chain, &mut state);
+        // One joint on a limit: the margin-free solution would be the pose's own joints.
+        let j = k % 7;
+        q[j] = if k % 2 == 0 { lower[j] } else { upper[j] };
+        let Ok(sol) = chain.inverse(&chain.pose(&q), &q, &options) else { continue };
+        solved += 1;
+        for i in 0..7 {
+            let v = sol.joints[i];
+            assert!(v >= lower[i] + margin - 1e-12 && v <= upper[i] - margin + 1e-12, "joint {i} = {v} on pose {k}");
+        }
+        assert!((chain.pose(&sol.joints).translation.vector - chain.pose(&q).translation.vector).norm() < 1e-4);
+    }
+    assert!(solved >= 30, "the redundant arm reaches most such poses away from the limit: {solved}/40");
+}
