@@ -115,7 +115,8 @@ fn a_grasp_whose_approach_shoves_obstacles_far_is_refused_with_them_in_the_way()
     };
     let all: Vec<[f64; 2]> = row.iter().chain([&beside]).chain(&others).copied().collect();
     let failure = grasp(&all).expect("the approach shoves the row");
-    assert!(failure.why.contains("shoves"), "{}", failure.why);
+    // Shoved far, or so far that one leaves the table: the approach is what fails.
+    assert!(failure.why.starts_with("the grasp's approach") && !failure.why.contains("reach"), "{}", failure.why);
     // Ids follow the obstacles' order from 1: the row is 1, 2 and 3, the can beside 4.
     for id in 1..=3 {
         assert!(failure.in_the_way.contains(&id), "{failure:?}");

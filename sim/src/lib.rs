@@ -198,7 +198,12 @@ impl Twin {
             let goal = self.body.chain.clamp_to_limits(self.target + self.target_velocity * ahead);
             for k in 0..7 {
                 let limit = self.body.chain.joints[k].velocity * dt;
-                self.joints[k] += (goal[k] - self.joints[k]).clamp(-limit, limit);
+                let step = goal[k] - self.joints[k];
+                // Within the limit the joint is where it was commanded, exactly: `a + (b - a)`
+                // need not be `b` in floating point, and a last-bit difference in a joint
+                // grows, on a low-friction table, into centimetres where a can ends (the
+                // planner's world puts the arm at the commanded joints).
+                self.joints[k] = if step.abs() <= limit { goal[k] } else { self.joints[k] + step.clamp(-limit, limit) };
             }
         }
         self.velocities = (self.joints - before) / dt;

@@ -39,7 +39,9 @@ fn drift_per_action(name: &str) -> Option<Vec<f64>> {
     for a in &plan.actions {
         let (segments, end) = policy.push(&q, &a.action.waypoints, a.action.yaw).unwrap();
         let mut sampler = Sampler::new(&segments, policy.otg_limits(), config.physics.dt);
+        let mut last = (q, false);
         while let Some(sample) = sampler.next_sample().unwrap() {
+            last = (sample.q, sample.open);
             seq += 1;
             let c = JointCommand {
                 seq,
@@ -56,8 +58,14 @@ fn drift_per_action(name: &str) -> Option<Vec<f64>> {
         // Settle as the planner does (its longest settling time), holding the arm still.
         for _ in 0..(config.physics.max_settle_time / config.physics.dt) as usize {
             seq += 1;
-            let c =
-                JointCommand { seq, arm: arm::RIGHT, mode: mode::POSITION, positions: q.into(), ..Default::default() };
+            let c = JointCommand {
+                seq,
+                arm: arm::RIGHT,
+                mode: mode::POSITION,
+                gripper: if last.1 { gripper::OPEN } else { gripper::CLOSED },
+                positions: last.0.into(),
+                ..Default::default()
+            };
             twin.command(&c).unwrap();
             twin.step();
         }
@@ -108,10 +116,10 @@ fn planner_and_twin_hold_the_same_body_for_the_same_joints() {
     }
 }
 
-/// The first action of every plan executes in the twin within 2 cm of the plan's
-/// expectation, and the whole of S2's plan does. (The goal is 1 cm; pushes on the
-/// 0.05-friction table are chaotic enough that a micrometre moves cans by millimetres,
-/// and later actions of longer plans diverge further: see docs/BENCHMARKS.md.)
+/// Every action of S1–S5's plans ends in the twin within 1 mm of where the plan expected
+/// every object (today exactly: the planner's world and the twin step the same bodies the
+/// same way, and pushes on the 0.05-friction table are chaotic enough that any difference
+/// at all, a joint's last bit, would have grown into millimetres).
 #[test]
 fn a_plan_made_with_the_arm_executes_in_the_twin_as_simulated() {
     let mut planned = 0;
@@ -119,13 +127,7 @@ fn a_plan_made_with_the_arm_executes_in_the_twin_as_simulated() {
         let Some(drifts) = drift_per_action(name) else { continue };
         planned += 1;
         eprintln!("{name}: drift per action {drifts:?}");
-        if std::env::var("PHIM_PROBE").is_ok() {
-            continue;
-        }
-        assert!(drifts[0] <= 0.02, "{name}: the first action drifts {:.4} m", drifts[0]);
-        if name == "S2" {
-            assert!(drifts.iter().all(|&d| d <= 0.02), "{name}: drift per action {drifts:?}");
-        }
+        assert!(drifts.iter().all(|&d| d <= 1e-3), "{name}: drift per action (m) {drifts:?}");
     }
     assert_eq!(planned, 5, "S1–S5 all planned with the arm");
 }
