@@ -163,17 +163,13 @@ fn cleared_in_noisy_worlds(scene: &world::Scene, config: &Config, plan: &Plan, w
 
 #[test]
 fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
-    // `phim trial --random 100 --seed 5`'s scene 13, with its plan seed: the cheapest plan
-    // is two pushes that clear Π in one of the three particles; a third push makes it sure.
+    // A generated scene (found by scanning seeds) whose cheapest plan is three pushes
+    // that clear Π in one of the three particles; six make it sure.
     let mut config = Config::default();
-    // The fixture's motion: one speed per path, the arm leaving at the next action's
-    // start, under which its shortest plan is fragile.
-    config.pusher.zoned_speed = false;
-    config.pusher.leave_after_sweep = false;
     let options =
-        GeneratorOptions { seed: 17_037_514_763_933_247_753, obstacles: 7, min_in_path: 2, ..Default::default() };
+        GeneratorOptions { seed: 12_537_604_169_170_833_175, obstacles: 7, min_in_path: 2, ..Default::default() };
     let s = scene::generate(&options, &config).unwrap();
-    let seed = 4_786_531_208_643_599_782;
+    let seed = 2_690_564_026_491_942_752;
     config.planner.sure_first = true;
     let sure = mcts::plan(&s, &config, seed).unwrap();
     config.planner.sure_first = false;
