@@ -1,25 +1,24 @@
 //! The particle search against the paper's single-world search, executed by the executor
-//! in the twin: on S2 as perception saw it the single world plans a first sweep whose
-//! outcome a micrometre decides, and the executor finds the cans far from where the plan
-//! expected them; with particles the planner sees that sweep diverge, plans a stable one,
-//! and the execution lands where the plan said.
+//! in the twin: on a generated scene (seed 929's random7-013) the single world plans a
+//! first sweep whose outcome a hair decides, and the executor finds the cans far from
+//! where the plan expected them; with particles the planner sees that sweep diverge,
+//! plans a stable one, and the execution lands where the plan said. (S2 as perception
+//! saw it (docs/BENCHMARKS.md, "Particles") was this fixture until the planner's world stepped
+//! as the twin does: its single-world sweep now lands within 12 mm.)
 
 use executor::Mode;
 use trial::Setup;
 
-fn perceived_s2(particles: usize) -> (world::Scene, world::Config) {
+fn chaotic_scene(particles: usize) -> (world::Scene, world::Config) {
     let mut config = trial::with_arm(&world::Config::default());
     config.planner.particles = particles;
-    // The fixture's motion: one speed per path, under which this S2's single-world first
-    // sweep is the chaotic one (at the zones' faster sweeps it lands within 5 cm).
-    config.pusher.zoned_speed = false;
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/s2_perceived.toml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/chaotic_first_sweep.toml");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)
 }
 
 fn first_action_drift(particles: usize) -> f64 {
-    let (scene, config) = perceived_s2(particles);
+    let (scene, config) = chaotic_scene(particles);
     let setup = Setup { mode: Mode::OpenLoop, max_seconds: 40.0, ..Setup::default() };
     let run = trial::run(&scene, &config, &setup).unwrap();
     let summary = run.summary();
@@ -36,7 +35,7 @@ fn particles_turn_a_chaotic_first_sweep_into_one_that_lands_as_planned() {
 
 #[test]
 fn the_plan_reports_how_far_its_sweeps_diverge_and_its_expected_success() {
-    let (scene, config) = perceived_s2(2);
+    let (scene, config) = chaotic_scene(2);
     let plan = planner::mcts::plan(&scene, &config, 0).unwrap();
     assert!(plan.success);
     let first = plan.actions[0].divergence.expect("a particle search reports divergence");
@@ -44,7 +43,7 @@ fn the_plan_reports_how_far_its_sweeps_diverge_and_its_expected_success() {
     let success = plan.expected_success.unwrap();
     assert!((0.0..=1.0).contains(&success) && success > 0.5, "expected success {success}");
     // Without particles there is nothing to compare a sweep with.
-    let (scene, config) = perceived_s2(0);
+    let (scene, config) = chaotic_scene(0);
     let single = planner::mcts::plan(&scene, &config, 0).unwrap();
     assert!(single.actions.iter().all(|a| a.divergence.is_none()));
 }

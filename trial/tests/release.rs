@@ -1,29 +1,25 @@
-//! With `pusher.release` the arm lets go of the cans after a sweep, before it rises. S5's first
-//! sweep ends with the wrist and the gripper's body pressing a can against its
-//! neighbours by the right wall; rising from there, friction carried that can up 6 cm in
-//! the twin, and it fell and knocked another over (the planner's copy of the same sweep
-//! had it stay: a chaotic contact).
+//! With `pusher.release` the arm lets go of the cans after a sweep, before it rises. S4's first
+//! sweep ends with the gripper's body and the wrist pressing cans against their
+//! neighbours; rising from there, friction carries a can up 4.7 cm (S5's first sweep did
+//! so until its plan changed with the planner's world stepping as the twin does).
 
 use executor::Mode;
 use trial::{ContactEpisode, Seen, Setup};
 
 /// The highest each object's centre rose above where it stood at the start (m), over
-/// S5's first sweep and the rise out of the shelf after it; and the arm's contacts.
+/// S4's first sweep and the rise out of the shelf after it; and the arm's contacts.
 fn highest_rise(release: f64) -> (Vec<f64>, Vec<ContactEpisode>) {
     let mut config = trial::with_arm(&world::Config::default());
     config.pusher.release = release;
     // Measured with the arm leaving at the next action's start: the release, then the
     // objects settle, then the rise.
     config.pusher.leave_after_sweep = false;
-    // And with Π turned as steeply as the original turned it by S5's right wall: at the
-    // default half turn S5's plan begins otherwise.
-    config.planner.wall_turn = 1.0;
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S5.txt");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S4.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     let ids: Vec<u32> = scene.objects().map(|o| o.id).collect();
     let rest: Vec<f64> = scene.objects().map(|o| o.shape.height() / 2.0 + scene.shelf.table_top_z).collect();
     let mut rise = vec![0.0_f64; rest.len()];
-    // The sweep ends 11.5 s in and the arm is above the cans 2 s later.
+    // The sweep and the rise after it are over within 16 s.
     let setup = Setup { mode: Mode::OpenLoop, max_seconds: 16.0, contacts: true, ..Setup::default() };
     let run = trial::run_observed(&scene, &config, &setup, &mut |seen, _| {
         if let Seen::Objects(tags) = seen {
