@@ -73,9 +73,9 @@ pub struct PusherConfig {
     /// The arm: at the end of a sweep the tool backs off this far (m) along the reverse of
     /// its last motion, at push height, before it rises out of the shelf. Rising while the
     /// wrist and the gripper's body still press a can against its neighbours, friction
-    /// lifts that can and it topples (S5's first sweep, in the twin and not in the
-    /// planner's copy of it). 0 (the default): rise where the sweep ends. 0.015 retrieves
-    /// S5 in both modes but loses more generated scenes open loop than it saves: a pile
+    /// lifts that can (S4's first sweep carries one up 4.7 cm, trial/tests/release.rs).
+    /// 0 (the default): rise where the sweep ends. 0.015 retrieved S5 in both modes when
+    /// it was measured but lost more generated scenes open loop than it saved: a pile
     /// the finger holds against a wall follows it back (docs/BENCHMARKS.md, "Letting go
     /// before rising").
     pub release: f64,
