@@ -21,7 +21,7 @@ use crate::requests::{Due, Requests};
 use crate::worker::{Discard, Job, Prepared, Worker};
 use motion::segment::{path_parameter_limits, path_problem, JointLimits};
 use motion::{JointPath, Policy, Segment};
-use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization};
+use otg::{stopping_position, Limits, Otg, Problem, State, Status, Synchronization, Trajectory};
 use shm_types::{
     gripper, mode, role, tag_flags, ExecutorStatus, JointCommand, JointState, Plan, ReplanRequest, TagPoses, WireError,
 };
@@ -744,6 +744,14 @@ struct PathProgress {
     /// from rest (after a stop, inside the zone), kept until the zone's end, since a target
     /// that changed on the way would change the motion.
     exit: Option<f64>,
+    /// A stop took s off the path's planned time law: from then on the online generator
+    /// moves it. Until then s follows the law itself ([`follow_planned`]).
+    off_plan: bool,
+    /// Along the planned law: cycles since the path began, when the current zone began
+    /// (s since the path began) and the zone's trajectory.
+    cycles: u64,
+    zone_start: f64,
+    law: Option<Trajectory<1>>,
 }
 
 /// One cycle along a joint path: the path parameter advanced by its generator across its
@@ -760,12 +768,16 @@ fn follow_path(
     stop: bool,
     bounds: (&[f64; 7], &[f64; 7]),
 ) -> Result<([State; 7], bool), otg::OtgError> {
+    if !stop && !progress.off_plan {
+        return follow_planned(path, generator.dt(), s, progress, bounds);
+    }
+    progress.off_plan = true;
     let end = path.length();
     let last = path.zones.len() - 1;
     // A stop may have carried s into a later zone.
     let zone = progress.zone.max(path.zone_at(s.p)).min(last);
     if zone != progress.zone {
-        *progress = PathProgress { zone, exit: None };
+        *progress = PathProgress { zone, exit: None, off_plan: true, ..PathProgress::default() };
     }
     // A stop brakes within the limits of this zone and the next (a brake that runs into
     // a slower zone still keeps its joints within theirs); one that would not come to
@@ -797,13 +809,49 @@ fn follow_path(
     let finished = status == Status::Finished && stop_at.is_none();
     let done = finished && zone == last;
     if finished && zone < last {
-        *progress = PathProgress { zone: zone + 1, exit: None };
+        *progress = PathProgress { zone: zone + 1, exit: None, off_plan: true, ..PathProgress::default() };
     }
+    Ok((joint_states(path, s, bounds), done))
+}
+
+/// One cycle along a joint path as planned: s at the path's own time law, each zone's
+/// trajectory from its planned start evaluated at the time since the zone began, the
+/// part of a cycle left at a zone's end carried into the next — as `motion::Sampler`
+/// samples it for the planner. (An online generator restarted at each zone's end would
+/// lose that part of a cycle at every border: along a sweep the arm fell behind the
+/// planner's by a varying fraction of a cycle, 4–7 mrad, and on a 0.05-friction table
+/// that moved where cans ended by centimetres.)
+fn follow_planned(
+    path: &JointPath,
+    dt: f64,
+    s: &mut State,
+    progress: &mut PathProgress,
+    bounds: (&[f64; 7], &[f64; 7]),
+) -> Result<([State; 7], bool), otg::OtgError> {
+    let last = path.zones.len() - 1;
+    progress.cycles += 1;
+    let t = progress.cycles as f64 * dt;
+    let mut law = match progress.law {
+        Some(law) => law,
+        None => Trajectory::calculate(&path_problem(path, progress.zone))?,
+    };
+    while progress.zone < last && t >= progress.zone_start + law.duration {
+        progress.zone_start += law.duration;
+        progress.zone += 1;
+        law = Trajectory::calculate(&path_problem(path, progress.zone))?;
+    }
+    progress.law = Some(law);
+    let done = progress.zone == last && t >= progress.zone_start + law.duration - 1e-12;
+    *s = if done { State::new(path.length(), 0.0, 0.0) } else { law.at_time(t - progress.zone_start)[0] };
+    Ok((joint_states(path, s, bounds), done))
+}
+
+/// The joints' states where s puts them on the path (positions held within `bounds`).
+fn joint_states(path: &JointPath, s: &State, bounds: (&[f64; 7], &[f64; 7])) -> [State; 7] {
     let [q, dq, ddq] = path.spline.eval(s.p);
-    let states = std::array::from_fn(|k| {
+    std::array::from_fn(|k| {
         State::new(q[k].clamp(bounds.0[k], bounds.1[k]), dq[k] * s.v, ddq[k] * s.v * s.v + dq[k] * s.a)
-    });
-    Ok((states, done))
+    })
 }
 
 #[cfg(test)]
@@ -857,14 +905,12 @@ mod tests {
             }
             assert!(online.len() < 10 * offline.len(), "the executor never reaches the path's end");
         }
-        // A zone's last cycle ends on its border: at most a cycle lost per border.
-        let borders = path.zones.len();
-        assert!(online.len().abs_diff(offline.len()) <= borders, "{} cycles against {}", online.len(), offline.len());
-        let tool = |q: &Joints7| policy.tool_pose(q).translation.vector;
-        assert!((tool(online.last().unwrap()) - tool(offline.last().unwrap())).norm() < 1e-6);
-        // Cycle for cycle, the tool within the lost cycles' travel (0.1 m/s · 1 ms each).
-        let worst = online.iter().zip(&offline).map(|(a, b)| (tool(a) - tool(b)).norm()).fold(0.0, f64::max);
-        assert!(worst < borders as f64 * 1e-4 + 1e-6, "the executor is {worst} m off the planner's sample");
+        // Cycle for cycle the planner's samples, bit for bit: the same time law, each
+        // zone's leftover part of a cycle carried into the next.
+        assert_eq!(online.len(), offline.len());
+        for (k, (a, b)) in online.iter().zip(&offline).enumerate() {
+            assert_eq!(a, b, "cycle {k}");
+        }
     }
 
     #[test]
