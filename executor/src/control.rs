@@ -754,7 +754,8 @@ struct PathProgress {
     law: Option<Trajectory<1>>,
 }
 
-/// One cycle along a joint path: the path parameter advanced by its generator across its
+/// One cycle along a joint path: at the path's planned time law until a stop
+/// ([`follow_planned`]); after one, the path parameter advanced by its generator across its
 /// current zone toward the zone's end state (the path's end at rest after the last), or,
 /// when `stop`, toward the nearest rest along the path within the limits of that zone and
 /// the next; the joints and their velocities and accelerations from the spline (positions
