@@ -639,11 +639,15 @@ impl Executor {
     }
 
     /// After an action, as the planner settles: once every object is slower than the
-    /// settling speed (seen over two frames after the action), at least `settle`, at most
-    /// `max_settle`, the objects are compared with the plan.
+    /// settling speed (seen over two frames after the action), at least `settle` and at
+    /// least as long as the objects took to come to rest in the planner's world, at most
+    /// `max_settle`, the objects are compared with the plan. (Moving on sooner, while a can
+    /// the planner's world let come to rest still creeps against the finger, left it
+    /// elsewhere: 6 of 100 generated scenes drifted, one by 26 cm.)
     fn check_settled(&mut self, now: f64, events: &mut Events) {
         let Phase::Settle { action, since } = self.phase else { return };
-        let until = since + self.options.settle;
+        let planned = self.plan.actions.get(action).map_or(0.0, |a| a.settle);
+        let until = since + self.options.settle.max(planned);
         let seen = self.tags_at.is_some_and(|t| t >= until);
         let still = self.object_speed < self.settle_speed || now >= since + self.max_settle;
         if now >= until && seen && still && self.holding.is_none() {

@@ -170,6 +170,7 @@ impl Rig {
             waypoint_count: SWEEP.len() as u32,
             object_count: objects.len() as u32,
             yaw: 0.0,
+            settle: 0.0,
             waypoints,
             expected,
         };
@@ -181,6 +182,24 @@ impl Rig {
 
 fn options(mode: Mode) -> ExecutorOptions {
     ExecutorOptions { mode, ..ExecutorOptions::default() }
+}
+
+/// The planner's world let the objects come to rest before its next motion; the arm holds
+/// still after an action at least as long, whatever perception says of the objects' speed
+/// (here they never move: 0.5 s, the executor's least settling, would do).
+#[test]
+fn after_an_action_the_arm_holds_as_long_as_the_planned_objects_took_to_settle() {
+    let done_after = |settle: f64| {
+        let mut rig = Rig::new(options(Mode::OpenLoop));
+        rig.run(0.1, true);
+        let mut plan = rig.one_sweep(1, 0, &[]);
+        plan.actions[0].settle = settle;
+        assert_eq!(rig.plan(&plan), Some(Event::PlanAccepted { id: 1, actions: 1 }));
+        rig.run_until(120.0, |e| matches!(e, Event::ActionDone { .. }))
+    };
+    let (least, planned) = (done_after(0.0), done_after(1.7));
+    let longer = planned - least;
+    assert!((longer - 1.2).abs() <= 0.05, "held {longer:.3} s longer for a planned 1.7 s (least 0.5 s)");
 }
 
 #[test]

@@ -54,9 +54,11 @@ pub struct TrialArgs {
     /// The planning method: phim, phis, phia, ooa, grtc-h.
     #[arg(long, default_value = "phim", value_name = "METHOD")]
     pub method: String,
-    /// The executor's rate (cycles per second of twin time).
-    #[arg(long, default_value_t = 100.0)]
-    pub rate: f64,
+    /// The executor's rate (cycles per second of twin time); default: the physics rate
+    /// (60), at which every command lands on a twin step and the twin moves the arm
+    /// exactly as the planner's world did.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
     /// Closed loop replans on any object's drift, not only on that of the objects the
     /// rest of the plan depends on (the executor's `--drift-anywhere`).
     #[arg(long)]
@@ -205,8 +207,8 @@ pub fn run(args: &TrialArgs, config: &Config) -> Result<bool, Failure> {
     if !(args.noise.is_finite() && (0.0..=0.2).contains(&args.noise)) {
         return Err(Failure(format!("--noise {} must be 0 to 0.2 m", args.noise)));
     }
-    if !(args.rate.is_finite() && (10.0..=1000.0).contains(&args.rate)) {
-        return Err(Failure(format!("--rate {}: 10 to 1000 cycles per second", args.rate)));
+    if let Some(rate) = args.rate.filter(|r| !(r.is_finite() && (10.0..=1000.0).contains(r))) {
+        return Err(Failure(format!("--rate {rate}: 10 to 1000 cycles per second")));
     }
     if let Some(dir) = &args.view_dir {
         std::fs::create_dir_all(dir).map_err(|e| Failure(format!("{}: {e}", dir.display())))?;

@@ -79,7 +79,7 @@ fn a_whole_retrieval_allocates_nothing_in_the_loop() {
     let _alone = one_at_a_time();
     // The worker on its own thread, as in the real-time loop: its IK is not the loop's.
     let setup = Setup {
-        rate: 500.0,
+        rate: Some(500.0),
         max_seconds: 240.0,
         blackout: Some((5.0, 6.0)),
         // Every object moved 4 cm while the arm comes down outside the shelf to the second

@@ -126,7 +126,7 @@ fn closed_loop_retrieves_the_target_on_s2_within_the_limits() {
     assert_eq!(summary["retrieved"], true, "{summary}");
     assert!(summary["target_lift"].as_f64().unwrap() > 0.03);
     assert!(stderr(&o).contains("plan 1 received"), "{}", stderr(&o));
-    assert_within_limits(&dir, 100.0);
+    assert_within_limits(&dir, summary["rate"].as_f64().unwrap());
     // The record is what a person (and the replay source) reads.
     let plans: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("plans.json")).unwrap()).unwrap();
@@ -262,7 +262,7 @@ fn open_loop_retrieves_the_target_of_a_steady_plan_without_replanning() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary["retrieved"], true, "{summary}");
     assert_eq!(summary["replans"], 0, "{summary}");
-    assert_within_limits(&dir, 100.0);
+    assert_within_limits(&dir, summary["rate"].as_f64().unwrap());
     view_file_opens_with_the_mcap_reader_and_holds_the_run(&view);
     let _ = std::fs::remove_file(&view);
 }

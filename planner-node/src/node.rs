@@ -95,6 +95,7 @@ pub fn to_wire(plan: &Plan, id: u64, perception_seq: u64) -> Box<shm_types::Plan
         slot.waypoint_count = a.action.waypoints.len() as u32;
         slot.object_count = a.objects.len() as u32;
         slot.yaw = a.action.yaw;
+        slot.settle = a.settle_seconds;
         for (w, p) in slot.waypoints.iter_mut().zip(&a.action.waypoints) {
             *w = *p;
         }

@@ -22,6 +22,9 @@ pub struct PlannedAction {
     pub reward: f64,
     /// Every object's simulated pose after the action, the target first.
     pub objects: Vec<ObjectPose>,
+    /// How long the objects took to come to rest after the action's motion in the
+    /// planner's world (s): the executor holds the arm still at least this long.
+    pub settle_seconds: f64,
     /// How far apart the search's particles saw the action's outcomes land (m; see
     /// `planner::particles`); None for a search without particles.
     #[serde(skip_serializing_if = "Option::is_none")]

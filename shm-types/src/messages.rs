@@ -194,6 +194,9 @@ pub struct PlanAction {
     pub object_count: u32,
     /// The stick's heading (rad).
     pub yaw: f64,
+    /// How long the objects took to come to rest after the action in the planner's world
+    /// (s): the executor holds the arm still at least this long before it moves on.
+    pub settle: f64,
     pub waypoints: [[f64; 2]; MAX_WAYPOINTS],
     pub expected: [ObjectPose; MAX_OBJECTS],
 }
@@ -298,6 +301,7 @@ impl PlanAction {
         waypoint_count: 0,
         object_count: 0,
         yaw: 0.0,
+        settle: 0.0,
         waypoints: [[0.0; 2]; MAX_WAYPOINTS],
         expected: [ObjectPose { id: 0, _reserved: 0, x: 0.0, y: 0.0, yaw: 0.0 }; MAX_OBJECTS],
     };

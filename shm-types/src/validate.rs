@@ -77,6 +77,9 @@ fn finite(message: &'static str, field: Field, values: &[f64]) -> Result<(), Wir
 /// Positions farther than this from the robot's base are not of this world (m): a wrong
 /// unit or a corrupt value.
 pub const MAX_DISTANCE: f64 = 10.0;
+/// The longest an action's settling may take (s): the config's `physics.max_settle_time`
+/// is at most this.
+pub const MAX_SETTLE: f64 = 60.0;
 /// Joint values beyond this are corrupt (rad or m); the arm's own limits are the
 /// executor's to check.
 pub const MAX_JOINT: f64 = 10.0;
@@ -143,6 +146,17 @@ impl Plan {
             let w = count(M, "actions[].waypoint_count", a.waypoint_count, MAX_WAYPOINTS)?;
             let o = count(M, "actions[].object_count", a.object_count, MAX_OBJECTS)?;
             finite(M, Field::at("actions", i).then("yaw", None), &[a.yaw])?;
+            let settle = Field::at("actions", i).then("settle", None);
+            finite(M, settle, &[a.settle])?;
+            if !(0.0..=MAX_SETTLE).contains(&a.settle) {
+                return Err(WireError::OutOfRange {
+                    message: M,
+                    field: settle,
+                    value: a.settle,
+                    min: 0.0,
+                    max: MAX_SETTLE,
+                });
+            }
             for (k, p) in a.waypoints[..w].iter().enumerate() {
                 within(M, Field::at("actions", i).then("waypoints", Some(k)), p, MAX_DISTANCE)?;
             }

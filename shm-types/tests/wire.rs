@@ -70,6 +70,7 @@ fn plans_validate_their_actions_and_expected_poses() {
         waypoint_count: 4,
         object_count: 2,
         yaw: 0.0,
+        settle: 0.4,
         waypoints: [[0.7, -0.3]; MAX_WAYPOINTS],
         expected: [ObjectPose::default(); MAX_OBJECTS],
     };
@@ -78,6 +79,9 @@ fn plans_validate_their_actions_and_expected_poses() {
     p.actions[1].waypoints[3][0] = f64::NAN;
     assert_eq!(p.validate().unwrap_err().to_string(), "Plan.actions[1].waypoints[3]: NaN is not finite");
     p.actions[1].waypoints[3][0] = 0.8;
+    p.actions[1].settle = -0.1;
+    assert_eq!(p.validate().unwrap_err().to_string(), "Plan.actions[1].settle: -0.1 is outside [0, 60]");
+    p.actions[1].settle = 0.4;
     p.actions[0].waypoint_count = 9;
     assert!(matches!(p.validate(), Err(WireError::TooMany { field: "actions[].waypoint_count", .. })));
 }

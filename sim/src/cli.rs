@@ -1,5 +1,6 @@
 //! `phim-sim`: the twin process. Follows `JointCommand`s, steps the shelf's physics at the
-//! command rate, publishes `JointState` and the objects' ground truth every step; in real
+//! config's time step (the planner's), publishes `JointState` and the objects' ground truth
+//! every step; in real
 //! time (absolute deadlines) or, with `--fast`, as fast as it can on its own clock.
 
 use crate::{Twin, TwinOptions, RIGHT};
@@ -21,13 +22,14 @@ pub struct Args {
     /// The scene to simulate.
     #[arg(long, value_name = "FILE")]
     pub scene: PathBuf,
-    /// A config file (see `phim --config`): the shelf, objects and physics; the time step
-    /// is always one command period (--rate).
+    /// A config file (see `phim --config`): the shelf, objects and physics, time step
+    /// included: the twin steps as the planner's world does.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Steps per second (the command rate).
-    #[arg(long, default_value_t = 100.0)]
-    pub rate: f64,
+    /// The executor's command rate (cycles per second; default: the physics rate). A
+    /// command's positions are for one cycle after it arrives.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
     /// The arm's starting joints (rad); default: a pose in front of the shelf.
     #[arg(long, value_name = "Q1,...,Q7", allow_hyphen_values = true)]
     pub joints: Option<String>,
@@ -50,12 +52,12 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), String> {
-    if !(args.rate.is_finite() && args.rate >= 10.0 && args.rate <= 1000.0) {
-        return Err("--rate must be 10 to 1000 steps per second".into());
+    if let Some(rate) = args.rate.filter(|r| !(r.is_finite() && (10.0..=1000.0).contains(r))) {
+        return Err(format!("--rate {rate}: 10 to 1000 cycles per second"));
     }
-    let mut config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
+    let config = Config::load_or_default(args.config.as_deref()).map_err(|e| e.to_string())?;
     eprintln!("phim-sim: {}", Config::source_line(args.config.as_deref()));
-    config.physics.dt = 1.0 / args.rate;
+    let command_rate = args.rate.unwrap_or(1.0 / config.physics.dt);
     let scene = scene::load(&args.scene, &config, LoadOptions::default()).map_err(|e| e.to_string())?.scene;
     let (side, arm_code) = match config.pusher.side {
         world::config::ArmSide::Left => (Side::Left, shm_types::arm::LEFT),
@@ -79,8 +81,8 @@ pub fn run(args: &Args) -> Result<(), String> {
         None => SVector::from([0.3, -0.5, 0.0, 1.2, 0.0, 0.9, 0.0]),
     };
     let offset = parse(&args.disturb_offset, 2, "--disturb-offset")?;
-    let mut twin =
-        Twin::new(&scene, &config, chain, arm_code, joints, TwinOptions::default()).map_err(|e| e.to_string())?;
+    let options = TwinOptions { command_lead: 1.0 / command_rate, ..TwinOptions::default() };
+    let mut twin = Twin::new(&scene, &config, chain, arm_code, joints, options).map_err(|e| e.to_string())?;
 
     let services = Services::with_prefix(&args.prefix);
     let node = process::node()?;
@@ -89,7 +91,7 @@ pub fn run(args: &Args) -> Result<(), String> {
     let truth_pub = process::publisher::<TagPoses>(&node, &services.ground_truth)?;
 
     process::check_time_scale(args.time_scale)?;
-    let period = Duration::from_secs_f64(1.0 / (args.rate * args.time_scale));
+    let period = Duration::from_secs_f64(config.physics.dt / args.time_scale);
     let started = Instant::now();
     let mut seq = 0u64;
     let mut disturbed = false;

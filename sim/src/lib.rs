@@ -5,8 +5,12 @@
 //!
 //! The joints follow the commanded positions as Baxter's position controller does: each
 //! joint moves toward its command at no more than its URDF velocity limit. A command's
-//! velocity carries it forward between commands (for at most `feed_forward` seconds), so
-//! the arm moves smoothly whatever the ratio of the command rate to the twin's step. Like the real
+//! positions are where the joints are to be one sender's cycle after it arrives
+//! (`command_lead`), as the planner's world places the arm where it is to be at the end
+//! of a step: with the executor at the physics rate the twin moves the arm exactly as the
+//! planner's world did. Otherwise the command's velocity carries it to the end of each
+//! step (for at most `feed_forward` seconds), so the arm moves smoothly whatever the
+//! ratio of the command rate to the twin's step. Like the real
 //! robot, the twin stops following when commands stop: a command older than the timeout
 //! (0.2 s) is no longer chased, the arm holds where it is. Time is the caller's: `step`
 //! advances the twin by the physics time step, so a test can run it faster than real time.
@@ -44,11 +48,15 @@ pub struct TwinOptions {
     pub command_timeout: f64,
     /// How far ahead (s) a command's velocity carries its position between commands.
     pub feed_forward: f64,
+    /// How long after it arrives a command's positions are meant for (s): the sender's
+    /// cycle. The executor sends where the joints are to be at the end of its cycle, as
+    /// the planner's world places the arm where it is to be at the end of a step.
+    pub command_lead: f64,
 }
 
 impl Default for TwinOptions {
     fn default() -> Self {
-        TwinOptions { command_timeout: 0.2, feed_forward: 0.05 }
+        TwinOptions { command_timeout: 0.2, feed_forward: 0.05, command_lead: 0.01 }
     }
 }
 
@@ -193,8 +201,14 @@ impl Twin {
         let fresh = self.commanded_at.is_some_and(|t| self.now - t <= self.options.command_timeout);
         let before = self.joints;
         if let (true, Some(at)) = (fresh, self.commanded_at) {
-            // Where the command says the joints are by the end of this step.
-            let ahead = (self.now + dt - at).min(self.options.feed_forward);
+            // Where the command says the joints are by the end of this step: its positions
+            // are for `command_lead` after it arrived, carried from there by its velocity
+            // (back, when the step ends before then). When the sender's cycle is the step
+            // and in phase with it, that is the commanded positions exactly.
+            let lead = self.options.command_lead;
+            let ahead = (self.now + dt - (at + lead)).clamp(-lead, self.options.feed_forward);
+            // The two clocks are sums of different floats: within a nanosecond they agree.
+            let ahead = if ahead.abs() < 1e-9 { 0.0 } else { ahead };
             let goal = self.body.chain.clamp_to_limits(self.target + self.target_velocity * ahead);
             for k in 0..7 {
                 let limit = self.body.chain.joints[k].velocity * dt;

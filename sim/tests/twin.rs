@@ -142,3 +142,33 @@ fn a_can_where_the_stick_would_start_stays_where_the_scene_puts_it() {
     let off = (can.x - 0.73).hypot(can.y + 0.30);
     assert!(off < 1e-3, "the can moved {:.1} mm as the twin settled", off * 1e3);
 }
+
+/// A command's positions are where the joints are to be one sender's cycle after it
+/// arrives. When that cycle is the twin's step, the joints after the step are the
+/// command's positions to the last bit, whatever its velocity says; when the step is
+/// longer, the velocity carries them on over the rest of the step.
+#[test]
+fn a_command_is_for_the_end_of_the_senders_cycle() {
+    let (_, chain, a, _) = setup(&[]);
+    let mut config = Config::default();
+    config.physics.dt = 0.01;
+    let scene = Scene::with_cylinders(&config, "twin", [1.15, -0.10], &[]);
+    let mut velocities = [0.0; 7];
+    velocities[0] = 0.3;
+    let mut goal = a;
+    goal[0] += 0.002;
+    let c = JointCommand { velocities, ..command(1, goal) };
+    let options = TwinOptions { command_lead: 0.01, ..TwinOptions::default() };
+    let mut in_step = Twin::new(&scene, &config, chain.clone(), arm::RIGHT, a, options).unwrap();
+    in_step.command(&c).unwrap();
+    in_step.step();
+    assert_eq!(in_step.joints(), goal, "one cycle = one step: the commanded positions exactly");
+    // A 100 Hz sender, a 60 Hz step: 1/60 − 1/100 s more of the command's velocity.
+    config.physics.dt = 1.0 / 60.0;
+    let mut longer = Twin::new(&scene, &config, chain, arm::RIGHT, a, options).unwrap();
+    longer.command(&c).unwrap();
+    longer.step();
+    let carried = longer.joints()[0] - goal[0];
+    assert!((carried - 0.3 * (1.0 / 60.0 - 0.01)).abs() < 1e-12, "carried {carried} rad");
+    assert_eq!(longer.joints().remove_row(0), goal.remove_row(0));
+}

@@ -29,8 +29,11 @@ use world::{Config, Scene};
 #[derive(Clone, Copy, Debug)]
 pub struct Setup {
     pub mode: Mode,
-    /// The executor's rate (cycles per second).
-    pub rate: f64,
+    /// The executor's rate (cycles per second); None for the physics rate, at which each
+    /// command lands on a twin step and the twin moves the arm exactly as the planner's
+    /// world did (at another rate the twin carries each command to its steps by the
+    /// command's velocity: close, not exact, and on a 0.05-friction table close grows).
+    pub rate: Option<f64>,
     /// The executor's `drift_anywhere`: replan on any object's drift.
     pub drift_anywhere: bool,
     /// Twin seconds before the run is given up.
@@ -56,7 +59,7 @@ impl Default for Setup {
     fn default() -> Self {
         Setup {
             mode: Mode::ClosedLoop,
-            rate: 100.0,
+            rate: None,
             drift_anywhere: false,
             max_seconds: 240.0,
             method: Method::Phim,
@@ -172,7 +175,7 @@ pub fn run_observed(
     observe: &mut dyn FnMut(Seen, f64),
 ) -> Result<Run, String> {
     let mut closed = ClosedLoop::new(scene, config, setup)?;
-    let rate = setup.rate;
+    let rate = closed.rate;
     let mut k = 0u64;
     loop {
         let now = k as f64 / rate;
@@ -191,6 +194,8 @@ pub fn run_observed(
 /// The twin, the executor and the planner node, and what they did so far.
 struct ClosedLoop<'a> {
     setup: &'a Setup,
+    /// The executor's rate.
+    rate: f64,
     twin: Twin,
     executor: Executor,
     planner: PlannerNode,
@@ -207,9 +212,10 @@ struct ClosedLoop<'a> {
 
 impl<'a> ClosedLoop<'a> {
     fn new(scene: &Scene, config: &Config, setup: &'a Setup) -> Result<ClosedLoop<'a>, String> {
+        let rate = setup.rate.unwrap_or(1.0 / config.physics.dt);
         let options = ExecutorOptions {
             mode: setup.mode,
-            rate: setup.rate,
+            rate,
             drift_anywhere: setup.drift_anywhere,
             inline_worker: setup.inline_worker,
             ..ExecutorOptions::default()
@@ -224,7 +230,15 @@ impl<'a> ClosedLoop<'a> {
             scene.clone()
         };
         let chain = policy.chain.clone();
-        let twin = Twin::new(&truth, config, chain, side, start, TwinOptions::default()).map_err(|e| e.to_string())?;
+        let twin = Twin::new(
+            &truth,
+            config,
+            chain,
+            side,
+            start,
+            TwinOptions { command_lead: 1.0 / rate, ..TwinOptions::default() },
+        )
+        .map_err(|e| e.to_string())?;
         let executor = Executor::new(policy, options, side, scene, config).map_err(|e| e.to_string())?;
         let mut planner = PlannerNode::new(scene.clone(), config.clone(), setup.method, setup.seed);
         // The first plan is made on the scene as given (perception's estimate).
@@ -242,10 +256,11 @@ impl<'a> ClosedLoop<'a> {
         let contacts = setup.contacts.then(|| (ContactLog::default(), names, Vec::new()));
         Ok(ClosedLoop {
             setup,
+            rate,
             twin,
             executor,
             planner,
-            frame_every: (setup.rate as u64 / 30).max(1),
+            frame_every: ((rate / 30.0).round() as u64).max(1),
             disturbed: false,
             run,
             contacts,
@@ -309,7 +324,7 @@ impl<'a> ClosedLoop<'a> {
             }
         }
         // The twin keeps pace with the executor's clock in its own time steps.
-        let rate = self.setup.rate;
+        let rate = self.rate;
         while self.twin.now() + 1e-9 < now + 1.0 / rate {
             self.twin.step();
             if let Some((log, names, step)) = &mut self.contacts {

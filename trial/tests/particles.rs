@@ -19,7 +19,11 @@ fn chaotic_scene(particles: usize) -> (world::Scene, world::Config) {
 
 fn first_action_drift(particles: usize) -> f64 {
     let (scene, config) = chaotic_scene(particles);
-    let setup = Setup { mode: Mode::OpenLoop, max_seconds: 40.0, ..Setup::default() };
+    // At 100 Hz, Baxter's command rate: the twin carries each command to its 60 Hz steps
+    // by the command's velocity, a hair's difference from the planner's world, as any real
+    // execution has. (At the physics rate the twin is the planner's world exactly, and a
+    // noiseless plan lands as planned whatever its sweeps.)
+    let setup = Setup { mode: Mode::OpenLoop, rate: Some(100.0), max_seconds: 40.0, ..Setup::default() };
     let run = trial::run(&scene, &config, &setup).unwrap();
     let summary = run.summary();
     *summary.drift.first().unwrap_or_else(|| panic!("no action executed: {:?}", run.events))

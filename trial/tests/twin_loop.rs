@@ -18,7 +18,7 @@ fn run_with(setup: Setup) -> Run {
 }
 
 fn run(mode: Mode, rate: f64, disturb: Option<(f64, [f64; 2])>, max_seconds: f64) -> Run {
-    run_with(Setup { mode, rate, disturb, max_seconds, ..Setup::default() })
+    run_with(Setup { mode, rate: Some(rate), disturb, max_seconds, ..Setup::default() })
 }
 
 #[test]
@@ -95,7 +95,7 @@ fn check_limits(r: &Run, rate: f64, limits: &[otg::Limits; 7], lower: &[f64; 7],
 #[test]
 fn a_perception_blackout_holds_the_arm_within_half_a_second_and_it_resumes() {
     let (rate, from, to) = (100.0, 6.0, 8.0);
-    let r = run_with(Setup { rate, max_seconds: 150.0, blackout: Some((from, to)), ..Setup::default() });
+    let r = run_with(Setup { rate: Some(rate), max_seconds: 150.0, blackout: Some((from, to)), ..Setup::default() });
     assert!(r.retrieved, "{:?}", r.events);
     let held = r.outputs.iter().position(|o| o.status.hold == shm_types::hold::STALE_PERCEPTION).unwrap();
     let held_at = held as f64 / rate;

@@ -21,6 +21,8 @@ pub struct Shared<'a> {
     pub scene: &'a Path,
     /// The arm's joints at the start (the twin starts there).
     pub joints: &'a [f64],
+    /// The executor's control rate (cycles per second).
+    pub rate: f64,
 }
 
 /// Each role and its arguments, in the order they start; an error names a bad
@@ -62,7 +64,7 @@ pub fn arguments(args: &RunArgs, shared: &Shared) -> Result<Vec<(&'static str, V
     let pair = |flag: &str, value: String| [flag.to_string(), value];
     let scene = || pair("--scene", shared.scene.display().to_string());
     let scale = || pair("--time-scale", format!("{}", args.time_scale));
-    let rate = || pair("--rate", format!("{}", args.rate));
+    let rate = || pair("--rate", format!("{}", shared.rate));
     let seed = || pair("--seed", format!("{}", args.seed));
     let joints = shared.joints.iter().map(|q| format!("{q}")).collect::<Vec<_>>().join(",");
 
@@ -210,6 +212,7 @@ mod tests {
             config: Path::new("/tmp/p-1.config.toml"),
             scene: Path::new("scenes/paper/S3.txt"),
             joints: &[0.1, -0.2],
+            rate: 60.0,
         };
         arguments(&args, &shared)
     }

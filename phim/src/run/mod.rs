@@ -91,9 +91,11 @@ pub struct RunArgs {
     /// Planning method: phim, phis, phia, ooa, grtc-h.
     #[arg(long, default_value = "phim")]
     pub method: String,
-    /// Control rate of the executor and the twin (cycles per second, 10 to 1000).
-    #[arg(long, default_value_t = 100.0)]
-    pub rate: f64,
+    /// The executor's control rate (cycles per second, 10 to 1000); default: on the twin
+    /// the physics rate (60: the twin steps as the planner's world and every command lands
+    /// on a step), on Baxter 100.
+    #[arg(long, value_name = "HZ")]
+    pub rate: Option<f64>,
     /// Perception frames per second (of the pipeline's clock).
     #[arg(long, default_value_t = 30.0)]
     pub perception_rate: f64,
@@ -211,6 +213,10 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         return Err(Failure("--disturb-at moves the twin's objects: there is no twin with --robot baxter".into()));
     }
     let config = &run_config(args, config)?;
+    let rate = args.rate.unwrap_or(if baxter { 100.0 } else { 1.0 / config.physics.dt });
+    if !(rate.is_finite() && (10.0..=1000.0).contains(&rate)) {
+        return Err(Failure(format!("--rate {rate}: 10 to 1000 cycles per second")));
+    }
     if !(args.max_seconds.is_finite() && args.max_seconds > 0.0) {
         return Err(Failure("--max-seconds must be positive".into()));
     }
@@ -247,12 +253,12 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         std::fs::copy(&scene_path, dir.join(&name)).map_err(|e| Failure(format!("{}: {e}", scene_path.display())))?;
         let recording = json!({
             "format": crate::replay_cmd::FORMAT, "scene": name, "method": args.method, "seed": args.seed,
-            "mode": args.mode, "robot": args.robot, "rate": args.rate, "phim": env!("CARGO_PKG_VERSION"),
+            "mode": args.mode, "robot": args.robot, "rate": rate, "phim": env!("CARGO_PKG_VERSION"),
         });
         std::fs::write(dir.join("recording.json"), serde_json::to_string_pretty(&recording)?)?;
     }
     let _remove_config = args.record.is_none().then(|| RemoveOnDrop(config_path.clone()));
-    let shared = Shared { prefix: &prefix, config: &config_path, scene: &scene_path, joints: ready.as_slice() };
+    let shared = Shared { prefix: &prefix, config: &config_path, scene: &scene_path, joints: ready.as_slice(), rate };
     let arguments = launch::arguments(args, &shared)?;
 
     let node = process::node()?;
@@ -266,7 +272,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         scene.name,
         args.mode,
         args.perception.join(" "),
-        args.rate,
+        rate,
     ));
     let mut children = Children { children: Vec::new() };
     for (role, role_args) in &arguments {
@@ -319,7 +325,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
         let topics = crate::view::TOPICS.iter().zip(counts).map(|(t, n)| format!("{t} {n}")).collect::<Vec<_>>();
         say.line(format!("view written to {} ({}); open it in Foxglove", path.display(), topics.join(", ")));
     }
-    report(args, &scene.name, &prefix, &watch, &ending, seconds, lift, sinks.record.take(), &say)
+    report(args, rate, &scene.name, &prefix, &watch, &ending, seconds, lift, sinks.record.take(), &say)
 }
 
 /// The last line, `summary.json` and the run's result: retrieved or not, or an error
@@ -327,6 +333,7 @@ pub fn run(args: &RunArgs, config: &Config) -> Result<bool, Failure> {
 #[allow(clippy::too_many_arguments)]
 fn report(
     args: &RunArgs,
+    rate: f64,
     scene: &str,
     prefix: &str,
     watch: &Watch,
@@ -350,7 +357,7 @@ fn report(
         "retrieved": retrieved, "outcome": outcome, "seconds": seconds, "mode": args.mode,
         "method": args.method, "scene": scene, "plans": watch.plans, "replans": last.replans,
         "max_drift": last.max_drift, "rejected": last.rejected, "holds": watch.holds,
-        "target_lift": lift, "robot": args.robot, "rate": args.rate, "time_scale": args.time_scale, "prefix": prefix,
+        "target_lift": lift, "robot": args.robot, "rate": rate, "time_scale": args.time_scale, "prefix": prefix,
     });
     if let Some(r) = record {
         r.finish(&summary)?;

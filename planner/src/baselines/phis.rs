@@ -115,6 +115,7 @@ fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<P
                 removed,
                 clusters_created: created,
                 reward,
+                settle_seconds: outcome.settle_steps as f64 * config.physics.dt,
                 objects: outcome.objects,
                 divergence: None,
                 action,

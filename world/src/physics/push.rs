@@ -37,6 +37,10 @@ pub struct PushOutcome {
     /// The pusher's tip at the end.
     pub tip: Vec2,
     pub steps: usize,
+    /// Of `steps`, those after the motion until the scene came to rest: the executor holds
+    /// the arm still at least this long before it moves on, so that it leaves the objects
+    /// as the planner's world did.
+    pub settle_steps: usize,
     pub simulated_seconds: f64,
 }
 
@@ -128,6 +132,7 @@ impl ShelfWorld {
         mut failure: Option<Infeasibility>,
         until_asleep: bool,
     ) -> PushOutcome {
+        let moving = steps;
         if failure.is_none() {
             let max_settle = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
             let mut settled = false;
@@ -160,6 +165,7 @@ impl ShelfWorld {
             walls,
             tip: self.tip,
             steps,
+            settle_steps: steps - moving,
             simulated_seconds: steps as f64 * self.dt(),
         }
     }
