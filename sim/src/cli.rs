@@ -93,15 +93,38 @@ pub fn run(args: &Args) -> Result<(), String> {
     process::check_time_scale(args.time_scale)?;
     let period = Duration::from_secs_f64(config.physics.dt / args.time_scale);
     let started = Instant::now();
+    // At the physics rate the twin steps once per command, as it arrives: the executor's
+    // cycle is the twin's step, in phase, as in `phim trial` (a command the twin took a
+    // step late or early would move the arm a cycle off the planner's time law). Without
+    // commands (before the first, or when they stop) it steps every period on its own.
+    let lockstep = !args.fast && (command_rate * config.physics.dt - 1.0).abs() < 1e-9;
+    let mut last_step = Instant::now();
     let mut seq = 0u64;
     let mut disturbed = false;
     loop {
         if args.max_seconds.is_some_and(|m| twin.now() >= m) {
             break;
         }
-        while let Some(sample) = command_sub.receive().map_err(ipc_error)? {
-            if let Err(e) = twin.command(&sample) {
-                eprintln!("phim-sim: rejected a command: {e}");
+        if lockstep {
+            match command_sub.receive().map_err(ipc_error)? {
+                Some(sample) => {
+                    if let Err(e) = twin.command(&sample) {
+                        eprintln!("phim-sim: rejected a command: {e}");
+                    }
+                }
+                None if last_step.elapsed() < period + period / 2 => {
+                    if node.wait(Duration::from_micros(200)).is_err() {
+                        break;
+                    }
+                    continue;
+                }
+                None => {}
+            }
+        } else {
+            while let Some(sample) = command_sub.receive().map_err(ipc_error)? {
+                if let Err(e) = twin.command(&sample) {
+                    eprintln!("phim-sim: rejected a command: {e}");
+                }
             }
         }
         // The disturbance a test asks for at a time: the arm may be beside an object then,
@@ -118,10 +141,15 @@ pub fn run(args: &Args) -> Result<(), String> {
             disturbed = true;
         }
         twin.step();
+        last_step = Instant::now();
         seq += 1;
         process::send(&state_pub, twin.joint_state(seq))?;
         process::send(&truth_pub, twin.ground_truth(seq))?;
-        let wait = if args.fast { Duration::ZERO } else { (period * seq as u32).saturating_sub(started.elapsed()) };
+        let wait = if args.fast || lockstep {
+            Duration::ZERO
+        } else {
+            (period * seq as u32).saturating_sub(started.elapsed())
+        };
         if node.wait(wait).is_err() {
             break;
         }

@@ -82,3 +82,73 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
     }
     assert!(b.stamp_ns > a.stamp_ns + 1_000_000_000);
 }
+
+/// At the physics rate (no `--rate`) the twin steps once per command as it arrives: the
+/// executor's cycle is its step, in phase. Sixty commands sent 2 ms apart (a tenth of a
+/// real period) take the twin a second of its time further, each one's positions the
+/// joints after its step to the last bit, though the commands carry a velocity.
+#[test]
+fn at_the_physics_rate_the_twin_steps_once_per_command() {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    let prefix = format!("phim-test-sim-lockstep-{}-{nanos}", std::process::id());
+    let services = Services::with_prefix(&prefix);
+    let node = process::node().unwrap();
+    let command_pub = process::publisher::<JointCommand>(&node, &services.joint_command).unwrap();
+    let state_sub = process::control_subscriber::<JointState>(&node, &services.joint_state).unwrap();
+    let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-sim"))
+        .args(["--prefix", &prefix, "--scene", s2.to_str().unwrap(), "--max-seconds", "30"])
+        .args(["--joints", &START_JOINTS.map(|q| q.to_string()).join(",")])
+        .env("IOX2_LOG_LEVEL", "Error")
+        .spawn()
+        .unwrap();
+    // The twin is up once its first joint state arrives.
+    let deadline = Instant::now() + Duration::from_secs(15);
+    let first = loop {
+        if let Some(s) = state_sub.receive().unwrap() {
+            break *s;
+        }
+        assert!(Instant::now() < deadline, "no joint state from the twin");
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let (mut states, mut exact) = (Vec::new(), 0);
+    let commands: Vec<[f64; 7]> = (1..=60)
+        .map(|k| {
+            let mut q = START_JOINTS;
+            q[0] += 1e-3 * k as f64;
+            q
+        })
+        .collect();
+    let sent = Instant::now();
+    for (k, q) in commands.iter().enumerate() {
+        let mut velocities = [0.0; 7];
+        velocities[0] = 0.06;
+        let c = JointCommand {
+            seq: k as u64 + 1,
+            arm: arm::RIGHT,
+            mode: mode::POSITION,
+            positions: *q,
+            velocities,
+            ..Default::default()
+        };
+        process::send(&command_pub, c).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+        while let Some(s) = state_sub.receive().unwrap() {
+            states.push(*s);
+        }
+    }
+    let took = sent.elapsed();
+    std::thread::sleep(Duration::from_millis(50));
+    while let Some(s) = state_sub.receive().unwrap() {
+        states.push(*s);
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    for q in &commands {
+        exact += states.iter().any(|s| s.positions == *q) as usize;
+    }
+    let twin_seconds = (states.last().unwrap().stamp_ns - first.stamp_ns) as f64 * 1e-9;
+    assert_eq!(exact, commands.len(), "every command the joints after its step, exactly");
+    assert!(took < Duration::from_millis(600), "the test sent too slowly to tell ({took:?})");
+    assert!(twin_seconds >= 59.0 / 60.0 - 1e-6, "{twin_seconds} s of twin time for 60 commands in {took:?}");
+}
