@@ -96,9 +96,12 @@ pub fn run(args: &Args) -> Result<(), String> {
     // At the physics rate the twin steps once per command, as it arrives: the executor's
     // cycle is the twin's step, in phase, as in `phim trial` (a command the twin took a
     // step late or early would move the arm a cycle off the planner's time law). Without
-    // commands (before the first, or when they stop) it steps every period on its own.
+    // commands (before the first, or once they stopped for Baxter's command timeout) it
+    // steps every period on its own. A command late by a fraction of a period is waited
+    // for: a step taken without it would put the twin a step ahead of the executor.
     let lockstep = !args.fast && (command_rate * config.physics.dt - 1.0).abs() < 1e-9;
-    let mut last_step = Instant::now();
+    let timeout = Duration::from_secs_f64(options.command_timeout / args.time_scale);
+    let (mut last_step, mut following) = (Instant::now(), false);
     let mut seq = 0u64;
     let mut disturbed = false;
     loop {
@@ -108,17 +111,18 @@ pub fn run(args: &Args) -> Result<(), String> {
         if lockstep {
             match command_sub.receive().map_err(ipc_error)? {
                 Some(sample) => {
+                    following = true;
                     if let Err(e) = twin.command(&sample) {
                         eprintln!("phim-sim: rejected a command: {e}");
                     }
                 }
-                None if last_step.elapsed() < period + period / 2 => {
+                None if last_step.elapsed() < if following { timeout } else { period } => {
                     if node.wait(Duration::from_micros(200)).is_err() {
                         break;
                     }
                     continue;
                 }
-                None => {}
+                None => following = false,
             }
         } else {
             while let Some(sample) = command_sub.receive().map_err(ipc_error)? {
