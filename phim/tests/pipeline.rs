@@ -374,8 +374,13 @@ fn the_config_reaches_every_process() {
     assert!((0..7).any(|k| fastest[k] > 0.4 * chain.joints[k].velocity), "fastest {fastest:?}");
 }
 
-/// Every object 4 cm toward the left wall at 16 s, during the plan's last action.
-const DISTURB: [&str; 4] = ["--disturb-at", "16", "--disturb-offset", "0,0.04"];
+/// Every object 4 cm toward the left wall at 2 s, while the arm waits outside the shelf
+/// for the first plan, made on the scene before: whatever the build's planning time, the
+/// whole shift applies and the plan in hand no longer fits the scene. (At 16 s, during
+/// the plan's second push in a debug build and after its first in a release build, the
+/// outcome depended on where the arm was: the shift stops where it would press a can
+/// into the arm.)
+const DISTURB: [&str; 4] = ["--disturb-at", "2", "--disturb-offset", "0,0.04"];
 
 #[test]
 fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
@@ -387,7 +392,7 @@ fn a_disturbance_makes_closed_loop_replan_and_still_retrieve() {
     assert_eq!(summary["retrieved"], true, "{summary}");
     // A replan after the disturbance, for a drift larger than the model mismatch leaves.
     let replans = replans_in(&dir);
-    assert!(replans.iter().any(|&(t, drift)| t > 16.0 && drift > 0.035), "replans (time, drift): {replans:?}");
+    assert!(replans.iter().any(|&(t, drift)| t > 2.0 && drift > 0.035), "replans (time, drift): {replans:?}");
 }
 
 /// (time, drift) of each replan in a recorded status stream: the rows where the count rose.

@@ -78,7 +78,11 @@ fn slanted_sweeps_keep_the_front_row_on_the_table_where_straight_ones_drop_cans(
 /// so.
 #[test]
 fn a_full_shelf_is_planned_with_slanted_sweeps_and_not_without() {
-    let config = Config::default();
+    // The fixture was found while a world's objects still slid as they settled at the
+    // start: under that physics (with the objects settling in place the slanted search
+    // too is exhausted, after 177 pushes).
+    let mut config = Config::default();
+    config.physics.settle_in_place = false;
     let scene = dense_scene(&config);
     let slanted = planner::mcts::plan(&scene, &config, 0).unwrap();
     assert!(slanted.success, "slanted: {:?} after {} pushes", slanted.stop, slanted.iterations);

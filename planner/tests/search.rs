@@ -164,8 +164,10 @@ fn cleared_in_noisy_worlds(scene: &world::Scene, config: &Config, plan: &Plan, w
 #[test]
 fn a_sure_plan_is_preferred_to_a_shorter_one_that_the_particles_doubt() {
     // A generated scene (found by scanning seeds) whose cheapest plan is three pushes
-    // that clear Π in one of the three particles; six make it sure.
+    // that clear Π in one of the three particles; six make it sure. Found while a world's
+    // objects still slid as they settled at the start: under that physics.
     let mut config = Config::default();
+    config.physics.settle_in_place = false;
     let options =
         GeneratorOptions { seed: 12_537_604_169_170_833_175, obstacles: 7, min_in_path: 2, ..Default::default() };
     let s = scene::generate(&options, &config).unwrap();

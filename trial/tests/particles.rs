@@ -12,6 +12,8 @@ use trial::Setup;
 fn chaotic_scene(particles: usize) -> (world::Scene, world::Config) {
     let mut config = trial::with_arm(&world::Config::default());
     config.planner.particles = particles;
+    // The fixture was found while a world's objects still slid as they settled at the start: under that physics.
+    config.physics.settle_in_place = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/chaotic_first_sweep.toml");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)

@@ -14,6 +14,8 @@ fn highest_rise(release: f64) -> (Vec<f64>, Vec<ContactEpisode>) {
     // Measured with the arm leaving at the next action's start: the release, then the
     // objects settle, then the rise.
     config.pusher.leave_after_sweep = false;
+    // S4's sweep was found to carry a can up while a world's objects still slid as they settled at the start: under that physics.
+    config.physics.settle_in_place = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S4.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     let ids: Vec<u32> = scene.objects().map(|o| o.id).collect();

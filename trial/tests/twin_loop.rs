@@ -6,7 +6,10 @@ use shm_types::state;
 use trial::{Run, Setup};
 
 fn s2() -> (world::Scene, world::Config) {
-    let config = trial::with_arm(&world::Config::default());
+    let mut config = trial::with_arm(&world::Config::default());
+    // The disturbance's time (while the arm comes down outside the shelf to the last
+    // sweep) was found while a world's objects still slid as they settled at the start: under that physics.
+    config.physics.settle_in_place = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)

@@ -24,6 +24,11 @@ pub struct PhysicsConfig {
     pub max_settle_time: f64,
     /// Gravity (m/s², pointing −z).
     pub gravity: f64,
+    /// As a world settles at the start, its objects only sink: translation along the
+    /// table and rotations locked, so that each stays where the scene put it and a world
+    /// built from the poses of a settled world is that world. False lets them slide as
+    /// they sink (20–50 µm on S2): the behaviour some test fixtures were found under.
+    pub settle_in_place: bool,
 }
 
 impl PhysicsConfig {
@@ -40,6 +45,7 @@ impl Default for PhysicsConfig {
             settle_angular_speed: 2e-2,
             max_settle_time: 2.0,
             gravity: 9.81,
+            settle_in_place: true,
         }
     }
 }

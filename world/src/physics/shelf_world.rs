@@ -156,15 +156,16 @@ impl ShelfWorld {
     /// second) at the first step, which in a planning world comes as the arm arrives, while
     /// the twin's objects have long settled: the same push then ends millimetres apart.
     ///
-    /// The objects only sink: their translation along the table and every rotation are
-    /// locked while they settle, so that each stays where the scene put it. (Free, they
+    /// The objects only sink (`physics.settle_in_place`, the default): their translation
+    /// along the table and every rotation are locked while they settle, so that each stays where the scene put it. (Free, they
     /// slid 20–50 µm as they sank; a world built from the poses perception sees of such a
     /// world then slid them again, and was not the world it was seen in: on the
     /// 0.05-friction table that grew into centimetres where cans ended.)
     fn settle_at_start(&mut self) {
+        let in_place = self.config.physics.settle_in_place;
         let only_sink =
             LockedAxes::TRANSLATION_LOCKED_X | LockedAxes::TRANSLATION_LOCKED_Y | LockedAxes::ROTATION_LOCKED;
-        for o in &self.objects {
+        for o in self.objects.iter().filter(|_| in_place) {
             self.physics.bodies[o.handle].set_locked_axes(only_sink, false);
         }
         let max_steps = (self.config.physics.max_settle_time / self.dt()).ceil() as usize;
@@ -174,7 +175,7 @@ impl ShelfWorld {
             }
             self.step();
         }
-        for o in &self.objects {
+        for o in self.objects.iter().filter(|_| in_place) {
             self.physics.bodies[o.handle].set_locked_axes(LockedAxes::empty(), false);
         }
     }
