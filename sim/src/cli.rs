@@ -27,7 +27,9 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// The executor's command rate (cycles per second; default: the physics rate). A
-    /// command's positions are for one cycle after it arrives.
+    /// command's positions are for one cycle after it arrives. At the physics rate the
+    /// twin steps once per command as it arrives (in phase with the executor), on its own
+    /// period only while commands are missing.
     #[arg(long, value_name = "HZ")]
     pub rate: Option<f64>,
     /// The arm's starting joints (rad); default: a pose in front of the shelf.
