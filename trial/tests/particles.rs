@@ -1,10 +1,12 @@
 //! The particle search against the paper's single-world search, executed by the executor
-//! in the twin: on a generated scene (seed 929's random7-013) the single world plans a
+//! in the twin: on a generated scene (seed 929's random7-023; at 100 Hz its single-world
+//! first sweep drifts 384 mm, with particles 1.4 mm) the single world plans a
 //! first sweep whose outcome a hair decides, and the executor finds the cans far from
 //! where the plan expected them; with particles the planner sees that sweep diverge,
 //! plans a stable one, and the execution lands where the plan said. (S2 as perception
 //! saw it (docs/BENCHMARKS.md, "Particles") was this fixture until the planner's world stepped
-//! as the twin does: its single-world sweep now lands within 12 mm.)
+//! as the twin does: its single-world sweep now lands within 12 mm; then seed 929's
+//! random7-013, until a world's objects settled in place at the start.)
 
 use executor::Mode;
 use trial::Setup;
@@ -12,8 +14,6 @@ use trial::Setup;
 fn chaotic_scene(particles: usize) -> (world::Scene, world::Config) {
     let mut config = trial::with_arm(&world::Config::default());
     config.planner.particles = particles;
-    // The fixture was found while a world's objects still slid as they settled at the start: under that physics.
-    config.physics.settle_in_place = false;
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/chaotic_first_sweep.toml");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)
