@@ -6,10 +6,7 @@ use shm_types::state;
 use trial::{Run, Setup};
 
 fn s2() -> (world::Scene, world::Config) {
-    let mut config = trial::with_arm(&world::Config::default());
-    // The disturbance's time (while the arm comes down outside the shelf to the last
-    // sweep) was found while a world's objects still slid as they settled at the start: under that physics.
-    config.physics.settle_in_place = false;
+    let config = trial::with_arm(&world::Config::default());
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/paper/S2.txt");
     let scene = world::scene::load(std::path::Path::new(path), &config, Default::default()).unwrap().scene;
     (scene, config)
@@ -42,11 +39,11 @@ fn open_loop_retrieves_the_target_on_s2_without_replanning() {
     );
 }
 
-/// Every object moved 4 cm toward the left wall during the plan's last action, while the
-/// arm comes down outside the shelf to its sweep: the target is no longer where the plan
-/// left it, by more than the open fingers' slack. (6 cm toward the right wall, measured:
-/// the replanned first sweep drifts 21 cm and the next replan finds no plan.)
-const DISTURBANCE: (f64, [f64; 2]) = (16.0, [0.0, 0.04]);
+/// Every object moved 4 cm toward the left wall during the plan's second action (of
+/// three), while the arm comes down outside the shelf to its sweep: the rest of the plan
+/// no longer fits the scene, and the target is not where the plan leaves it. (At 33–36 s,
+/// before the last action, the shift toward the wall moved the cans only 2.3 cm.)
+const DISTURBANCE: (f64, [f64; 2]) = (13.0, [0.0, 0.04]);
 
 fn replans_after(r: &Run, t: f64) -> Vec<f64> {
     r.events
