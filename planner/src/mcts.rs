@@ -501,7 +501,7 @@ fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<P
                 clusters_created: node.clusters_created,
                 reward: node.nominal_reward,
                 objects: node.outcome.as_ref().map(|o| o.objects.clone()).unwrap_or_default(),
-                settle_seconds: node.outcome.as_ref().map_or(0.0, |o| o.settle_steps as f64 * config.physics.dt),
+                settle_seconds: node.outcome.as_ref().map_or(0.0, |o| o.settle_seconds),
                 divergence: (node.particles.len() > 1).then_some(node.divergence),
             }
         })

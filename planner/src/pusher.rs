@@ -124,7 +124,7 @@ impl SimWorld {
             walls: Vec::new(),
             tip: waypoints[0],
             steps: 0,
-            settle_steps: 0,
+            settle_seconds: 0.0,
             simulated_seconds: 0.0,
         };
         let (segments, end) = match arm.policy.push(&arm.q, waypoints, yaw) {

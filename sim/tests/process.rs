@@ -10,10 +10,19 @@ use std::time::{Duration, Instant};
 /// The executor's ready pose for S2: the gripper level in front of the shelf.
 const START_JOINTS: [f64; 7] = [-0.5716, 0.2496, 0.3402, 2.5019, -1.2188, -1.5705, -1.2162];
 
+/// Service names of this test's own (tests run in parallel).
+fn unique_prefix(test: &str) -> String {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    format!("phim-test-sim-{test}-{}-{nanos}", std::process::id())
+}
+
+fn s2() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt")
+}
+
 #[test]
 fn the_twin_process_follows_commands_and_reports_the_truth() {
-    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-    let prefix = format!("phim-test-sim-{}-{nanos}", std::process::id());
+    let prefix = unique_prefix("follows");
     let services = Services::with_prefix(&prefix);
     // Every party opens the services the same way (shm_types::process).
     let node = process::node().unwrap();
@@ -25,7 +34,7 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
     let truth_sub = truth.subscriber_builder().buffer_size(16).create().unwrap();
 
     let start_joints = START_JOINTS;
-    let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let s2 = s2();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-sim"))
         .args([
             "--prefix",
@@ -89,13 +98,12 @@ fn the_twin_process_follows_commands_and_reports_the_truth() {
 /// joints after its step to the last bit, though the commands carry a velocity.
 #[test]
 fn at_the_physics_rate_the_twin_steps_once_per_command() {
-    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-    let prefix = format!("phim-test-sim-lockstep-{}-{nanos}", std::process::id());
+    let prefix = unique_prefix("lockstep");
     let services = Services::with_prefix(&prefix);
     let node = process::node().unwrap();
     let command_pub = process::publisher::<JointCommand>(&node, &services.joint_command).unwrap();
     let state_sub = process::control_subscriber::<JointState>(&node, &services.joint_state).unwrap();
-    let s2 = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/paper/S2.txt");
+    let s2 = s2();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_phim-sim"))
         .args(["--prefix", &prefix, "--scene", s2.to_str().unwrap(), "--max-seconds", "30"])
         .args(["--joints", &START_JOINTS.map(|q| q.to_string()).join(",")])

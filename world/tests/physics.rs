@@ -274,4 +274,18 @@ fn a_world_built_from_the_poses_a_settled_world_shows_is_that_world() {
             assert!((a.yaw - b.yaw).abs() < 1e-6, "{}: object {} yaw {} then {}", scene.name, a.id, a.yaw, b.yaw);
         }
     }
+    // Free to slide as they sink (`settle_in_place = false`), S2's cans end tens of µm from
+    // where the scene put them, and a world rebuilt from those poses slides them again.
+    let mut free = config.clone();
+    free.physics.settle_in_place = false;
+    let scene = s2(&free);
+    let slid: Vec<f64> = ShelfWorld::new(&scene, &free)
+        .unwrap()
+        .object_poses()
+        .iter()
+        .zip(scene.objects())
+        .map(|(p, o)| (p.position[0] - o.position[0]).hypot(p.position[1] - o.position[1]))
+        .collect();
+    eprintln!("free settling: S2's objects slid {:.1?} µm", slid.iter().map(|d| d * 1e6).collect::<Vec<_>>());
+    assert!(slid.iter().all(|&d| d > 1e-5), "slid {slid:?} m");
 }

@@ -160,7 +160,7 @@ impl<'a> Rollout<'a> {
             clusters_created: created,
             reward,
             objects: trial.outcome.objects.clone(),
-            settle_seconds: trial.outcome.settle_steps as f64 * self.config.physics.dt,
+            settle_seconds: trial.outcome.settle_seconds,
             divergence: None,
         });
         self.poses = actions::outcome_poses(&trial.outcome);

@@ -115,7 +115,7 @@ fn planned(scene: &Scene, config: &Config, nodes: &[Node], leaf: usize) -> Vec<P
                 removed,
                 clusters_created: created,
                 reward,
-                settle_seconds: outcome.settle_steps as f64 * config.physics.dt,
+                settle_seconds: outcome.settle_seconds,
                 objects: outcome.objects,
                 divergence: None,
                 action,

@@ -27,7 +27,7 @@ pub struct PhysicsConfig {
     /// As a world settles at the start, its objects only sink: translation along the
     /// table and rotations locked, so that each stays where the scene put it and a world
     /// built from the poses of a settled world is that world. False lets them slide as
-    /// they sink (20–50 µm on S2): the behaviour some test fixtures were found under.
+    /// they sink (25–55 µm on S2): the behaviour some test fixtures were found under.
     pub settle_in_place: bool,
 }
 

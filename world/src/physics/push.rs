@@ -37,10 +37,10 @@ pub struct PushOutcome {
     /// The pusher's tip at the end.
     pub tip: Vec2,
     pub steps: usize,
-    /// Of `steps`, those after the motion until the scene came to rest: the executor holds
-    /// the arm still at least this long before it moves on, so that it leaves the objects
-    /// as the planner's world did.
-    pub settle_steps: usize,
+    /// The time after the motion until the scene came to rest (s): the executor holds the
+    /// arm still at least this long before it moves on, so that it leaves the objects as
+    /// the planner's world did.
+    pub settle_seconds: f64,
     pub simulated_seconds: f64,
 }
 
@@ -165,7 +165,7 @@ impl ShelfWorld {
             walls,
             tip: self.tip,
             steps,
-            settle_steps: steps - moving,
+            settle_seconds: (steps - moving) as f64 * self.dt(),
             simulated_seconds: steps as f64 * self.dt(),
         }
     }

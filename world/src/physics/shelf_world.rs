@@ -158,7 +158,7 @@ impl ShelfWorld {
     ///
     /// The objects only sink (`physics.settle_in_place`, the default): their translation
     /// along the table and every rotation are locked while they settle, so that each stays where the scene put it. (Free, they
-    /// slid 20–50 µm as they sank; a world built from the poses perception sees of such a
+    /// slid 25–55 µm as they sank; a world built from the poses perception sees of such a
     /// world then slid them again, and was not the world it was seen in: on the
     /// 0.05-friction table that grew into centimetres where cans ended.)
     fn settle_at_start(&mut self) {
