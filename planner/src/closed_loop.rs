@@ -1,5 +1,7 @@
 //! Closed-loop execution in the experiment, as `phim executor --mode closed-loop` does it
-//! in the pipeline: after every push the world is observed the way perception reports it;
+//! in the pipeline: before the first push and after every push the world is observed the
+//! way perception reports it (before the first, against the scene the plan was made on: a
+//! plan made on stale positions is made again before it pushes anything);
 //! an object the rest of the plan depends on ([`world::ahead`]: the target, one in Π, one
 //! the remaining pushes come near) farther than the drift threshold from where the plan
 //! expected it, or Π (as the planner sees it, with its robust margin) still blocked once
@@ -144,23 +146,33 @@ pub fn scene_at(scene: &Scene, poses: &Poses, config: &Config) -> Result<Scene, 
 /// objects they move ([`world::ahead`]). `scene` gives the objects' shapes and the shelf.
 pub fn drift_ahead(observed: &Poses, plan: &[PlannedAction], k: usize, scene: &Scene, config: &Config) -> f64 {
     let expected: Poses = plan[k].objects.iter().map(|o| (o.position, o.yaw)).collect();
+    drift_before(observed, &expected, &plan[k + 1..], scene, config)
+}
+
+/// The largest distance of an object from `expected` (m), among the objects the pushes
+/// `rest`, which begin with the objects at `expected`, depend on (as [`drift_ahead`]).
+/// Before a plan's first push, `expected` is the scene it was made on: a world that
+/// changed while the plan was made (or was never where the planner was told) is drift.
+pub fn drift_before(observed: &Poses, expected: &Poses, rest: &[PlannedAction], scene: &Scene, config: &Config) -> f64 {
     let tip = scene.pusher.tip;
     let seen_in = actions::view(scene, observed, tip, config).in_region;
-    let expected_in = actions::view(scene, &expected, tip, config).in_region;
+    let expected_in = actions::view(scene, expected, tip, config).in_region;
     let reach: Vec<f64> = scene.objects().map(|o| o.shape.reach()).collect();
+    // Where each object stands before push j of `rest`.
+    let before = |j: usize, o: usize| if j == 0 { expected[o].0 } else { rest[j - 1].objects[o].position };
     let near_rest = |i: usize, p: Vec2| {
-        plan[k + 1..].iter().zip(&plan[k..]).any(|(next, before)| {
+        rest.iter().enumerate().any(|(j, next)| {
             let a = &next.action;
             world::ahead::arm_comes_near(&a.waypoints, a.yaw, p, reach[i])
-                || (0..next.objects.len().min(before.objects.len())).filter(|&o| o != i).any(|o| {
-                    let (from, to) = (before.objects[o].position, next.objects[o].position);
+                || (0..next.objects.len().min(expected.len())).filter(|&o| o != i).any(|o| {
+                    let (from, to) = (before(j, o), next.objects[o].position);
                     world::ahead::moved_object_comes_near(from, to, reach[o], p, reach[i])
                 })
         })
     };
     observed
         .iter()
-        .zip(&expected)
+        .zip(expected)
         .enumerate()
         .filter(|&(i, ((p, _), (e, _)))| {
             let in_region = i > 0 && (seen_in.contains(&(i - 1)) || expected_in.contains(&(i - 1)));
@@ -209,7 +221,26 @@ pub fn closed_loop(
         // Where the plan in hand goes on when a replan after a drift finds nothing.
         let mut resume = None;
         let mut observed = perception.observe(&run.poses);
+        if replans == 0 && start == 0 && !kept {
+            // Before the first push: the world against the scene the plan was made on.
+            let planned_on = actions::scene_poses(&draw.perceived);
+            let off = if rules.drift_anywhere {
+                observed
+                    .iter()
+                    .zip(&planned_on)
+                    .map(|((p, _), (e, _))| (p[0] - e[0]).hypot(p[1] - e[1]))
+                    .fold(0.0, f64::max)
+            } else {
+                drift_before(&observed, &planned_on, &plan, &run.actual, config)
+            };
+            if off > rules.drift_threshold {
+                resume = Some(0);
+            }
+        }
         for (k, action) in plan.iter().enumerate().skip(start) {
+            if resume.is_some() {
+                break;
+            }
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }

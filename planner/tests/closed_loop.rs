@@ -1,7 +1,7 @@
 //! Closed-loop execution in the experiment: replanning on what is observed.
 
 use planner::baselines::{self, Method};
-use planner::closed_loop::{closed_loop, drift_ahead, Loop, Observation, Perception, Replanning};
+use planner::closed_loop::{closed_loop, drift_ahead, drift_before, Loop, Observation, Perception, Replanning};
 use planner::execute::{self, open_loop, Draw, Noise, NoiseModel};
 use world::{Config, Scene};
 
@@ -52,6 +52,64 @@ fn a_disturbed_target_makes_closed_loop_replan_and_succeed_where_open_loop_fails
     assert!(!gave_up.success && gave_up.gave_up.is_some(), "{gave_up:?}");
 }
 
+/// Closed loop looks before it pushes: a world that is not the scene the plan was made on
+/// is planned again from what perception sees, and no push of the stale plan runs.
+#[test]
+fn closed_loop_replans_before_the_first_push_where_the_world_is_not_the_planned_scene() {
+    let c = Config::default();
+    let s = paper("S4", &c);
+    let plan = baselines::plan(Method::Phia, &s, &c, 0).unwrap();
+    let mut actual = s.clone();
+    actual.target.position[1] += 0.05;
+    let draw = Draw { perceived: s.clone(), actual: actual.clone() };
+    let l =
+        Loop { method: Method::Phia, rules: Replanning::default(), perception: Perception::exact(&s), noise: none() };
+    let e = closed_loop(&draw, &c, &plan.actions, &l, 1).unwrap();
+    // The replan is PHIA's plan of the world as it is: perception is exact here.
+    let fresh = baselines::plan(Method::Phia, &actual, &c, 1).unwrap();
+    assert!(fresh.success && fresh.actions != plan.actions, "the world as it is needs another plan");
+    assert!(e.success, "{e:?}");
+    assert_eq!((e.replans, e.pushes), (1, fresh.actions.len()), "{e:?}");
+}
+
+/// An object moved where no push of the plan comes near is no reason to plan again before
+/// the first push (the first of some generated scenes that has one: the paper's sweeps
+/// cover their shelves).
+#[test]
+fn closed_loop_does_not_replan_before_the_first_push_for_an_object_the_plan_never_comes_near() {
+    let c = Config::default();
+    let moved = |s: &Scene, i: usize| {
+        let mut actual = s.clone();
+        actual.obstacles[i].position[1] -= 0.01;
+        actual
+    };
+    let found = (0..40).find_map(|seed| {
+        let options = world::scene::GeneratorOptions { seed, obstacles: 10, ..Default::default() };
+        let s = world::scene::generate(&options, &c).ok()?;
+        let plan = baselines::plan(Method::Phia, &s, &c, 0).ok().filter(|p| p.success && !p.actions.is_empty())?;
+        let planned_on = planner::actions::scene_poses(&s);
+        let i = (0..s.obstacles.len()).find(|&i| {
+            let actual = moved(&s, i);
+            world::scene::validate(&actual, &c, "moved").is_ok()
+                && drift_before(&planner::actions::scene_poses(&actual), &planned_on, &plan.actions, &s, &c) == 0.0
+        })?;
+        Some((s, plan, i))
+    });
+    let (s, plan, i) = found.expect("a generated scene with an obstacle no push of PHIA's plan comes near");
+    let draw = Draw { perceived: s.clone(), actual: moved(&s, i) };
+    let l =
+        Loop { method: Method::Phia, rules: Replanning::default(), perception: Perception::exact(&s), noise: none() };
+    let e = closed_loop(&draw, &c, &plan.actions, &l, 1).unwrap();
+    assert_eq!((e.replans, e.pushes), (0, plan.actions.len()), "{}: obstacle {i}: {e:?}", s.name);
+    // The target moved as far is: the plan clears a path to where it is not.
+    let mut actual = s.clone();
+    actual.target.position[0] -= 0.03;
+    world::scene::validate(&actual, &c, "moved").expect("room in front of the target");
+    let draw = Draw { perceived: s.clone(), actual };
+    let e = closed_loop(&draw, &c, &plan.actions, &l, 1).unwrap();
+    assert!(e.replans >= 1, "{}: the target moved: {e:?}", s.name);
+}
+
 /// A replan that finds nothing keeps the plan in hand, as the executor does: the pushes
 /// after the one that drifted run as planned, and the trial ends as open loop's would
 /// (it used to give up there).
@@ -76,8 +134,9 @@ fn a_replan_that_finds_nothing_keeps_the_plan_in_hand() {
     let l = Loop { method: Method::Phim, rules, perception, noise: none() };
     let e = closed_loop(&draw, &hopeless, &plan.actions, &l, 1).unwrap();
     assert_eq!(e.pushes, plan.actions.len(), "every push of the plan in hand ran: {e:?}");
-    // One replan after the first push's drift; the kept plan's drift is known and not
-    // replanned on, but a Π still blocked as perception sees it at the end asks again.
+    // One replan before the first push (the target is not where the plan was told); the
+    // kept plan's drift is known and not replanned on, but a Π still blocked as
+    // perception sees it at the end asks again.
     assert!((1..=2).contains(&e.replans), "{e:?}");
     assert!(e.success && e.gave_up.is_none(), "{e:?}");
 }
