@@ -340,6 +340,23 @@ impl Executor {
         )
     }
 
+    /// How far the objects are from where the plan's frame saw them, before its first
+    /// push (as [`Controller::drift_after`]).
+    fn drift_before_plan(&self) -> Drift {
+        let region = self.region();
+        let rule = self.config.planner.path_membership;
+        let tag = |id: u32| self.tags.tags().iter().find(|t| t.id == id && t.flags & tag_flags::STALE == 0).copied();
+        drift::before_plan(
+            &self.plan,
+            |id| tag(id).map(|t| [t.x, t.y]),
+            |id| self.shape_of(id).reach(),
+            |id, p| {
+                let yaw = tag(id).map_or(0.0, |t| t.yaw);
+                region.as_ref().is_some_and(|r| r.holds(&self.shape_of(id).footprint_at(p, yaw), rule))
+            },
+        )
+    }
+
     fn shape_of(&self, id: u32) -> Shape {
         self.shapes.iter().find(|(i, _)| *i == id).map_or(self.default_shape, |(_, s)| *s)
     }
@@ -417,6 +434,23 @@ impl Executor {
         }
     }
 
+    /// Closed loop, before a new plan's first push: where the world is no longer what the
+    /// plan's frame saw (a can moved while the plan was made), a new plan from what
+    /// perception sees now; the plan in hand goes on from its start if none is found.
+    fn replan_before_pushing(&mut self, now: f64) -> Option<Event> {
+        if self.options.mode != Mode::ClosedLoop || self.kept {
+            return None;
+        }
+        let Drift { all, ahead } = self.drift_before_plan();
+        let acted_on = if self.options.drift_anywhere { all } else { ahead };
+        if acted_on <= self.options.drift_threshold {
+            return None;
+        }
+        self.max_drift = all;
+        self.resume = Some(Sequence::Action(0));
+        self.request_replan(now, ReplanReason::Drift, all)
+    }
+
     fn waypoints(&self, sequence: Sequence) -> &[Segment] {
         match sequence {
             Sequence::Action(k) => self.actions.get(k).map_or(&[], |w| w.as_slice()),
@@ -425,7 +459,7 @@ impl Executor {
     }
 
     /// A worker result arrived.
-    fn on_prepared(&mut self, prepared: Prepared) -> Option<Event> {
+    fn on_prepared(&mut self, now: f64, prepared: Prepared) -> Option<Event> {
         match (prepared, self.phase) {
             (Prepared::Actions { plan_id, result }, Phase::Preparing) if Some(plan_id) == self.plan_id => {
                 match result {
@@ -434,11 +468,13 @@ impl Executor {
                         let replaced = std::mem::replace(&mut self.actions, actions);
                         self.worker.discard(Discard::Actions(replaced));
                         if n == 0 {
-                            self.start_grasp()
-                        } else {
-                            self.phase = Phase::moving(Sequence::Action(0));
-                            Some(Event::MotionReady { actions: n })
+                            return self.start_grasp();
                         }
+                        self.phase = Phase::moving(Sequence::Action(0));
+                        if let Some(event) = self.replan_before_pushing(now) {
+                            return Some(event);
+                        }
+                        Some(Event::MotionReady { actions: n })
                     }
                     Err(e) => {
                         self.error = Some(e);
@@ -482,7 +518,7 @@ impl Executor {
     /// action, the status and the command.
     pub fn cycle(&mut self, now: f64) -> Output {
         let mut events = Events::default();
-        events.push(self.exchange_with_worker());
+        events.push(self.exchange_with_worker(now));
         let replan = self.ask_for_plan(now, &mut events);
         self.decide_hold(now, &mut events);
         let moving = matches!(self.phase, Phase::Moving { .. });
@@ -497,12 +533,12 @@ impl Executor {
     }
 
     /// Takes a result the worker finished, and gives it the job the phase needs.
-    fn exchange_with_worker(&mut self) -> Option<Event> {
+    fn exchange_with_worker(&mut self, now: f64) -> Option<Event> {
         let mut event = None;
         if let Some(p) = self.worker.poll() {
             self.worker_results += 1;
             self.worker_busy = false;
-            event = self.on_prepared(p);
+            event = self.on_prepared(now, p);
         }
         let job = match self.phase {
             Phase::Preparing => Some(Job::Actions { plan: *self.plan, from: self.joints() }),

@@ -10,7 +10,7 @@
 //! so it runs as planned whatever that object did. After the last push only the target
 //! and Π are left: a can pushed clear that slid on is no reason to plan again.
 
-use shm_types::Plan;
+use shm_types::{ObjectPose, Plan};
 use world::ahead;
 use world::footprint::Vec2;
 
@@ -34,37 +34,70 @@ pub fn after_push(
     in_region: impl Fn(u32, Vec2) -> bool,
 ) -> Drift {
     let action = &plan.actions[k];
+    let expected = &action.expected[..(action.object_count as usize).min(action.expected.len())];
+    drift_from(plan, expected, k + 1, seen, reach, in_region)
+}
+
+/// The drift before the first push of `plan`: from the objects as the frame the plan was
+/// made from saw them (`Plan::start`), as [`after_push`] measures it. A world that changed
+/// while the plan was made is drift before anything was pushed.
+pub fn before_plan(
+    plan: &Plan,
+    seen: impl Fn(u32) -> Option<Vec2>,
+    reach: impl Fn(u32) -> f64,
+    in_region: impl Fn(u32, Vec2) -> bool,
+) -> Drift {
+    drift_from(plan, start(plan), 0, seen, reach, in_region)
+}
+
+/// The objects as the plan's frame saw them.
+fn start(plan: &Plan) -> &[ObjectPose] {
+    &plan.start[..(plan.start_count as usize).min(plan.start.len())]
+}
+
+/// The drift from `expected`, the objects before push `next` of `plan`.
+fn drift_from(
+    plan: &Plan,
+    expected: &[ObjectPose],
+    next: usize,
+    seen: impl Fn(u32) -> Option<Vec2>,
+    reach: impl Fn(u32) -> f64,
+    in_region: impl Fn(u32, Vec2) -> bool,
+) -> Drift {
     let mut drift = Drift::default();
-    for (i, e) in action.expected[..action.object_count as usize].iter().enumerate() {
+    for (i, e) in expected.iter().enumerate() {
         let Some(p) = seen(e.id) else { continue };
-        let expected = [e.x, e.y];
+        let at = [e.x, e.y];
         let d = (p[0] - e.x).hypot(p[1] - e.y);
         drift.all = drift.all.max(d);
         if d <= drift.ahead {
             continue;
         }
         let r = reach(e.id);
-        let near_rest = |at: Vec2| near_rest_of_plan(plan, k, i, at, r, &reach);
-        if ahead::matters(i, in_region(e.id, p) || in_region(e.id, expected), p, expected, near_rest) {
+        let near_rest = |q: Vec2| near_pushes_from(plan, next, e.id, q, r, &reach);
+        if ahead::matters(i, in_region(e.id, p) || in_region(e.id, at), p, at, near_rest) {
             drift.ahead = d;
         }
     }
     drift
 }
 
-/// Whether an object of reach `r` at `p` (the plan's object `index`) is within reach of
-/// what the pushes after push `k` move: the arm along them, or another object they move
-/// ([`world::ahead`]).
-pub fn near_rest_of_plan(plan: &Plan, k: usize, index: usize, p: Vec2, r: f64, reach: impl Fn(u32) -> f64) -> bool {
+/// Whether an object `id` of reach `r` at `p` is within reach of what the pushes from
+/// push `first` on move: the arm along them, or another object they move
+/// ([`world::ahead`]). Before push 0 the objects stand where the plan's frame saw them.
+pub fn near_pushes_from(plan: &Plan, first: usize, id: u32, p: Vec2, r: f64, reach: impl Fn(u32) -> f64) -> bool {
     let count = (plan.count as usize).min(plan.actions.len());
-    (k + 1..count).any(|j| {
-        let (before, action) = (&plan.actions[j - 1], &plan.actions[j]);
+    (first..count).any(|j| {
+        let action = &plan.actions[j];
         let n = (action.waypoint_count as usize).min(action.waypoints.len());
-        let objects = (action.object_count as usize).min(before.object_count as usize);
+        let after = &action.expected[..(action.object_count as usize).min(action.expected.len())];
+        let before = if j == 0 { start(plan) } else { &plan.actions[j - 1].expected[..] };
         ahead::arm_comes_near(&action.waypoints[..n], action.yaw, p, r)
-            || (0..objects).filter(|&o| o != index).any(|o| {
-                let (a, b) = (before.expected[o], action.expected[o]);
-                ahead::moved_object_comes_near([a.x, a.y], [b.x, b.y], reach(a.id), p, r)
+            || after.iter().filter(|b| b.id != id).any(|b| {
+                before
+                    .iter()
+                    .find(|a| a.id == b.id)
+                    .is_some_and(|a| ahead::moved_object_comes_near([a.x, a.y], [b.x, b.y], reach(a.id), p, r))
             })
     })
 }
@@ -72,7 +105,7 @@ pub fn near_rest_of_plan(plan: &Plan, k: usize, index: usize, p: Vec2, r: f64, r
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shm_types::{ObjectPose, PlanAction};
+    use shm_types::PlanAction;
 
     fn pose(id: u32, p: Vec2) -> ObjectPose {
         ObjectPose { id, _reserved: 0, x: p[0], y: p[1], yaw: 0.0 }
@@ -114,6 +147,39 @@ mod tests {
             Some(if id == moved { [e.x + offset[0], e.y + offset[1]] } else { [e.x, e.y] })
         };
         after_push(plan, k, seen, |_| R, |_, p| p[1].abs() < 0.095 && p[0] > 0.68 && p[0] < 1.06)
+    }
+
+    /// `two_pushes` with the frame it was made from: every object where push 0 finds it.
+    fn two_pushes_from_their_frame() -> Plan {
+        let mut plan = two_pushes();
+        let start: &[Vec2] = &[[1.1, 0.0], [0.95, 0.0], [0.85, 0.1], [1.15, -0.5]];
+        plan.start_count = start.len() as u32;
+        for (i, (e, p)) in plan.start.iter_mut().zip(start).enumerate() {
+            *e = pose(i as u32, *p);
+        }
+        plan
+    }
+
+    #[test]
+    fn before_the_first_push_drift_is_measured_from_the_plans_frame() {
+        let plan = two_pushes_from_their_frame();
+        let drift = |moved: u32, offset: Vec2| {
+            let seen = |id: u32| {
+                let e = plan.start[id as usize];
+                Some(if id == moved { [e.x + offset[0], e.y + offset[1]] } else { [e.x, e.y] })
+            };
+            before_plan(&plan, seen, |_| R, |_, p| p[1].abs() < 0.095 && p[0] > 0.68 && p[0] < 1.06)
+        };
+        assert_eq!(drift(9, [0.0, 0.0]), Drift::default(), "the world as the plan saw it");
+        // Obstacle 1, which push 0 sweeps, moved 3 cm while the plan was made.
+        assert!((drift(1, [0.03, 0.0]).ahead - 0.03).abs() < 1e-12);
+        // The far corner can is nothing to the plan, before it as after its first push.
+        let d = drift(3, [0.03, 0.0]);
+        assert!((d.all - 0.03).abs() < 1e-12 && d.ahead == 0.0, "{d:?}");
+        // A plan without its frame's poses (an older planner) measures nothing.
+        let mut blind = plan;
+        blind.start_count = 0;
+        assert_eq!(before_plan(&blind, |_| Some([0.0, 0.0]), |_| R, |_, _| true), Drift::default());
     }
 
     #[test]

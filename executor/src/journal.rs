@@ -22,8 +22,8 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 
 pub const MAGIC: &[u8; 8] = b"PHIMJRNL";
 /// The format this executor writes and reads: 2 since wire v4 (`Tag::flags`), 3 since
-/// `PlanAction::settle`.
-pub const FORMAT: u32 = 3;
+/// `PlanAction::settle`, 4 since `Plan::start`.
+pub const FORMAT: u32 = 4;
 
 const CYCLE: u8 = b'C';
 const JOINTS: u8 = b'J';
@@ -311,8 +311,10 @@ mod tests {
         assert_eq!(ReplanRequest::SIZE, 8 + 8 + 4 + 4 + 8 + 8 + 16);
         let tag = 4 + 4 + 5 * 8 + 4 + 4;
         assert_eq!(TagPoses::SIZE, 8 + 8 + 4 + 4 + shm_types::MAX_TAGS * tag);
-        let action = 4 + 4 + 8 + 8 + shm_types::MAX_WAYPOINTS * 16 + shm_types::MAX_OBJECTS * (4 + 4 + 3 * 8);
-        assert_eq!(Plan::SIZE, 8 + 8 + 4 + 4 + 8 + shm_types::MAX_ACTIONS * action);
+        let pose = 4 + 4 + 3 * 8;
+        let action = 4 + 4 + 8 + 8 + shm_types::MAX_WAYPOINTS * 16 + shm_types::MAX_OBJECTS * pose;
+        let start = 4 + 4 + shm_types::MAX_OBJECTS * pose;
+        assert_eq!(Plan::SIZE, 8 + 8 + 4 + 4 + 8 + start + shm_types::MAX_ACTIONS * action);
     }
 
     #[test]

@@ -5,8 +5,8 @@
 use executor::{Event, Executor, ExecutorOptions, Hold, Mode, Output, ReplanReason};
 use robot::baxter::Side;
 use shm_types::{
-    arm, hold, robot_state, state, JointState, ObjectPose, Plan, PlanAction, ReplanRequest, TagPoses, MAX_ACTIONS,
-    MAX_OBJECTS, MAX_WAYPOINTS,
+    arm, hold, robot_state, state, JointState, ObjectPose, Plan, PlanAction, ReplanRequest, TagPoses, MAX_OBJECTS,
+    MAX_WAYPOINTS,
 };
 use std::path::PathBuf;
 use world::scene::{self, LoadOptions, Scene};
@@ -174,9 +174,14 @@ impl Rig {
             waypoints,
             expected,
         };
-        let mut actions = [PlanAction::EMPTY; MAX_ACTIONS];
-        actions[0] = action;
-        Plan { id, perception_seq: 1, count: 1, success: 1, replan_seq, actions }
+        let mut plan = Plan { id, count: 1, success: 1, replan_seq, ..Plan::empty(id, 1) };
+        plan.actions[0] = action;
+        // Made from a frame that saw every object where perception sees it.
+        plan.start_count = objects.len() as u32;
+        for (slot, o) in plan.start.iter_mut().zip(&objects) {
+            *slot = ObjectPose { id: o.id, _reserved: 0, x: o.position[0], y: o.position[1], yaw: o.yaw };
+        }
+        plan
     }
 }
 
@@ -267,6 +272,41 @@ fn drift_in_closed_loop_replans_until_max_replans_then_fails() {
     rig.run(0.05, true);
     assert_eq!(rig.state(), state::FAILED);
     assert_eq!(rig.executor.error.as_deref(), Some("gave up after 1 replans"));
+}
+
+/// Closed loop compares a new plan's frame with what perception sees before its first
+/// push: a can that moved while the plan was made asks for another plan, and no push of
+/// this one runs; a replan that finds none runs it after all. Open loop never asks.
+#[test]
+fn closed_loop_replans_before_pushing_where_a_can_moved_while_the_plan_was_made() {
+    let stale_plan = |rig: &Rig| {
+        let mut plan = rig.one_sweep(1, 0, &[]);
+        let k = plan.start[..plan.start_count as usize].iter().position(|e| e.id == 1).expect("obstacle 1");
+        plan.start[k].x += 0.05;
+        plan
+    };
+    let mut rig = Rig::new(options(Mode::ClosedLoop));
+    rig.run(0.1, true);
+    assert_eq!(rig.plan(&stale_plan(&rig)), Some(Event::PlanAccepted { id: 1, actions: 1 }));
+    rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    let Some(&(_, Event::ReplanRequested { reason, drift, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!(reason, ReplanReason::Drift);
+    assert!((drift - 0.05).abs() < 1e-6, "the drift is the can's move: {drift}");
+    assert!(!rig.events.iter().any(|(_, e)| matches!(e, Event::ActionDone { .. })), "{:?}", rig.events);
+    let mut none = rig.one_sweep(2, rig.request_seq(), &[]);
+    (none.success, none.count) = (0, 0);
+    assert_eq!(rig.plan(&none), Some(Event::PlanKept { id: 2, next_action: Some(0) }));
+    // The sweep runs; done, it asks again only because S2's cans are still in Π.
+    let asked = rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
+    assert!(asked > 5.0, "a sweep's time later: {asked} s");
+    let Some(&(_, Event::ReplanRequested { reason, .. })) = rig.events.last() else { unreachable!() };
+    assert_eq!(reason, ReplanReason::PathNotClear, "{:?}", rig.events);
+    // Open loop runs the same plan as it came.
+    let mut rig = Rig::new(options(Mode::OpenLoop));
+    rig.run(0.1, true);
+    assert_eq!(rig.plan(&stale_plan(&rig)), Some(Event::PlanAccepted { id: 1, actions: 1 }));
+    rig.run_until(120.0, |e| matches!(e, Event::ActionDone { .. }));
+    assert!(!rig.events.iter().any(|(_, e)| matches!(e, Event::ReplanRequested { .. })), "{:?}", rig.events);
 }
 
 #[test]

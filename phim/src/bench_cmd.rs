@@ -55,8 +55,8 @@ pub struct BenchArgs {
     #[arg(long, value_enum, default_value_t = NoiseModelArg::Displaced)]
     pub noise_model: NoiseModelArg,
     /// How each plan is executed: the whole plan as planned (open-loop, the paper's),
-    /// observing after every push and replanning on drift or a blocked path
-    /// (closed-loop), or both, side by side in the results.
+    /// observing before the first push and after every push and replanning on drift or a
+    /// blocked path (closed-loop), or both, side by side in the results.
     #[arg(long, value_enum, default_value_t = ExecutionArg::OpenLoop)]
     pub execution: ExecutionArg,
     /// Closed loop: an object this far from where the plan expected it is drift (m).

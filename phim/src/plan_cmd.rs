@@ -85,8 +85,9 @@ fn write_view(
     let chain = robot::baxter::arm(side, robot::baxter::ELECTRIC_GRIPPER)?;
     let to = crate::view::Outputs { file: Some(path), live: None };
     let mut view = crate::view::View::create(to, scene, config, chain, 0)?;
-    view.frame(&perception_bridge::tags_of(scene, 1, 0), false, 0)?;
-    view.plan(&planner_node::node::to_wire(plan, 1, 1), 0)?;
+    let frame = perception_bridge::tags_of(scene, 1, 0);
+    view.frame(&frame, false, 0)?;
+    view.plan(&planner_node::node::to_wire(plan, &frame, 1), 0)?;
     for (k, a) in plan.actions.iter().enumerate() {
         let ns = (k as u64 + 1) * 1_000_000_000;
         let objects =

@@ -140,7 +140,7 @@ fn replay_planner(r: &Recording) -> Result<(usize, Option<String>), Failure> {
             Err(_) if recorded.success == 0 => continue,
             Err(e) => return Ok((seen.len(), Some(format!("plan {}: frame {}: {e}", recorded.id, frame.seq)))),
         };
-        let mut replayed = planner_node::node::to_wire(&made, recorded.id, recorded.perception_seq);
+        let mut replayed = planner_node::node::to_wire(&made, frame, recorded.id);
         replayed.replan_seq = recorded.replan_seq;
         if let Some(i) = first_difference(&*replayed, *recorded) {
             return Ok((

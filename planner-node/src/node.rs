@@ -80,10 +80,25 @@ pub fn scene_from_tags(template: &Scene, tags: &TagPoses, config: &Config) -> Re
     Ok(scene)
 }
 
-/// The wire form of a plan: at most 32 actions of 8 waypoints and 65 expected poses.
-pub fn to_wire(plan: &Plan, id: u64, perception_seq: u64) -> Box<shm_types::Plan> {
-    let mut wire = Box::new(shm_types::Plan::empty(id, perception_seq));
+/// The wire form of a plan made from the perception frame `from`: at most 32 actions of
+/// 8 waypoints and 65 expected poses, and the objects as `from` saw them (the target
+/// first) for the executor to compare with what it sees before the first push.
+pub fn to_wire(plan: &Plan, from: &TagPoses, id: u64) -> Box<shm_types::Plan> {
+    let mut wire = Box::new(shm_types::Plan::empty(id, from.seq));
     wire.success = plan.success as u32;
+    let tags = from.tags();
+    let objects = tags
+        .iter()
+        .filter(|t| t.role == role::TARGET)
+        .take(1)
+        .chain(tags.iter().filter(|t| t.role == role::OBSTACLE))
+        .take(MAX_OBJECTS);
+    let mut n = 0;
+    for (e, t) in wire.start.iter_mut().zip(objects) {
+        *e = ObjectPose { id: t.id, _reserved: 0, x: t.x, y: t.y, yaw: t.yaw };
+        n += 1;
+    }
+    wire.start_count = n;
     let fits = plan.actions.len() <= MAX_ACTIONS
         && plan.actions.iter().all(|a| a.action.waypoints.len() <= MAX_WAYPOINTS && a.objects.len() <= MAX_OBJECTS);
     if !fits {
@@ -272,7 +287,7 @@ impl PlannerNode {
     fn publish(&mut self, plan: &Plan, from: &TagPoses, request: Option<ReplanRequest>) -> Box<shm_types::Plan> {
         let id = self.next_id;
         self.next_id += 1;
-        let mut wire = to_wire(plan, id, from.seq);
+        let mut wire = to_wire(plan, from, id);
         self.last = Some((*from, plan.clone()));
         if let Some(r) = request {
             wire.replan_seq = r.seq;

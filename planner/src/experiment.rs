@@ -23,7 +23,7 @@ use world::Scene;
 pub enum Mode {
     /// The whole plan as planned (the paper's experiment).
     OpenLoop,
-    /// Observing after each push, replanning on drift or a blocked Π.
+    /// Observing before the first push and after each, replanning on drift or a blocked Π.
     ClosedLoop,
 }
 

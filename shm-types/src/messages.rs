@@ -216,6 +216,13 @@ pub struct Plan {
     pub success: u32,
     /// The `ReplanRequest::seq` this plan answers; 0 for a plan made unasked.
     pub replan_seq: u64,
+    /// Valid entries of `start`.
+    pub start_count: u32,
+    pub _reserved: u32,
+    /// The objects' poses the plan was made on, the target first: before its first push
+    /// the executor compares them with what perception sees, and plans again where the
+    /// world changed while the plan was made.
+    pub start: [ObjectPose; MAX_OBJECTS],
     pub actions: [PlanAction; MAX_ACTIONS],
 }
 
@@ -310,7 +317,17 @@ impl PlanAction {
 impl Plan {
     /// A plan of no actions that is no plan (`success` 0).
     pub fn empty(id: u64, perception_seq: u64) -> Plan {
-        Plan { id, perception_seq, count: 0, success: 0, replan_seq: 0, actions: [PlanAction::EMPTY; MAX_ACTIONS] }
+        Plan {
+            id,
+            perception_seq,
+            count: 0,
+            success: 0,
+            replan_seq: 0,
+            start_count: 0,
+            _reserved: 0,
+            start: [ObjectPose { id: 0, _reserved: 0, x: 0.0, y: 0.0, yaw: 0.0 }; MAX_OBJECTS],
+            actions: [PlanAction::EMPTY; MAX_ACTIONS],
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! machine: see [`Services::with_prefix`].
 
 /// The layout version in every service name; bump it when a payload changes.
-pub const WIRE_VERSION: u32 = 5;
+pub const WIRE_VERSION: u32 = 6;
 
 /// The names of all services of one pipeline.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -142,6 +142,11 @@ impl Plan {
         const M: &str = "Plan";
         let n = count(M, "count", self.count, MAX_ACTIONS)?;
         code(M, Field::of("success"), self.success, &[0, 1])?;
+        let s = count(M, "start_count", self.start_count, MAX_OBJECTS)?;
+        for (k, e) in self.start[..s].iter().enumerate() {
+            finite(M, Field::at("start", k).then("yaw", None), &[e.yaw])?;
+            within(M, Field::at("start", k), &[e.x, e.y], MAX_DISTANCE)?;
+        }
         for (i, a) in self.actions[..n].iter().enumerate() {
             let w = count(M, "actions[].waypoint_count", a.waypoint_count, MAX_WAYPOINTS)?;
             let o = count(M, "actions[].object_count", a.object_count, MAX_OBJECTS)?;

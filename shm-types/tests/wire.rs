@@ -74,7 +74,7 @@ fn plans_validate_their_actions_and_expected_poses() {
         waypoints: [[0.7, -0.3]; MAX_WAYPOINTS],
         expected: [ObjectPose::default(); MAX_OBJECTS],
     };
-    let mut p = Plan { id: 1, perception_seq: 4, count: 2, success: 1, replan_seq: 0, actions: [action; MAX_ACTIONS] };
+    let mut p = Plan { count: 2, success: 1, actions: [action; MAX_ACTIONS], ..Plan::empty(1, 4) };
     assert_eq!(p.validate(), Ok(()));
     p.actions[1].waypoints[3][0] = f64::NAN;
     assert_eq!(p.validate().unwrap_err().to_string(), "Plan.actions[1].waypoints[3]: NaN is not finite");
@@ -84,6 +84,14 @@ fn plans_validate_their_actions_and_expected_poses() {
     p.actions[1].settle = 0.4;
     p.actions[0].waypoint_count = 9;
     assert!(matches!(p.validate(), Err(WireError::TooMany { field: "actions[].waypoint_count", .. })));
+    p.actions[0].waypoint_count = 4;
+    // The frame's poses the plan was made on are checked as the expected ones are.
+    p.start_count = 3;
+    p.start[2].y = f64::INFINITY;
+    assert_eq!(p.validate().unwrap_err().to_string(), "Plan.start[2]: inf is not finite");
+    p.start[2].y = 0.0;
+    p.start_count = 66;
+    assert!(matches!(p.validate(), Err(WireError::TooMany { field: "start_count", .. })));
 }
 
 #[test]
