@@ -321,40 +321,24 @@ impl Executor {
         }
     }
 
-    /// How far the objects are from where action `k` expected them: all of them, and
+    /// How far the objects are from where action `k` expected them (`Some(k)`), or from
+    /// where the plan's frame saw them before its first push (`None`): all of them, and
     /// those the rest of the plan depends on ([`crate::drift`]). An object unseen (stale)
     /// is not measured: its old pose is no drift.
-    fn drift_after(&self, k: usize) -> Drift {
+    fn drift(&self, after: Option<usize>) -> Drift {
         let region = self.region();
         let rule = self.config.planner.path_membership;
         let tag = |id: u32| self.tags.tags().iter().find(|t| t.id == id && t.flags & tag_flags::STALE == 0).copied();
-        drift::after_push(
-            &self.plan,
-            k,
-            |id| tag(id).map(|t| [t.x, t.y]),
-            |id| self.shape_of(id).reach(),
-            |id, p| {
-                let yaw = tag(id).map_or(0.0, |t| t.yaw);
-                region.as_ref().is_some_and(|r| r.holds(&self.shape_of(id).footprint_at(p, yaw), rule))
-            },
-        )
-    }
-
-    /// How far the objects are from where the plan's frame saw them, before its first
-    /// push (as [`Controller::drift_after`]).
-    fn drift_before_plan(&self) -> Drift {
-        let region = self.region();
-        let rule = self.config.planner.path_membership;
-        let tag = |id: u32| self.tags.tags().iter().find(|t| t.id == id && t.flags & tag_flags::STALE == 0).copied();
-        drift::before_plan(
-            &self.plan,
-            |id| tag(id).map(|t| [t.x, t.y]),
-            |id| self.shape_of(id).reach(),
-            |id, p| {
-                let yaw = tag(id).map_or(0.0, |t| t.yaw);
-                region.as_ref().is_some_and(|r| r.holds(&self.shape_of(id).footprint_at(p, yaw), rule))
-            },
-        )
+        let seen = |id: u32| tag(id).map(|t| [t.x, t.y]);
+        let reach = |id: u32| self.shape_of(id).reach();
+        let in_region = |id: u32, p: [f64; 2]| {
+            let yaw = tag(id).map_or(0.0, |t| t.yaw);
+            region.as_ref().is_some_and(|r| r.holds(&self.shape_of(id).footprint_at(p, yaw), rule))
+        };
+        match after {
+            Some(k) => drift::after_push(&self.plan, k, seen, reach, in_region),
+            None => drift::before_plan(&self.plan, seen, reach, in_region),
+        }
     }
 
     fn shape_of(&self, id: u32) -> Shape {
@@ -410,7 +394,7 @@ impl Executor {
 
     /// After action `k` settled: compare, then go on, replan or grasp.
     fn after_action(&mut self, now: f64, k: usize, events: &mut Events) {
-        let Drift { all: drift, ahead } = self.drift_after(k);
+        let Drift { all: drift, ahead } = self.drift(Some(k));
         self.max_drift = drift;
         let last = k + 1 >= self.plan.count as usize;
         if self.options.mode == Mode::ClosedLoop {
@@ -441,7 +425,7 @@ impl Executor {
         if self.options.mode != Mode::ClosedLoop || self.kept {
             return None;
         }
-        let Drift { all, ahead } = self.drift_before_plan();
+        let Drift { all, ahead } = self.drift(None);
         let acted_on = if self.options.drift_anywhere { all } else { ahead };
         if acted_on <= self.options.drift_threshold {
             return None;
