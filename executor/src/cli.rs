@@ -74,6 +74,7 @@ fn describe(e: &Event, error: Option<&str>) -> String {
                 ReplanReason::Drift => "drift",
                 ReplanReason::PathNotClear => "path not clear",
                 ReplanReason::NoPlan => "no plan",
+                ReplanReason::WorldChanged => "the world changed while the plan was made",
             };
             format!("replan request {seq} ({why}, drift {:.1} cm)", drift * 100.0)
         }

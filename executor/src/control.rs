@@ -432,7 +432,7 @@ impl Executor {
         }
         self.max_drift = all;
         self.resume = Some(Sequence::Action(0));
-        self.request_replan(now, ReplanReason::Drift, all)
+        self.request_replan(now, ReplanReason::WorldChanged, all)
     }
 
     fn waypoints(&self, sequence: Sequence) -> &[Segment] {

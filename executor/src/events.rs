@@ -12,6 +12,9 @@ pub enum ReplanReason {
     Drift,
     /// The plan is done but perception sees obstacles in Π.
     PathNotClear,
+    /// Before the plan's first push, an object lies farther than the threshold from where
+    /// the plan's frame saw it.
+    WorldChanged,
 }
 
 impl ReplanReason {
@@ -21,15 +24,17 @@ impl ReplanReason {
             ReplanReason::NoPlan => reason::NO_PLAN,
             ReplanReason::Drift => reason::DRIFT,
             ReplanReason::PathNotClear => reason::PATH_NOT_CLEAR,
+            ReplanReason::WorldChanged => reason::WORLD_CHANGED,
         }
     }
 
-    /// Its name in reports: `no-plan`, `drift`, `path-not-clear`.
+    /// Its name in reports: `no-plan`, `drift`, `path-not-clear`, `world-changed`.
     pub fn name(self) -> &'static str {
         match self {
             ReplanReason::NoPlan => "no-plan",
             ReplanReason::Drift => "drift",
             ReplanReason::PathNotClear => "path-not-clear",
+            ReplanReason::WorldChanged => "world-changed",
         }
     }
 

@@ -290,7 +290,7 @@ fn closed_loop_replans_before_pushing_where_a_can_moved_while_the_plan_was_made(
     assert_eq!(rig.plan(&stale_plan(&rig)), Some(Event::PlanAccepted { id: 1, actions: 1 }));
     rig.run_until(120.0, |e| matches!(e, Event::ReplanRequested { .. }));
     let Some(&(_, Event::ReplanRequested { reason, drift, .. })) = rig.events.last() else { unreachable!() };
-    assert_eq!(reason, ReplanReason::Drift);
+    assert_eq!(reason, ReplanReason::WorldChanged);
     assert!((drift - 0.05).abs() < 1e-6, "the drift is the can's move: {drift}");
     assert!(!rig.events.iter().any(|(_, e)| matches!(e, Event::ActionDone { .. })), "{:?}", rig.events);
     let mut none = rig.one_sweep(2, rig.request_seq(), &[]);

@@ -481,7 +481,10 @@ fn trial_gives_identical_output_for_a_seed_and_jobs_do_not_change_it() {
     for r in runs {
         let reasons = r["replan_reasons"].as_array().unwrap();
         assert_eq!(reasons.len() as u64, r["replans"].as_u64().unwrap(), "{r:?}");
-        assert!(reasons.iter().all(|x| x == "drift" || x == "path-not-clear"), "{r:?}");
+        assert!(
+            reasons.iter().all(|x| ["drift", "path-not-clear", "world-changed"].contains(&x.as_str().unwrap())),
+            "{r:?}"
+        );
     }
     let summary = v["summary"].as_array().unwrap();
     assert_eq!(summary.len(), 2);

@@ -131,6 +131,9 @@ pub mod reason {
     /// The executor has no plan (it started after the planner's first one, or the
     /// planner restarted).
     pub const NO_PLAN: u32 = 3;
+    /// Before the plan's first push, perception sees the objects elsewhere than the frame
+    /// the plan was made from (something moved while it was made).
+    pub const WORLD_CHANGED: u32 = 4;
 }
 
 /// One detected tag: an object or a wall, in the robot's base frame (m, rad).

@@ -234,7 +234,7 @@ impl ReplanRequest {
             M,
             Field::of("reason"),
             self.reason,
-            &[reason::DRIFT, reason::PATH_NOT_CLEAR, reason::OPERATOR, reason::NO_PLAN],
+            &[reason::DRIFT, reason::PATH_NOT_CLEAR, reason::OPERATOR, reason::NO_PLAN, reason::WORLD_CHANGED],
         )?;
         code(M, Field::of("has_tip"), self.has_tip, &[0, 1])?;
         finite(M, Field::of("drift"), &[self.drift])?;

@@ -97,7 +97,8 @@ pub struct Summary {
     /// Plans taken, and replans asked for (drift or a blocked path).
     pub plans: usize,
     pub replans: u32,
-    /// Why each replan was asked for, in order: `drift` or `path-not-clear`.
+    /// Why each replan was asked for, in order: `drift`, `path-not-clear`, or
+    /// `world-changed` (before a plan's first push).
     pub replan_reasons: Vec<&'static str>,
     /// Per action executed: the largest distance of an object from where the plan
     /// expected it, once the objects settled (m).
