@@ -10,7 +10,7 @@
 //! so it runs as planned whatever that object did. After the last push only the target
 //! and Π are left: a can pushed clear that slid on is no reason to plan again.
 
-use shm_types::{ObjectPose, Plan};
+use shm_types::{ObjectPose, Plan, PlanAction};
 use world::ahead;
 use world::footprint::Vec2;
 
@@ -33,9 +33,12 @@ pub fn after_push(
     reach: impl Fn(u32) -> f64,
     in_region: impl Fn(u32, Vec2) -> bool,
 ) -> Drift {
-    let action = &plan.actions[k];
-    let expected = &action.expected[..(action.object_count as usize).min(action.expected.len())];
-    drift_from(plan, expected, k + 1, seen, reach, in_region)
+    drift_from(plan, expected(&plan.actions[k]), k + 1, seen, reach, in_region)
+}
+
+/// The poses `action` expects after it.
+fn expected(action: &PlanAction) -> &[ObjectPose] {
+    &action.expected[..(action.object_count as usize).min(action.expected.len())]
 }
 
 /// The drift before the first push of `plan`: from the objects as the frame the plan was
@@ -90,10 +93,9 @@ pub fn near_pushes_from(plan: &Plan, first: usize, id: u32, p: Vec2, r: f64, rea
     (first..count).any(|j| {
         let action = &plan.actions[j];
         let n = (action.waypoint_count as usize).min(action.waypoints.len());
-        let after = &action.expected[..(action.object_count as usize).min(action.expected.len())];
-        let before = if j == 0 { start(plan) } else { &plan.actions[j - 1].expected[..] };
+        let before = if j == 0 { start(plan) } else { expected(&plan.actions[j - 1]) };
         ahead::arm_comes_near(&action.waypoints[..n], action.yaw, p, r)
-            || after.iter().filter(|b| b.id != id).any(|b| {
+            || expected(action).iter().filter(|b| b.id != id).any(|b| {
                 before
                     .iter()
                     .find(|a| a.id == b.id)
@@ -105,7 +107,6 @@ pub fn near_pushes_from(plan: &Plan, first: usize, id: u32, p: Vec2, r: f64, rea
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shm_types::PlanAction;
 
     fn pose(id: u32, p: Vec2) -> ObjectPose {
         ObjectPose { id, _reserved: 0, x: p[0], y: p[1], yaw: 0.0 }

@@ -182,13 +182,9 @@ pub fn drift_before(observed: &Poses, expected: &Poses, rest: &[PlannedAction], 
         .fold(0.0, f64::max)
 }
 
-/// The largest distance of an object from where `action` expected it (m).
-fn drift(observed: &Poses, action: &PlannedAction) -> f64 {
-    observed
-        .iter()
-        .zip(&action.objects)
-        .map(|((p, _), e)| (p[0] - e.position[0]).hypot(p[1] - e.position[1]))
-        .fold(0.0, f64::max)
+/// The largest distance of an object from where it was expected (m).
+fn drift(observed: &Poses, expected: impl IntoIterator<Item = Vec2>) -> f64 {
+    observed.iter().zip(expected).map(|((p, _), e)| (p[0] - e[0]).hypot(p[1] - e[1])).fold(0.0, f64::max)
 }
 
 /// How one closed-loop trial runs: the method that replans, how, and what it sees.
@@ -221,15 +217,11 @@ pub fn closed_loop(
         // Where the plan in hand goes on when a replan after a drift finds nothing.
         let mut resume = None;
         let mut observed = perception.observe(&run.poses);
-        if replans == 0 && start == 0 && !kept {
+        if replans == 0 {
             // Before the first push: the world against the scene the plan was made on.
             let planned_on = actions::scene_poses(&draw.perceived);
             let off = if rules.drift_anywhere {
-                observed
-                    .iter()
-                    .zip(&planned_on)
-                    .map(|((p, _), (e, _))| (p[0] - e[0]).hypot(p[1] - e[1]))
-                    .fold(0.0, f64::max)
+                drift(&observed, planned_on.iter().map(|(p, _)| *p))
             } else {
                 drift_before(&observed, &planned_on, &plan, &run.actual, config)
             };
@@ -246,7 +238,7 @@ pub fn closed_loop(
             }
             observed = perception.observe(&run.poses);
             let acted_on = if rules.drift_anywhere {
-                drift(&observed, action)
+                drift(&observed, action.objects.iter().map(|o| o.position))
             } else {
                 drift_ahead(&observed, &plan, k, &run.actual, config)
             };
