@@ -215,11 +215,7 @@ pub fn reward(before: &View, after: &View, radius: f64) -> (i64, i64, f64) {
 /// object at `poses` and of the walls.
 pub fn stick_clear(scene: &Scene, poses: &[(Vec2, f64)], tip: Vec2, yaw: f64, gap: f64, config: &Config) -> bool {
     let stick = world::scene::stick_footprints(&config.pusher, tip, yaw);
-    let walls = scene.shelf.walls.iter().map(|w| Footprint::Rect {
-        center: [w.center[0], w.center[1]],
-        half: [w.size[0] / 2.0, w.size[1] / 2.0],
-        yaw: 0.0,
-    });
+    let walls = scene.shelf.walls.iter().map(world::scene::Wall::footprint);
     let objects = scene.objects().zip(poses).map(|(o, &pose)| footprint_at(o, pose));
     walls.chain(objects).all(|f| stick.iter().all(|part| part.distance(&f) >= gap))
 }

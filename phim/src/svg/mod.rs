@@ -53,12 +53,7 @@ impl TopView {
         ];
         v.body += &format!("<polygon points=\"{}\" fill=\"#f3efe6\" stroke=\"#b8ad94\"/>\n", v.polygon(&table));
         for wall in &s.walls {
-            let f = Footprint::Rect {
-                center: [wall.center[0], wall.center[1]],
-                half: [wall.size[0] / 2.0, wall.size[1] / 2.0],
-                yaw: 0.0,
-            };
-            v.shape(&f, "fill=\"#8c8c8c\"");
+            v.shape(&wall.footprint(), "fill=\"#8c8c8c\"");
         }
         v
     }
