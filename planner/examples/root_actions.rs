@@ -26,7 +26,7 @@ fn main() {
         let tip = planned.pusher.tip;
         let view = actions::view(&planned, &actions::scene_poses(&planned), tip, &config);
         let mut offered = view.actions(&planned, tip, &config);
-        let single = view.single_obstacle_actions(&offered, &planned, tip, &config);
+        let single = view.fallback_actions(&offered, &planned, tip, &config);
         offered.extend(single);
         println!("{}: {} in Π, {} actions", planned.name, view.in_region.len(), offered.len());
         let worlds: Vec<_> = (0..TRIALS)

@@ -139,16 +139,18 @@ impl View {
 
     /// The closest obstacle's own sweeps (the cluster at radius 0) that are not among
     /// `offered`: what `planner.single_obstacle_fallback` adds where no cluster sweep is
-    /// steady.
-    pub fn single_obstacle_actions(
-        &self,
-        offered: &[Action],
-        scene: &Scene,
-        tip: Vec2,
-        config: &Config,
-    ) -> Vec<Action> {
+    /// steady. With `planner.partial_clusters`, the clusters between follow: the closest
+    /// cluster at each death radius below R_ν,h's smallest, growing from that obstacle
+    /// one merge at a time.
+    pub fn fallback_actions(&self, offered: &[Action], scene: &Scene, tip: Vec2, config: &Config) -> Vec<Action> {
         let mut actions = offered.to_vec();
         self.push_sweeps(&mut actions, 0.0, scene, tip, config);
+        if config.planner.partial_clusters {
+            let smallest = self.radii.iter().copied().fold(f64::INFINITY, f64::min);
+            for death in self.persistence.deaths().into_iter().filter(|&d| d < smallest) {
+                self.push_sweeps(&mut actions, death, scene, tip, config);
+            }
+        }
         actions.split_off(offered.len())
     }
 

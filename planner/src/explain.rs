@@ -28,7 +28,7 @@ pub fn first_pushes(scene: &Scene, config: &Config) -> Result<Vec<FirstPush>, Pl
     let tip = scene.pusher.tip;
     let view = actions::view(&scene, &actions::scene_poses(&scene), tip, config);
     let mut candidates = view.actions(&scene, tip, config);
-    candidates.extend(view.single_obstacle_actions(&candidates, &scene, tip, config));
+    candidates.extend(view.fallback_actions(&candidates, &scene, tip, config));
     let mut out = Vec::with_capacity(candidates.len());
     for action in candidates {
         // Each is the plan's first action.

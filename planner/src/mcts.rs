@@ -274,7 +274,8 @@ impl<'a> Search<'a> {
     /// Simulates every action `leaf` offers in every particle; adds the children, backs up
     /// their rewards and keeps the best plan among them. With
     /// `planner.single_obstacle_fallback`, where no cluster sweep is steady the closest
-    /// obstacle's own sweeps are tried too.
+    /// obstacle's own sweeps are tried too, and with `planner.partial_clusters` the
+    /// clusters growing from it that are smaller than R_ν,h's.
     fn expand(&mut self, leaf: usize) -> Result<(), PlanError> {
         let (scene, config, tip) = (self.scene, self.config, self.tip);
         let before = views(scene, &self.nodes[leaf], tip, config);
@@ -283,7 +284,7 @@ impl<'a> Search<'a> {
         self.nodes[leaf].expanded = true;
         let p = &config.planner;
         let fallback = (p.single_obstacle_fallback && !p.single_obstacle_actions)
-            .then(|| view.single_obstacle_actions(&candidates, scene, tip, config));
+            .then(|| view.fallback_actions(&candidates, scene, tip, config));
         let steady = self.add_children(leaf, &before, candidates)?;
         if let Some(single) = fallback.filter(|_| steady == 0) {
             self.add_children(leaf, &before, single)?;

@@ -40,7 +40,10 @@ fn only_a_full_shelf_slants_its_sweeps() {
 /// table; slanted, fewer do, and some that dropped one keep every can on the table.
 #[test]
 fn slanted_sweeps_keep_the_front_row_on_the_table_where_straight_ones_drop_cans() {
-    let config = Config::default();
+    // The clusters' sweeps and the closest obstacle's: with the partial clusters too,
+    // slanted sweeps drop a can as often as straight ones here (8 of 10 against 7).
+    let mut config = Config::default();
+    config.planner.partial_clusters = false;
     let scene = dense_scene(&config);
     let mut world = SimWorld::new(&scene, &config).unwrap();
     let start = world.snapshot();
@@ -48,7 +51,7 @@ fn slanted_sweeps_keep_the_front_row_on_the_table_where_straight_ones_drop_cans(
     let view = actions::view(&scene, &actions::scene_poses(&scene), tip, &config);
     assert!(view.in_region.len() >= 10, "a full Π: {} obstacles", view.in_region.len());
     let mut offered = view.actions(&scene, tip, &config);
-    offered.extend(view.single_obstacle_actions(&offered, &scene, tip, &config));
+    offered.extend(view.fallback_actions(&offered, &scene, tip, &config));
     let fell = |o: &world::PushOutcome| matches!(o.infeasibility, Some(Infeasibility::ObjectFell { .. }));
     let (mut dropped, mut dropped_slanted, mut rescued) = (0, 0, 0);
     for slanted in &offered {
@@ -97,4 +100,74 @@ fn a_full_shelf_is_planned_with_slanted_sweeps_and_not_without() {
     // How near it came: fewer obstacles in Π than at the start, after some pushes (Π may
     // even have been clear, with the grasp blocked by a can beside it).
     assert!(nearest.pushes > 0 && nearest.in_region < plan.initial_in_region, "{nearest:?}");
+}
+
+fn fixture(name: &str, config: &Config) -> Scene {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name);
+    let scene = scene::load(&file, config, LoadOptions::default()).unwrap().scene;
+    planning_scene(&scene, config).into_owned()
+}
+
+/// The fallback's partial clusters are the closest obstacle's cluster growing one merge
+/// at a time: each holds the one before, all smaller than R_ν,h's smallest cluster. Where
+/// that whole cluster pushed down moves a wall, part of it pushed up leaves fewer
+/// obstacles in Π than any sweep of the closest obstacle alone.
+#[test]
+fn where_the_whole_cluster_is_too_much_part_of_it_goes_first() {
+    let config = Config::default();
+    let scene = fixture("dense32_wall.toml", &config);
+    let mut world = SimWorld::new(&scene, &config).unwrap();
+    let start = world.snapshot();
+    let tip = scene.pusher.tip;
+    let view = actions::view(&scene, &actions::scene_poses(&scene), tip, &config);
+    let offered = view.actions(&scene, tip, &config);
+    let whole = offered.iter().map(|a| a.cluster.len()).max().unwrap();
+    let fallback = view.fallback_actions(&offered, &scene, tip, &config);
+    let (single, partial): (Vec<&Action>, Vec<&Action>) = fallback.iter().partition(|a| a.cluster.len() == 1);
+    assert!(!single.is_empty() && !partial.is_empty(), "{} single, {} partial", single.len(), partial.len());
+    let mut sizes: Vec<usize> = partial.iter().map(|a| a.cluster.len()).collect();
+    sizes.dedup();
+    assert!(sizes.windows(2).all(|w| w[0] < w[1]) && sizes[sizes.len() - 1] < whole, "sizes {sizes:?} of {whole}");
+    for pair in partial.windows(2) {
+        assert!(pair[0].cluster.iter().all(|id| pair[1].cluster.contains(id)), "not nested: {pair:?}");
+    }
+    let mut left = |a: &Action| {
+        let (outcome, _) = world.try_action(&start, a, config.pusher.speed).unwrap();
+        outcome.feasible.then(|| actions::view(&scene, &actions::outcome_poses(&outcome), tip, &config).in_region.len())
+    };
+    let down = offered.iter().find(|a| a.cluster.len() == whole && a.direction == planner::sweep::Direction::Down);
+    assert_eq!(down.map(&mut left), Some(None), "the whole cluster pushed down moves a wall");
+    let best =
+        |set: &[&Action], left: &mut dyn FnMut(&Action) -> Option<usize>| set.iter().filter_map(|a| left(a)).min();
+    let (alone, part) = (best(&single, &mut left).unwrap(), best(&partial, &mut left).unwrap());
+    eprintln!(
+        "{} in Π; left: {alone} after the closest alone at best, {part} after part of its cluster",
+        view.in_region.len()
+    );
+    assert!(part < alone, "part of the cluster leaves {part}, the closest alone {alone}");
+}
+
+/// A full shelf the search plans only with partial clusters (`phim bench --random 20
+/// --obstacles 32 --seed 2`: 16 of 20 planned with them, 13 without), with the bench's
+/// seed; its plan moves part of a cluster.
+#[test]
+fn a_full_shelf_is_planned_with_partial_clusters() {
+    let config = Config::default();
+    let scene = fixture("dense32_partial.toml", &config);
+    let plan = planner::mcts::plan(&scene, &config, 695024335266793615).unwrap();
+    assert!(plan.success, "{:?} after {} pushes, nearest {:?}", plan.stop, plan.iterations, plan.nearest);
+    // Which pushes are partial clusters: each below the smallest of R_ν,h where it starts.
+    let outcomes = planner::mcts::replay(&scene, &config, &plan.actions).unwrap();
+    let mut poses = actions::scene_poses(&scene);
+    let mut partial = 0;
+    for (a, outcome) in plan.actions.iter().zip(&outcomes) {
+        let view = actions::view(&scene, &poses, scene.pusher.tip, &config);
+        let smallest = view.radii.iter().copied().fold(f64::INFINITY, f64::min);
+        partial += (a.action.cluster.len() > 1 && a.action.radius < smallest) as usize;
+        poses = actions::outcome_poses(outcome);
+    }
+    eprintln!("{} actions, {partial} of them part of a cluster", plan.actions.len());
+    assert!(partial > 0, "no partial cluster in the plan");
+    let poses: Vec<_> = outcomes.last().unwrap().objects.iter().map(|o| (o.position, o.yaw)).collect();
+    assert_eq!(planner::mcts::in_region_after(&scene, &config, &poses), 0);
 }

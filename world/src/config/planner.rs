@@ -150,6 +150,15 @@ pub struct PlannerConfig {
     /// set). It cuts the paper scenes' replans per run from 0.27 to 0.07 (docs/BENCHMARKS.md,
     /// "Sure plans and the single-obstacle fallback").
     pub single_obstacle_fallback: bool,
+    /// Where the fallback offers the closest obstacle's own sweeps, offer too the
+    /// clusters between it and R_ν,h's smallest: the closest cluster at every death
+    /// radius below that, so that where the whole cluster is too much to push at once (a
+    /// wall moved, a can off the front) part of it can go first. Generated 32-can shelves
+    /// plan 41 of 50 with them, 35 without; the paper and 7-can scenes, where the fallback
+    /// is rare, change little (docs/BENCHMARKS.md, "Part of a cluster first"). Offered at
+    /// every node of a full shelf instead, they planned fewer (15 of 20 against 16) at
+    /// twice the time.
+    pub partial_clusters: bool,
     /// UCT exploration constant c (√2, with the natural log).
     pub uct_c: f64,
     /// Simulated pushes (expansions) the search may spend at most (PHIM's fallback search,
@@ -226,6 +235,7 @@ impl Default for PlannerConfig {
             sideways_outside: true,
             single_obstacle_actions: false,
             single_obstacle_fallback: true,
+            partial_clusters: true,
             uct_c: std::f64::consts::SQRT_2,
             iterations: 512,
             time_limit: 500.0,

@@ -154,7 +154,11 @@ impl Shape {
 impl Wall {
     /// The outline seen from above.
     pub fn footprint(&self) -> Footprint {
-        Footprint::Rect { center: [self.center[0], self.center[1]], half: [self.size[0] / 2.0, self.size[1] / 2.0], yaw: 0.0 }
+        Footprint::Rect {
+            center: [self.center[0], self.center[1]],
+            half: [self.size[0] / 2.0, self.size[1] / 2.0],
+            yaw: 0.0,
+        }
     }
 }
 
