@@ -67,8 +67,33 @@ impl Roscore {
     }
 }
 
+impl Roscore {
+    /// roscore's own process id (the group it leads has the same).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The processes still running that this master's roscore started: each names the
+    /// master's ROS_HOME in its log argument.
+    pub fn processes(&self) -> Vec<libc::pid_t> {
+        let home = self.home.display().to_string();
+        let Ok(entries) = std::fs::read_dir("/proc") else { return Vec::new() };
+        entries
+            .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<libc::pid_t>().ok())
+            .filter(|pid| {
+                let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+                String::from_utf8_lossy(&cmdline).contains(&home)
+            })
+            .collect()
+    }
+}
+
 impl Drop for Roscore {
     fn drop(&mut self) {
+        // roslaunch starts the master and rosout in sessions of their own: if roscore is
+        // gone before it stops them (killed, or slower than the wait below), the group's
+        // signal does not reach them, and they would outlive the test.
+        let strays = self.processes();
         let group = self.child.id() as libc::pid_t;
         // SAFETY: signals to the process group roscore leads (its own, set at spawn).
         unsafe { libc::kill(-group, libc::SIGINT) };
@@ -79,6 +104,10 @@ impl Drop for Roscore {
         // SAFETY: as above; whatever is left of the group.
         unsafe { libc::kill(-group, libc::SIGKILL) };
         let _ = self.child.wait();
+        for pid in strays.into_iter().filter(|pid| self.processes().contains(pid)) {
+            // SAFETY: a plain signal to a process that still names this master's home.
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+        }
         let _ = std::fs::remove_dir_all(&self.home);
     }
 }

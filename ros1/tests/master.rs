@@ -144,3 +144,27 @@ fn no_master_is_a_clear_error_within_seconds_and_a_bad_uri_says_what_is_wrong() 
     let bad = Node::new("localhost:11311", "phim_alone").err().unwrap();
     assert!(bad.to_string().contains("not an http:// URI"), "{bad}");
 }
+
+/// roslaunch runs the master and rosout in sessions of their own: with roscore killed
+/// before it could stop them, dropping the handle still stops both.
+#[test]
+fn dropping_the_master_stops_what_roscore_started_even_when_roscore_is_gone() {
+    let core = Roscore::start().unwrap();
+    // Gone, or a zombie with no command line left to reap.
+    let alive = |pid: libc::pid_t| std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| !c.is_empty());
+    let started = within(5.0, || {
+        let p = core.processes();
+        (p.len() >= 2).then_some(p)
+    });
+    let started = started.expect("the master and rosout name the master's home in their arguments");
+    let roscore = core.pid() as libc::pid_t;
+    // SAFETY: a signal to the roscore this test started.
+    unsafe { libc::kill(roscore, libc::SIGKILL) };
+    assert!(within(5.0, || (!alive(roscore)).then_some(())).is_some(), "roscore still running");
+    let orphans = core.processes();
+    assert_eq!(orphans, started, "the master and rosout outlive roscore");
+    drop(core);
+    let left = within(5.0, || (!orphans.iter().any(|&p| alive(p))).then_some(()));
+    let running: Vec<_> = orphans.iter().filter(|&&p| alive(p)).collect();
+    assert!(left.is_some(), "still running after the drop: {running:?}");
+}
