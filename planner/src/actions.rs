@@ -117,6 +117,11 @@ impl View {
         (0..self.points.len()).fold(0, |best, k| if d(k) < d(best) { k } else { best })
     }
 
+    /// The smallest radius of R_ν,h (infinite when there is none).
+    pub fn smallest_radius(&self) -> f64 {
+        self.radii.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
     /// Clusters of Π's obstacles at radius r.
     pub fn cluster_count(&self, r: f64) -> usize {
         cluster::clusters(&self.persistence, r).len()
@@ -146,7 +151,7 @@ impl View {
         let mut actions = offered.to_vec();
         self.push_sweeps(&mut actions, 0.0, scene, tip, config);
         if config.planner.partial_clusters {
-            let smallest = self.radii.iter().copied().fold(f64::INFINITY, f64::min);
+            let smallest = self.smallest_radius();
             for death in self.persistence.deaths().into_iter().filter(|&d| d < smallest) {
                 self.push_sweeps(&mut actions, death, scene, tip, config);
             }

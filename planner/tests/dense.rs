@@ -162,8 +162,7 @@ fn a_full_shelf_is_planned_with_partial_clusters() {
     let mut partial = 0;
     for (a, outcome) in plan.actions.iter().zip(&outcomes) {
         let view = actions::view(&scene, &poses, scene.pusher.tip, &config);
-        let smallest = view.radii.iter().copied().fold(f64::INFINITY, f64::min);
-        partial += (a.action.cluster.len() > 1 && a.action.radius < smallest) as usize;
+        partial += (a.action.cluster.len() > 1 && a.action.radius < view.smallest_radius()) as usize;
         poses = actions::outcome_poses(outcome);
     }
     eprintln!("{} actions, {partial} of them part of a cluster", plan.actions.len());

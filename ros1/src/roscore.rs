@@ -104,7 +104,8 @@ impl Drop for Roscore {
         // SAFETY: as above; whatever is left of the group.
         unsafe { libc::kill(-group, libc::SIGKILL) };
         let _ = self.child.wait();
-        for pid in strays.into_iter().filter(|pid| self.processes().contains(pid)) {
+        let still = self.processes();
+        for pid in strays.into_iter().filter(|pid| still.contains(pid)) {
             // SAFETY: a plain signal to a process that still names this master's home.
             unsafe { libc::kill(pid, libc::SIGKILL) };
         }

@@ -18,7 +18,7 @@ pub fn plan(scene: &Scene, config: &Config, seed: u64) -> Result<Plan, PlanError
         if let Some(stop) = r.spent() {
             return Ok(r.finish(Method::Phia, seed, stop));
         }
-        let smallest = r.view.radii.iter().copied().fold(f64::INFINITY, f64::min);
+        let smallest = r.view.smallest_radius();
         let candidates: Vec<_> =
             r.view.actions(scene, r.tip, config).into_iter().filter(|a| a.radius == smallest).collect();
         let mut best = None;
