@@ -70,6 +70,11 @@ pub struct BenchArgs {
     /// near), as the executor's `--drift-anywhere`.
     #[arg(long)]
     pub drift_anywhere: bool,
+    /// Closed loop: believe perception where a push the plan expected to move an object
+    /// left it seen unmoved (replan on the same positions) rather than moving the belief
+    /// of that object to the nearest place the push would have missed.
+    #[arg(long)]
+    pub keep_misses: bool,
     /// Closed loop: what perception gets wrong after the first plan — each object stays
     /// off by its trial's offset, turning with it (offset: a tag stuck off-centre), the
     /// error drawn afresh from the noise at every observation (fresh), or nothing (exact).
@@ -183,7 +188,12 @@ pub fn run(args: &BenchArgs, config: &Config) -> Result<(), Failure> {
         trials: args.trials,
         noise,
         modes,
-        replanning: Replanning { drift_threshold, max_replans: args.max_replans, drift_anywhere: args.drift_anywhere },
+        replanning: Replanning {
+            drift_threshold,
+            max_replans: args.max_replans,
+            drift_anywhere: args.drift_anywhere,
+            explain_misses: !args.keep_misses,
+        },
         observation,
         seed: args.seed,
         jobs: args.jobs,
@@ -382,11 +392,16 @@ fn summary(spec: &Spec, rows: &[Row], command: &str, elapsed: f64) -> String {
     if spec.modes.contains(&Mode::ClosedLoop) {
         let _ = writeln!(
             out,
-            "Closed loop: replans when {} lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans; observations {:?}.\n",
+            "Closed loop: replans when {} lies more than {} m from where the plan expected it, or Π is still blocked once a plan is done; at most {} replans; observations {:?}; {}.\n",
             if spec.replanning.drift_anywhere { "an object" } else { "an object the rest of the plan depends on" },
             spec.replanning.drift_threshold,
             spec.replanning.max_replans,
-            spec.observation
+            spec.observation,
+            if spec.replanning.explain_misses {
+                "an object a push missed is believed where the push would have missed it"
+            } else {
+                "an object a push missed is believed where perception reports it"
+            }
         );
     }
     out += "Execution success counts every trial: a scene a method could not plan counts as failed executions.\n\n## Per method\n\n";

@@ -13,10 +13,15 @@
 //! off by the offset the trial drew for it (a tag stuck off the object's centre, turning
 //! with the object: closed loop sees the world no better than the first plan did, only
 //! after each push), a fresh draw at every look, or nothing (the first plan was made on
-//! stale positions, the world seen since is the world).
+//! stale positions, the world seen since is the world). An error that stays repeats
+//! every replan's mistake: a push aimed where a can is reported misses it, and so does
+//! the next plan's. So a push that met an object it was expected to move is evidence
+//! against perception, and the loop believes that object, from then on, where the push
+//! would have missed it ([`crate::evidence`], [`Replanning::explain_misses`]).
 
 use crate::actions::{self, Poses};
 use crate::baselines::{self, Method};
+use crate::evidence::{self, Corrections};
 use crate::execute::{Draw, Executing, Execution, GaveUp, Noise};
 use crate::mcts::PlanError;
 use crate::plan::PlannedAction;
@@ -37,12 +42,16 @@ pub struct Replanning {
     /// Replan on any object's drift, not only on that of the objects the rest of the plan
     /// depends on (the executor's `--drift-anywhere`).
     pub drift_anywhere: bool,
+    /// Where a push the plan expected to move an object leaves it seen where it was, move
+    /// the belief of that object, from then on, the least distance (up to twice
+    /// `planner.belief_noise`) that explains the miss ([`crate::evidence`]).
+    pub explain_misses: bool,
 }
 
 impl Default for Replanning {
     /// The executor's defaults (`phim executor --drift-threshold`) and the bench's 8 replans.
     fn default() -> Self {
-        Replanning { drift_threshold: 0.02, max_replans: 8, drift_anywhere: false }
+        Replanning { drift_threshold: 0.02, max_replans: 8, drift_anywhere: false, explain_misses: true }
     }
 }
 
@@ -182,6 +191,11 @@ pub fn drift_before(observed: &Poses, expected: &Poses, rest: &[PlannedAction], 
         .fold(0.0, f64::max)
 }
 
+/// The poses `action` left, as the plan expected them.
+fn poses_of(action: &PlannedAction) -> Poses {
+    action.objects.iter().map(|o| (o.position, o.yaw)).collect()
+}
+
 /// The largest distance of an object from where it was expected (m).
 fn drift(observed: &Poses, expected: impl IntoIterator<Item = Vec2>) -> f64 {
     observed.iter().zip(expected).map(|((p, _), e)| (p[0] - e[0]).hypot(p[1] - e[1])).fold(0.0, f64::max)
@@ -213,13 +227,16 @@ pub fn closed_loop(
     // replan found nothing (its drift is known then, and no longer replanned on).
     let (mut start, mut kept) = (0, false);
     let mut replans = 0;
+    // What the misses taught of perception's error, and the poses the plan in hand was
+    // made on.
+    let mut corrections = Corrections::none(run.poses.len());
+    let mut planned_on = actions::scene_poses(&draw.perceived);
     loop {
         // Where the plan in hand goes on when a replan after a drift finds nothing.
         let mut resume = None;
-        let mut observed = perception.observe(&run.poses);
+        let mut observed = corrections.apply(&perception.observe(&run.poses));
         if replans == 0 {
             // Before the first push: the world against the scene the plan was made on.
-            let planned_on = actions::scene_poses(&draw.perceived);
             let off = if rules.drift_anywhere {
                 drift(&observed, planned_on.iter().map(|(p, _)| *p))
             } else {
@@ -233,10 +250,24 @@ pub fn closed_loop(
             if resume.is_some() {
                 break;
             }
+            let before = std::mem::take(&mut observed);
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }
-            observed = perception.observe(&run.poses);
+            observed = corrections.apply(&perception.observe(&run.poses));
+            if rules.explain_misses {
+                let expected = if k == 0 { planned_on.clone() } else { poses_of(&plan[k - 1]) };
+                let missed = evidence::missed(action, &expected, &before, &observed);
+                if let (false, Ok(believed)) = (missed.is_empty(), scene_at(&draw.perceived, &before, config)) {
+                    let max_shift = 2.0 * config.planner.belief_noise;
+                    for i in missed {
+                        if let Some(shift) = evidence::explain_miss(&believed, action, i, max_shift, config)? {
+                            corrections.add(i, shift, observed[i].1);
+                        }
+                    }
+                    observed = corrections.apply(&perception.observe(&run.poses));
+                }
+            }
             let acted_on = if rules.drift_anywhere {
                 drift(&observed, action.objects.iter().map(|o| o.position))
             } else {
@@ -285,5 +316,6 @@ pub fn closed_loop(
             return Ok(run.end(config, replans, None));
         }
         (plan, start, kept) = (next.actions, 0, false);
+        planned_on = actions::scene_poses(&scene);
     }
 }

@@ -11,13 +11,15 @@
 //! - [`mcts`]: the search (PHIM), and [`plan`]: what it returns; [`explain`]: the first
 //!   pushes of a scene and what each did, for when there is no plan.
 //! - [`execute`] and [`closed_loop`]: a plan run in a world that is not as planned, open
-//!   loop or replanning on what it observes; [`experiment`]: the paper's experiment.
+//!   loop or replanning on what it observes ([`evidence`]: what a push that met nothing
+//!   says of where an object is); [`experiment`]: the paper's experiment.
 
 pub mod actions;
 pub mod baselines;
 pub mod closed_loop;
 pub mod cluster;
 pub mod emst;
+pub mod evidence;
 pub mod execute;
 pub mod experiment;
 pub mod explain;

@@ -229,3 +229,32 @@ fn drift_of_an_object_the_rest_of_the_plan_never_comes_near_is_not_drift_ahead()
     observed[0].0[1] += 0.03;
     assert!((drift_ahead(&observed, &plan.actions, 0, &s, &c) - 0.03).abs() < 1e-12);
 }
+
+/// Under the paper's noise model perception reports every object off by its tag's offset,
+/// and keeps doing so: a push aimed where a can is reported goes past it, the can is seen
+/// unmoved, and a replan made on what perception reports aims at the same place again,
+/// eight times over. Believing the can where the push would have missed it breaks the
+/// loop. S2 with the bench's trial 3 (`phim bench --methods phia --execution closed-loop
+/// --noise-model tag-offset`, with and without `--keep-misses`).
+#[test]
+fn a_push_that_missed_moves_the_belief_so_the_replan_does_not_repeat_it() {
+    let c = Config::default();
+    let s = paper("S2", &c);
+    let noise = Noise { model: NoiseModel::TagOffset, ..Noise::default() };
+    let (plan_seed, trial_seed) = (10_698_543_617_947_631_683, 14_157_644_512_740_473_617);
+    let draw = execute::draw(&s, &c, &noise, trial_seed);
+    let plan = baselines::plan(Method::Phia, &draw.perceived, &c, plan_seed).unwrap();
+    assert!(plan.success, "{:?}", plan.stop);
+    let run = |explain_misses: bool| {
+        let perception = Perception::of(&draw, Observation::Offset, &noise, trial_seed);
+        // The bench's threshold where observations carry the noise: 2 cm beyond it.
+        let rules = Replanning { drift_threshold: 0.05, explain_misses, ..Replanning::default() };
+        let l = Loop { method: Method::Phia, rules, perception, noise };
+        closed_loop(&draw, &c, &plan.actions, &l, trial_seed).unwrap()
+    };
+    let believing = run(false);
+    assert_eq!(believing.gave_up, Some(execute::GaveUp::Replans(8)), "{believing:?}");
+    let explaining = run(true);
+    assert!(explaining.success, "{explaining:?}");
+    assert!(explaining.replans < 8, "{explaining:?}");
+}
