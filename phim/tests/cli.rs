@@ -286,6 +286,7 @@ fn bench_runs_open_and_closed_loop_side_by_side_under_tag_offsets() {
         "{summary}"
     );
     assert!(summary.contains("the tags offset"), "{summary}");
+    assert!(summary.contains("an object a push missed is believed where the push would have missed it"), "{summary}");
     let svg = std::fs::read_to_string(out.join("success.svg")).unwrap();
     assert!(svg.contains("execution success, closed loop"), "{svg}");
     std::fs::remove_dir_all(&out).unwrap();

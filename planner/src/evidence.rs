@@ -23,12 +23,8 @@ use world::Scene;
 
 /// A push expected to move an object at least this far (m) is expected to meet it.
 pub const EXPECTED_MOVE: f64 = 0.01;
-/// An object seen moved less than this (m) was not met.
+/// An object moved less than this (m), seen or simulated, was not met.
 pub const UNMOVED: f64 = 0.003;
-/// An object that the push, simulated where the object may be, moves less than this (m)
-/// is not met there: the others stand where perception reports them, a few millimetres
-/// off too, and one of them pushed past may jostle it.
-pub const SIMULATED_UNMOVED: f64 = 0.005;
 /// The directions tried around the object at each distance.
 const DIRECTIONS: usize = 16;
 /// The distances tried step by this much (m).
@@ -145,7 +141,7 @@ fn leaves_unmoved(scene: &Scene, action: &PlannedAction, index: usize, config: &
         world.push(&a.waypoints, a.yaw, config.pusher.speed).map_err(|source| PlanError::Replay { step: 0, source })?;
     let (from, to) = (scene.objects().nth(index).map(|o| o.position), outcome.objects.get(index).map(|o| o.position));
     Ok(match (from, to) {
-        (Some(a), Some(b)) => (a[0] - b[0]).hypot(a[1] - b[1]) < SIMULATED_UNMOVED,
+        (Some(a), Some(b)) => (a[0] - b[0]).hypot(a[1] - b[1]) < UNMOVED,
         _ => false,
     })
 }

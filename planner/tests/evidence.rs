@@ -2,7 +2,7 @@
 
 use planner::actions::{outcome_poses, scene_poses};
 use planner::baselines::{self, Method};
-use planner::evidence::{explain_miss, missed, SIMULATED_UNMOVED};
+use planner::evidence::{explain_miss, missed, UNMOVED};
 use planner::pusher::{planning_scene, SimWorld};
 use world::{Config, Scene};
 
@@ -58,7 +58,7 @@ fn a_missed_can_is_believed_no_farther_than_where_it_is_and_where_the_push_misse
     let p = &mut there.obstacles[i - 1].position;
     *p = [p[0] + shift[0], p[1] + shift[1]];
     let moved = distance(pushed(&there, first, &c)[i].0, there.obstacles[i - 1].position);
-    assert!(moved < SIMULATED_UNMOVED, "the push misses it there: moved {moved}");
+    assert!(moved < UNMOVED, "the push misses it there: moved {moved}");
     // Where the plan was told, the push meets it.
     let met = distance(pushed(&s, first, &c)[i].0, s.obstacles[i - 1].position);
     assert!(met > 0.01, "moved {met}");
