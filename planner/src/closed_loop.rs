@@ -254,7 +254,10 @@ pub fn closed_loop(
             if let Some(failed) = run.push(action, config)? {
                 return Ok(Execution { replans, ..failed });
             }
-            observed = corrections.apply(&perception.observe(&run.poses));
+            // One look per push: a fresh error is drawn per look, and a correction learnt
+            // from this look applies to it.
+            let seen = perception.observe(&run.poses);
+            observed = corrections.apply(&seen);
             if rules.explain_misses {
                 let expected = if k == 0 { planned_on.clone() } else { poses_of(&plan[k - 1]) };
                 let missed = evidence::missed(action, &expected, &before, &observed);
@@ -265,7 +268,7 @@ pub fn closed_loop(
                             corrections.add(i, shift, observed[i].1);
                         }
                     }
-                    observed = corrections.apply(&perception.observe(&run.poses));
+                    observed = corrections.apply(&seen);
                 }
             }
             let acted_on = if rules.drift_anywhere {

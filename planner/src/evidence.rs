@@ -79,7 +79,6 @@ fn rotate(v: Vec2, angle: f64) -> Vec2 {
 /// unmoved: `before` and `after` are what perception reported around the push, `expected`
 /// the poses the plan expected before it.
 pub fn missed(action: &PlannedAction, expected: &Poses, before: &Poses, after: &Poses) -> Vec<usize> {
-    let distance = |a: Vec2, b: Vec2| (a[0] - b[0]).hypot(a[1] - b[1]);
     (0..expected.len().min(action.objects.len()).min(before.len()).min(after.len()))
         .filter(|&i| {
             distance(expected[i].0, action.objects[i].position) >= EXPECTED_MOVE
@@ -140,10 +139,11 @@ fn leaves_unmoved(scene: &Scene, action: &PlannedAction, index: usize, config: &
     let outcome =
         world.push(&a.waypoints, a.yaw, config.pusher.speed).map_err(|source| PlanError::Replay { step: 0, source })?;
     let (from, to) = (scene.objects().nth(index).map(|o| o.position), outcome.objects.get(index).map(|o| o.position));
-    Ok(match (from, to) {
-        (Some(a), Some(b)) => (a[0] - b[0]).hypot(a[1] - b[1]) < UNMOVED,
-        _ => false,
-    })
+    Ok(matches!((from, to), (Some(a), Some(b)) if distance(a, b) < UNMOVED))
+}
+
+fn distance(a: Vec2, b: Vec2) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 /// The direction (in [`DIRECTIONS`], fractional for an even count) in the middle of the
